@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled because PCL's VTK config links MPI::MPI_C (see docs/DESIGN notes).
+project(graspflow VERSION 0.1.0 LANGUAGES C CXX)
+
+option(GRASPFLOW_WERROR "Treat warnings as errors" OFF)
+option(GRASPFLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRASPFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(GRASPFLOW_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+include(cmake/GraspflowTarget.cmake)
+
+find_package(TBB REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+
+# Installed layout: the CLI finds libgraspflow_* beside it in ../lib.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+add_subdirectory(core)
+add_subdirectory(nodes)
+add_subdirectory(apps)
+
+if(GRASPFLOW_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(GRASPFLOW_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+# ---- install + exported CMake package -------------------------------------
+include(CMakePackageConfigHelpers)
+install(EXPORT graspflowTargets NAMESPACE graspflow::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspflow)
+configure_package_config_file(cmake/graspflowConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/graspflowConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspflow)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/graspflowConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/graspflowConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/graspflowConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspflow)
+install(DIRECTORY graphs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/graspflow/graphs)

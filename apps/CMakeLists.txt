@@ -1,0 +1,5 @@
+add_executable(graspflow graspflow.cc)
+graspflow_target_options(graspflow)
+target_link_libraries(graspflow PRIVATE graspflow_core graspflow_nodes CLI11::CLI11 spdlog::spdlog
+                      fmt::fmt)
+install(TARGETS graspflow EXPORT graspflowTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,209 @@
+// graspflow: run, validate, document and draw YAML graph files.
+//
+//   graspflow run GRAPH [--set NODE.PARAM=VALUE]... [--input PATH] [--output FILE.jsonl]
+//                 [--frames N] [--profile F.json] [--trace F.json] [--log-level L]
+//   graspflow validate GRAPH
+//   graspflow nodes [TYPE]
+//   graspflow dot GRAPH
+//
+// Exit codes: 0 ok, 2 bad usage or invalid graph, 1 runtime failure.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "builtin.h"
+#include "graspflow/graph.h"
+
+namespace {
+
+constexpr int kOk = 0;
+constexpr int kRuntimeFailure = 1;
+constexpr int kUsage = 2;
+
+// The one piece of process-wide state: a signal handler may only touch a lock-free atomic.
+std::atomic<bool> g_stop_requested{false};
+extern "C" void on_signal(int) { g_stop_requested.store(true); }
+
+void print_diagnostics(const std::vector<graspflow::Diagnostic>& diags) {
+  for (const auto& d : diags) std::cerr << "error: " << d.format() << "\n";
+  std::cerr << diags.size() << (diags.size() == 1 ? " error\n" : " errors\n");
+}
+
+bool write_file(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  out.close();
+  if (!out) {
+    spdlog::error("cannot write {}", path);
+    return false;
+  }
+  return true;
+}
+
+struct RunArgs {
+  std::string graph;
+  std::vector<std::string> sets;
+  std::string input, output, profile, trace;
+  std::int64_t frames = -1;
+  int threads = -1;
+  int max_in_flight = -1;
+  std::string policy;
+  std::vector<std::string> plugins;
+};
+
+graspflow::LoadOptions load_options(const RunArgs& a) {
+  graspflow::LoadOptions options;
+  for (const auto& s : a.sets) options.overrides.push_back(graspflow::Override::parse(s));
+  if (!a.output.empty()) options.output_jsonl = a.output;
+  if (!a.input.empty()) {
+    const auto reader = graspflow::reader_for(a.input);
+    if (!reader)
+      throw std::invalid_argument("--input " + a.input +
+                                  ": no registered reader accepts this path (readers: the "
+                                  "source types marked 'reader' in `graspflow nodes`)");
+    options.source_type = *reader;
+    options.source_params_yaml = "{path: '" + a.input + "'}";
+  }
+  return options;
+}
+
+int cmd_run(const RunArgs& a) {
+  graspflow::LoadOptions options;
+  try {
+    for (const auto& p : a.plugins) graspflow::load_plugin(p);
+    options = load_options(a);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kUsage;
+  }
+  std::optional<graspflow::Graph> graph;
+  try {
+    graph.emplace(graspflow::Graph::load(a.graph, options));
+  } catch (const graspflow::GraphError& e) {
+    print_diagnostics(e.diagnostics());
+    return kUsage;
+  }
+  graspflow::RunOptions run;
+  if (a.frames >= 0) run.max_frames = static_cast<std::uint64_t>(a.frames);
+  graspflow::ExecutionSettings exec = graph->execution();
+  if (a.threads >= 0) exec.threads = a.threads;
+  if (a.max_in_flight > 0) exec.max_in_flight = a.max_in_flight;
+  if (!a.policy.empty()) exec.policy = a.policy == "latest" ? graspflow::Policy::kLatest
+                                                            : graspflow::Policy::kBlock;
+  run.execution = exec;
+  run.stop = &g_stop_requested;
+  run.trace = !a.trace.empty();
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  graspflow::RunReport report;
+  try {
+    report = graph->run(run);
+  } catch (const std::exception& e) {
+    spdlog::error("run failed: {}", e.what());
+    return kRuntimeFailure;
+  }
+  if (g_stop_requested.load()) spdlog::warn("interrupted: stopped pulling frames, results flushed");
+  std::cout << report.table();
+  bool ok = true;
+  if (!a.profile.empty()) ok &= write_file(a.profile, report.json());
+  if (!a.trace.empty()) ok &= write_file(a.trace, report.trace_json());
+  return ok ? kOk : kRuntimeFailure;
+}
+
+int cmd_validate(const std::string& path, const std::vector<std::string>& plugins) {
+  try {
+    for (const auto& p : plugins) graspflow::load_plugin(p);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kUsage;
+  }
+  const auto diags = graspflow::Graph::validate(path);
+  if (!diags.empty()) {
+    print_diagnostics(diags);
+    return kUsage;
+  }
+  std::cout << path << ": ok\n";
+  return kOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  graspflow::nodes::builtin_library();
+  CLI::App app{"graspflow: context-gated perception graphs on oneTBB"};
+  app.require_subcommand(1);
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+
+  RunArgs run_args;
+  auto* run = app.add_subcommand("run", "run a graph file");
+  run->add_option("graph", run_args.graph, "graph YAML file")->required();
+  run->add_option("--set", run_args.sets, "override a parameter: NODE.PARAM=VALUE (YAML value)");
+  run->add_option("--input", run_args.input, "read frames from PATH with a matching reader");
+  run->add_option("--output", run_args.output, "write the JSONL result stream here");
+  run->add_option("--frames", run_args.frames, "stop after N frames")->check(CLI::NonNegativeNumber);
+  run->add_option("--profile", run_args.profile, "write the profile as JSON");
+  run->add_option("--trace", run_args.trace, "write Chrome trace-event JSON (Perfetto)");
+  run->add_option("--threads", run_args.threads, "worker threads (0 = one per core)")
+      ->check(CLI::Range(0, 256));
+  run->add_option("--max-in-flight", run_args.max_in_flight, "frames inside the graph at once")
+      ->check(CLI::Range(1, 1024));
+  run->add_option("--policy", run_args.policy, "block or latest")
+      ->check(CLI::IsMember({"block", "latest"}));
+  run->add_option("--plugin", run_args.plugins, "load a plug-in library before the graph");
+  run->add_option("--log-level", log_level, "trace, debug, info, warn, error, off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+
+  std::string validate_path;
+  std::vector<std::string> validate_plugins;
+  auto* validate = app.add_subcommand("validate", "check a graph file; report every error");
+  validate->add_option("graph", validate_path, "graph YAML file")->required();
+  validate->add_option("--plugin", validate_plugins, "load a plug-in library first");
+
+  std::string node_type;
+  std::vector<std::string> nodes_plugins;
+  auto* nodes = app.add_subcommand("nodes", "document the registered node types and mode rules");
+  nodes->add_option("type", node_type, "only this type");
+  nodes->add_option("--plugin", nodes_plugins, "load a plug-in library first");
+
+  std::string dot_path;
+  auto* dot = app.add_subcommand("dot", "print the graph as Graphviz text");
+  dot->add_option("graph", dot_path, "graph YAML file")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kOk : kUsage;
+  }
+  spdlog::set_level(spdlog::level::from_str(log_level));
+
+  if (*run) return cmd_run(run_args);
+  if (*validate) return cmd_validate(validate_path, validate_plugins);
+  if (*nodes) {
+    try {
+      for (const auto& p : nodes_plugins) graspflow::load_plugin(p);
+      std::cout << graspflow::describe_node_types(node_type);
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kUsage;
+    }
+    return kOk;
+  }
+  if (*dot) {
+    try {
+      std::cout << graspflow::Graph::load(dot_path).dot();
+    } catch (const graspflow::GraphError& e) {
+      print_diagnostics(e.diagnostics());
+      return kUsage;
+    }
+    return kOk;
+  }
+  return kUsage;
+}

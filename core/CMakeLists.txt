@@ -1,0 +1,27 @@
+# graspflow_core: the framework (messages, contracts, registry, loader,
+# validator, TBB executor, gate, profiler, plug-in loader). Shared, so that
+# the CLI and every plug-in see one registry.
+add_library(graspflow_core SHARED
+  src/builder.cc
+  src/context.cc
+  src/describe.cc
+  src/diagnostics.cc
+  src/graph.cc
+  src/loader.cc
+  src/params.cc
+  src/profile.cc
+  src/testing.cc
+  src/registry.cc)
+add_library(graspflow::core ALIAS graspflow_core)
+graspflow_target_options(graspflow_core)
+target_include_directories(graspflow_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(graspflow_core
+  PRIVATE fmt::fmt TBB::tbb yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+set_target_properties(graspflow_core PROPERTIES OUTPUT_NAME graspflow_core
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+install(TARGETS graspflow_core EXPORT graspflowTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/graspflow DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,77 @@
+// Modes are plug-ins: a mode is a name, a scoring rule the gate consults and
+// an analyser subgraph. This header is the scoring-rule half; the graph file
+// names the subgraph (see README, "Writing a plug-in mode").
+//
+//   class BandMode final : public graspflow::ModeRule {
+//    public:
+//     static constexpr graspflow::Input<graspflow::Scalar> kValue{"value"};
+//     struct Params { double min = 0, max = 1; void visit(graspflow::ParamVisitor& v); };
+//     static graspflow::ModeSpec spec() {
+//       return graspflow::ModeSpec("band", "value inside [min, max)").input(kValue);
+//     }
+//     explicit BandMode(const Params& p) : p_(p) {}
+//     std::optional<double> score(const graspflow::Context& ctx) const override {
+//       double v = ctx.get(kValue).value;
+//       if (v < p_.min || v >= p_.max) return std::nullopt;
+//       return 1.0;
+//     }
+//    private:
+//     Params p_;
+//   };
+//   GRASPFLOW_REGISTER_MODE(BandMode);
+#pragma once
+
+#include <optional>
+
+#include "graspflow/registry.h"
+
+namespace graspflow {
+
+/// A mode's scoring rule. `score` returns the confidence in [0, 1] that the
+/// frame belongs to this mode, or nullopt when the mode does not apply. The
+/// gate picks the applicable mode with the highest confidence (ties: the
+/// first in the gate's list). Must be pure: it is called concurrently.
+class ModeRule {
+ public:
+  virtual ~ModeRule() = default;
+  virtual std::optional<double> score(const Context& ctx) const = 0;
+};
+
+namespace detail {
+
+template <class M>
+concept RegistrableMode = std::is_base_of_v<ModeRule, M> && ParamStruct<typename M::Params> &&
+    std::is_constructible_v<M, const typename M::Params&> && requires {
+      { M::spec() } -> std::same_as<ModeSpec>;
+    };
+
+template <class M>
+ModeType make_mode_type() {
+  using P = typename M::Params;
+  return ModeType{
+      M::spec(),
+      ParamAccess{[](ParamVisitor& v) {
+        P p;
+        p.visit(v);
+      }},
+      [](ParamVisitor& apply, const std::function<bool()>& ok) -> std::unique_ptr<ModeRule> {
+        P p;
+        p.visit(apply);
+        if (!ok()) return nullptr;
+        return std::make_unique<M>(p);
+      },
+      {}};
+}
+
+}  // namespace detail
+}  // namespace graspflow
+
+/// Registers a mode rule. Put it right after the class, in its .cc file.
+#define GRASPFLOW_REGISTER_MODE(CLASS)                                                   \
+  static_assert(::graspflow::detail::RegistrableMode<CLASS>,                             \
+                #CLASS " must derive from graspflow::ModeRule, have a Params struct "    \
+                       "with visit(ParamVisitor&), a constructor from const Params& "    \
+                       "and static ModeSpec spec()");                                    \
+  static const ::graspflow::detail::ModeRegistrar GRASPFLOW_CONCAT(graspflow_mode_reg_, \
+                                                                   __LINE__){           \
+      ::graspflow::detail::make_mode_type<CLASS>()}

@@ -1,0 +1,247 @@
+// The node contract: typed ports, a parameter struct and a concurrency,
+// declared in one place beside the class and registered with one macro.
+//
+//   class ScaleNode final : public graspflow::Node {
+//    public:
+//     static constexpr graspflow::Input<graspflow::Scalar> kIn{"in", "value to scale"};
+//     static constexpr graspflow::Output<graspflow::Scalar> kOut{"out", "scaled value"};
+//     struct Params { double factor = 2.0; void visit(graspflow::ParamVisitor& v) {...} };
+//     static graspflow::NodeSpec spec() {
+//       return graspflow::NodeSpec("scale", "Multiplies a scalar.")
+//           .input(kIn).output(kOut).concurrency(graspflow::Concurrency::kUnlimited);
+//     }
+//     explicit ScaleNode(const Params& p) : params_(p) {}
+//     void process(graspflow::Context& ctx) override {
+//       ctx.put(kOut, graspflow::Scalar{ctx.get(kIn).value * params_.factor});
+//     }
+//    private:
+//     Params params_;
+//   };
+//   GRASPFLOW_REGISTER_NODE(ScaleNode);
+//
+// Bodies use the typed port handles (kIn, kOut), never strings.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "graspflow/message.h"
+#include "graspflow/params.h"
+
+namespace graspflow {
+
+/// serial: the node keeps state, one frame at a time, in frame order of
+/// arrival. unlimited: the node is pure, frames run in parallel.
+enum class Concurrency { kSerial, kUnlimited };
+
+/// How the framework drives a node.
+enum class NodeKind {
+  kProcess,  ///< runs once per frame when its inputs are ready
+  kSource,   ///< produces frames; exactly one per graph
+  kSink,     ///< sees every frame (any outcome) in frame order, after the frame finished
+  kGate,     ///< the mode gate (built in)
+};
+
+template <Message T>
+struct Input {
+  const char* name;
+  const char* doc = "";
+  bool required = true;
+};
+
+/// An input that may be absent for a frame (unconnected, or its producer did
+/// not run because it sits in a mode branch that was not chosen).
+template <Message T>
+struct OptionalInput {
+  const char* name;
+  const char* doc = "";
+};
+
+template <Message T>
+struct Output {
+  const char* name;
+  const char* doc = "";
+};
+
+struct PortSpec {
+  const char* key = nullptr;  ///< identity of the handle (its name literal)
+  std::string name;
+  std::string type;  ///< MessageTraits<T>::kName
+  std::string doc;
+  bool required = true;
+};
+
+/// Everything the framework knows of a node type besides its factory.
+class NodeSpec {
+ public:
+  NodeSpec(std::string type, std::string doc) : type_(std::move(type)), doc_(std::move(doc)) {}
+
+  template <Message T>
+  NodeSpec& input(const Input<T>& port) {
+    inputs_.push_back({port.name, port.name, MessageTraits<T>::kName, port.doc, port.required});
+    return *this;
+  }
+  template <Message T>
+  NodeSpec& input(const OptionalInput<T>& port) {
+    inputs_.push_back({port.name, port.name, MessageTraits<T>::kName, port.doc, false});
+    return *this;
+  }
+  template <Message T>
+  NodeSpec& output(const Output<T>& port) {
+    outputs_.push_back({port.name, port.name, MessageTraits<T>::kName, port.doc, true});
+    return *this;
+  }
+  NodeSpec& concurrency(Concurrency c) {
+    concurrency_ = c;
+    return *this;
+  }
+  /// A YAML usage snippet (a `nodes:` entry); tests load it so it stays true.
+  NodeSpec& example(std::string yaml) {
+    example_ = std::move(yaml);
+    return *this;
+  }
+  // Used by the framework for built-in kinds and dynamic ports (the gate).
+  NodeSpec& kind(NodeKind k) {
+    kind_ = k;
+    return *this;
+  }
+  NodeSpec& add_input(PortSpec p) {
+    inputs_.push_back(std::move(p));
+    return *this;
+  }
+  NodeSpec& add_output(PortSpec p) {
+    outputs_.push_back(std::move(p));
+    return *this;
+  }
+
+  const std::string& type() const { return type_; }
+  const std::string& doc() const { return doc_; }
+  const std::string& example_yaml() const { return example_; }
+  const std::vector<PortSpec>& inputs() const { return inputs_; }
+  const std::vector<PortSpec>& outputs() const { return outputs_; }
+  Concurrency concurrency() const { return concurrency_; }
+  NodeKind kind() const { return kind_; }
+
+ private:
+  std::string type_;
+  std::string doc_;
+  std::string example_;
+  std::vector<PortSpec> inputs_;
+  std::vector<PortSpec> outputs_;
+  Concurrency concurrency_ = Concurrency::kSerial;
+  NodeKind kind_ = NodeKind::kProcess;
+};
+
+namespace detail {
+struct FrameState;
+struct PortBinding;
+}  // namespace detail
+
+/// Error a node body throws to fail the current frame with a message.
+class NodeError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A node's view of the current frame: typed reads of its inputs, typed
+/// writes of its outputs. Valid only during the call it is passed to.
+class Context {
+ public:
+  Context(detail::FrameState& frame, const detail::PortBinding& binding)
+      : frame_(frame), binding_(binding) {}
+
+  std::uint64_t frame() const;
+  double stamp() const;
+  /// Sources set the frame's timestamp (seconds).
+  void set_stamp(double seconds);
+
+  template <Message T>
+  const T& get(const Input<T>& port) const {
+    const void* p = read(port.name);
+    if (p == nullptr) throw NodeError(std::string("required input '") + port.name + "' is empty");
+    return *static_cast<const T*>(p);
+  }
+  template <Message T>
+  const T* get_if(const OptionalInput<T>& port) const {
+    return static_cast<const T*>(read(port.name));
+  }
+  template <Message T>
+  const T* get_if(const Input<T>& port) const {
+    return static_cast<const T*>(read(port.name));
+  }
+  /// Shares an input without copying it (to pass it on, or keep it).
+  template <Message T>
+  std::shared_ptr<const T> share(const Input<T>& port) const {
+    return std::static_pointer_cast<const T>(read_shared(port.name));
+  }
+  template <Message T>
+  void put(const Output<T>& port, T value) {
+    write(port.name, std::make_shared<const T>(std::move(value)));
+  }
+  template <Message T>
+  void put(const Output<T>& port, std::shared_ptr<const T> value) {
+    write(port.name, std::move(value));
+  }
+
+  /// Reads an input by name (used by mode rules, whose inputs are the gate's).
+  template <Message T>
+  const T* get_named(const char* name) const {
+    return static_cast<const T*>(read(name));
+  }
+
+ private:
+  const void* read(const char* key) const;
+  std::shared_ptr<const void> read_shared(const char* key) const;
+  void write(const char* key, std::shared_ptr<const void> value);
+
+  detail::FrameState& frame_;
+  const detail::PortBinding& binding_;
+};
+
+/// Base of process nodes. `process` is called once per frame whose inputs
+/// are ready; throwing fails that frame (the graph goes on).
+class Node {
+ public:
+  virtual ~Node() = default;
+  virtual void process(Context& ctx) = 0;
+};
+
+/// Base of source nodes. `pull` fills the outputs of the next frame and
+/// returns false at end of stream. Called serially.
+class SourceNode : public Node {
+ public:
+  virtual bool pull(Context& ctx) = 0;
+  void process(Context& ctx) final { pull(ctx); }
+};
+
+enum class Outcome { kProcessed, kGated, kDropped, kFailed };
+const char* to_string(Outcome outcome);
+
+/// What the framework knows of a finished frame; sinks and callbacks get it.
+struct FrameRecord {
+  std::uint64_t frame = 0;
+  double stamp = 0.0;
+  Outcome outcome = Outcome::kProcessed;
+  std::string mode = "none";   ///< chosen mode, "none" when gated or no gate
+  double confidence = 0.0;     ///< the gate's confidence in `mode`
+  std::string failed_node;     ///< node id, when outcome is failed
+  std::string error;           ///< failure message or drop reason
+  double latency_ms = 0.0;     ///< from the source's pull to the end of the last node
+};
+
+/// Base of sink nodes: `consume` is called for every frame in frame order,
+/// whatever its outcome; inputs are empty when their producer did not run.
+/// `close` is called once at the end of the stream (flush files there).
+class SinkNode : public Node {
+ public:
+  virtual void consume(const FrameRecord& record, Context& ctx) = 0;
+  virtual void close() {}
+  void process(Context&) final {}
+};
+
+}  // namespace graspflow

@@ -1,0 +1,66 @@
+// What a run measured: per node and per mode latency, queue wait, drops,
+// failures and the work the gate avoided; printable, JSON, Chrome trace.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace graspflow {
+
+struct LatencyStats {
+  std::uint64_t count = 0;
+  double mean_ms = 0, p50_ms = 0, p95_ms = 0, p99_ms = 0, max_ms = 0;
+  static LatencyStats from_samples(std::vector<double> samples_ms);
+};
+
+struct NodeProfile {
+  std::string id;
+  std::string type;
+  std::string mode;  ///< mode branch the node belongs to, "" when always active
+  std::uint64_t calls = 0;        ///< body invocations
+  std::uint64_t failures = 0;     ///< invocations that threw
+  std::uint64_t skipped = 0;      ///< not run because an upstream node failed
+  std::uint64_t not_invoked = 0;  ///< frames where the gate routed elsewhere (work avoided)
+  LatencyStats latency;           ///< body time
+  LatencyStats queue_wait;        ///< inputs ready -> body started
+};
+
+struct ModeProfile {
+  std::string name;                ///< a mode, or "none"
+  std::uint64_t frames = 0;        ///< frames the gate sent here
+  std::uint64_t invocations = 0;   ///< node bodies run in this branch
+  std::uint64_t avoided = 0;       ///< node bodies of other branches not run for these frames
+  LatencyStats frame_latency;      ///< end-to-end latency of those frames
+};
+
+struct TraceSpan {
+  int track = 0;  ///< node index + 1; 0 is the frame track
+  std::uint64_t frame = 0;
+  double start_us = 0;
+  double dur_us = 0;
+  std::string name;
+};
+
+struct RunReport {
+  std::uint64_t frames = 0, processed = 0, gated = 0, dropped = 0, failed = 0;
+  double wall_s = 0;
+  double fps = 0;
+  int threads = 0;
+  std::string policy;
+  int max_in_flight = 0;
+  LatencyStats frame_latency;
+  std::vector<NodeProfile> nodes;
+  std::vector<ModeProfile> modes;
+  std::vector<std::string> tracks;  ///< track names, index = TraceSpan::track
+  std::vector<TraceSpan> spans;     ///< filled when RunOptions::trace
+
+  /// Fixed-width table as `graspflow run` prints it.
+  std::string table() const;
+  /// The same numbers as JSON (`--profile FILE.json`).
+  std::string json() const;
+  /// Chrome trace-event JSON (`--trace FILE.json`), one track per node.
+  std::string trace_json() const;
+};
+
+}  // namespace graspflow

@@ -1,0 +1,477 @@
+// Declarations -> a validated, executable graph (nodes, ports, activation).
+#include <algorithm>
+#include <functional>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "compiled.h"
+#include "graspflow/mode.h"
+#include "graspflow/registry.h"
+
+namespace graspflow::detail {
+
+// ---------------------------------------------------------------- the gate
+
+GateNode::GateNode(const Params& p) : min_confidence_(p.min_confidence) {}
+
+NodeSpec GateNode::spec() {
+  return NodeSpec("mode_gate",
+                  "Routes each frame to exactly one mode branch (or 'none'): consults every "
+                  "mode's scoring rule and picks the applicable one with the highest confidence. "
+                  "Inputs are the union of its rules' inputs; one GateDecision output per mode, "
+                  "plus 'none'.")
+      .kind(NodeKind::kGate)
+      .concurrency(Concurrency::kUnlimited)
+      .example(R"(- id: gate
+  type: mode_gate
+  inputs: {value: source/value}
+  modes:
+    low:  {rule: scalar_band, params: {max: 0.0}}
+    high: {rule: scalar_band, params: {min: 0.0}})");
+}
+
+int GateNode::choose(const Context& ctx, double& confidence) const {
+  int best = -1;
+  confidence = 0.0;
+  for (std::size_t i = 0; i < rules_.size(); ++i) {
+    const std::optional<double> score = rules_[i]->score(ctx);
+    if (!score) continue;
+    const double s = std::clamp(*score, 0.0, 1.0);
+    if (s < min_confidence_) continue;
+    if (best < 0 || s > confidence) {
+      best = static_cast<int>(i);
+      confidence = s;
+    }
+  }
+  return best;
+}
+
+GRASPFLOW_REGISTER_NODE(GateNode);
+
+// ---------------------------------------------------------------- builder
+
+namespace {
+
+class Builder {
+ public:
+  Builder(const GraphDecl& decl, std::vector<Diagnostic>& diags, CompiledGraph& out)
+      : decl_(decl), diags_(diags), g_(out) {}
+
+  void build() {
+    g_.name = decl_.name.empty() ? decl_.file : decl_.name;
+    g_.execution = decl_.execution;
+    create_nodes();
+    index_and_slots();
+    bind_inputs();
+    check_module_inputs();
+    check_roles();
+    add_branch_edges();
+    if (!diags_.empty()) return;  // the analyses below assume a well-formed graph
+    if (!topological_order()) return;
+    analyse_activation();
+  }
+
+ private:
+  void error(const SourceLocation& where, const std::string& node, const std::string& msg) {
+    diags_.push_back({where, node, msg});
+  }
+
+  void create_nodes() {
+    for (const NodeDecl& d : decl_.nodes) {
+      const NodeType* type = Registry::instance().node(d.type);
+      if (type == nullptr) {
+        std::string msg = "unknown node type '" + d.type + "'";
+        const std::string guess = did_you_mean(d.type, Registry::instance().node_names());
+        if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
+        error(d.type_where, d.id, msg + "; `graspflow nodes` lists the registered types");
+        g_.nodes.emplace_back();  // keep indices aligned with declarations
+        g_.nodes.back().id = d.id;
+        g_.nodes.back().valid = false;
+        continue;
+      }
+      RtNode n;
+      n.id = d.id;
+      n.type = d.type;
+      n.branch = d.branch;
+      n.where = d.where;
+      n.spec = std::make_unique<NodeSpec>(type->spec);
+      YamlParamReader reader(d.params, d.id, diags_);
+      try {
+        n.impl = type->create(reader, [&] {
+          reader.finish();
+          return reader.ok();
+        });
+      } catch (const std::exception& e) {
+        error(d.where, d.id, std::string("cannot construct: ") + e.what());
+      }
+      if (!n.impl) n.valid = false;
+      if (n.spec->kind() == NodeKind::kGate && n.impl) build_gate(d, n);
+      g_.nodes.push_back(std::move(n));
+    }
+  }
+
+  void build_gate(const NodeDecl& d, RtNode& n) {
+    auto* gate = static_cast<GateNode*>(n.impl.get());
+    std::map<std::string, std::string> input_types;
+    std::set<std::string> required;
+    for (const ModeDecl& m : d.modes) {
+      const ModeType* type = Registry::instance().mode(m.rule);
+      if (type == nullptr) {
+        std::string msg = fmt::format("mode '{}': unknown mode rule '{}'", m.name, m.rule);
+        const std::string guess = did_you_mean(m.rule, Registry::instance().mode_names());
+        if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
+        error(m.where, d.id, msg + "; registered rules: " + join(Registry::instance().mode_names()));
+        n.valid = false;
+        continue;
+      }
+      YamlParamReader reader(m.params, d.id + " mode " + m.name, diags_);
+      std::unique_ptr<ModeRule> rule;
+      try {
+        rule = type->create(reader, [&] {
+          reader.finish();
+          return reader.ok();
+        });
+      } catch (const std::exception& e) {
+        error(m.where, d.id, "mode '" + m.name + "': cannot construct rule: " + e.what());
+      }
+      if (!rule) {
+        n.valid = false;
+        continue;
+      }
+      for (const PortSpec& p : type->spec.inputs()) {
+        auto [it, fresh] = input_types.emplace(p.name, p.type);
+        if (!fresh && it->second != p.type) {
+          error(m.where, d.id,
+                fmt::format("mode '{}' reads gate input '{}' as {}, another mode as {}", m.name,
+                            p.name, p.type, it->second));
+          n.valid = false;
+        }
+        if (fresh) n.spec->add_input(PortSpec{p.key, p.name, p.type, p.doc, false});
+        if (p.required) required.insert(p.name);
+      }
+      gate->add_mode(m.name, std::move(rule));
+      n.spec->add_output(PortSpec{nullptr, m.name, MessageTraits<GateDecision>::kName,
+                                  "the decision, when the gate chose " + m.name, true});
+    }
+    n.spec->add_output(PortSpec{nullptr, "none", MessageTraits<GateDecision>::kName,
+                                "the decision, when no mode applies", true});
+    // A gate input is required when any of its rules requires it.
+    NodeSpec rebuilt(n.spec->type(), n.spec->doc());
+    rebuilt.kind(NodeKind::kGate).concurrency(n.spec->concurrency());
+    for (PortSpec p : n.spec->inputs()) {
+      p.required = required.count(p.name) > 0;
+      rebuilt.add_input(p);
+    }
+    for (const PortSpec& p : n.spec->outputs()) rebuilt.add_output(p);
+    *n.spec = rebuilt;
+  }
+
+  void index_and_slots() {
+    for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
+      RtNode& n = g_.nodes[i];
+      g_.index[n.id] = static_cast<int>(i);
+      if (!n.valid && !n.spec) continue;
+      for (const PortSpec& p : n.spec->outputs())
+        n.binding.outputs.push_back({p.key, p.name, g_.num_slots++});
+      for (const PortSpec& p : n.spec->inputs()) n.binding.inputs.push_back({p.key, p.name, -1});
+    }
+  }
+
+  std::vector<std::string> ids() const {
+    std::vector<std::string> out;
+    for (const auto& n : g_.nodes) out.push_back(n.id);
+    return out;
+  }
+
+  static std::vector<std::string> port_names(const std::vector<PortSpec>& ports) {
+    std::vector<std::string> out;
+    for (const auto& p : ports) out.push_back(p.name + " (" + p.type + ")");
+    return out;
+  }
+
+  static const PortSpec* find_port(const std::vector<PortSpec>& ports, const std::string& name) {
+    for (const auto& p : ports)
+      if (p.name == name) return &p;
+    return nullptr;
+  }
+
+  // Checks that `ref` names an existing output; returns its node index or -1.
+  int resolve_output(const Ref& ref, const std::string& consumer, const PortSpec** port) {
+    auto it = g_.index.find(ref.node);
+    if (it == g_.index.end()) {
+      std::string msg = fmt::format("'{}' refers to unknown node '{}'", ref.text, ref.node);
+      const std::string guess = did_you_mean(ref.node, ids());
+      if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
+      error(ref.where, consumer, msg);
+      return -1;
+    }
+    const RtNode& producer = g_.nodes[it->second];
+    if (!producer.spec) return -1;  // unknown type, reported already
+    *port = find_port(producer.spec->outputs(), ref.port);
+    if (*port == nullptr) {
+      std::vector<std::string> names;
+      for (const auto& p : producer.spec->outputs()) names.push_back(p.name);
+      std::string msg =
+          fmt::format("node '{}' ({}) has no output '{}'", ref.node, producer.type, ref.port);
+      const std::string guess = did_you_mean(ref.port, names);
+      if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
+      msg += "; outputs: " + (names.empty() ? std::string("(none)") : join(names));
+      error(ref.where, consumer, msg);
+      return -1;
+    }
+    return it->second;
+  }
+
+  void add_edge(int node, int pred, int gate_port) {
+    auto& preds = g_.nodes[node].preds;
+    const Edge e{pred, gate_port};
+    if (std::find(preds.begin(), preds.end(), e) == preds.end()) preds.push_back(e);
+  }
+
+  void bind_inputs() {
+    for (std::size_t i = 0; i < decl_.nodes.size(); ++i) {
+      const NodeDecl& d = decl_.nodes[i];
+      RtNode& n = g_.nodes[i];
+      if (!n.spec) continue;
+      std::set<std::string> connected;
+      for (const auto& [port_name, ref] : d.inputs) {
+        const PortSpec* in = find_port(n.spec->inputs(), port_name);
+        if (in == nullptr) {
+          std::vector<std::string> names;
+          for (const auto& p : n.spec->inputs()) names.push_back(p.name);
+          std::string msg = fmt::format("node type '{}' has no input '{}'", n.type, port_name);
+          const std::string guess = did_you_mean(port_name, names);
+          if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
+          msg += "; inputs: " + (names.empty() ? std::string("(none)")
+                                               : join(port_names(n.spec->inputs())));
+          error(ref.where, n.id, msg);
+          continue;
+        }
+        connected.insert(port_name);
+        const PortSpec* out = nullptr;
+        const int producer = resolve_output(ref, n.id, &out);
+        if (producer < 0) continue;
+        if (in->type != out->type && in->type != MessageTraits<Trigger>::kName) {
+          error(ref.where, n.id,
+                fmt::format("type mismatch: input '{}' takes {}, but '{}/{}' produces {}",
+                            port_name, in->type, ref.node, ref.port, out->type));
+          continue;
+        }
+        const RtNode& p = g_.nodes[producer];
+        int slot = -1;
+        int gate_port = -1;
+        for (std::size_t k = 0; k < p.binding.outputs.size(); ++k) {
+          if (p.binding.outputs[k].name == ref.port) {
+            slot = p.binding.outputs[k].slot;
+            if (p.spec->kind() == NodeKind::kGate) gate_port = static_cast<int>(k);
+          }
+        }
+        for (auto& b : n.binding.inputs)
+          if (b.name == port_name) b.slot = slot;
+        if (n.spec->kind() != NodeKind::kSink) add_edge(static_cast<int>(i), producer, gate_port);
+        n.input_refs.push_back({port_name, producer, gate_port});
+      }
+      for (const PortSpec& p : n.spec->inputs()) {
+        if (p.required && !connected.count(p.name))
+          error(d.where, n.id,
+                fmt::format("required input '{}' ({}) is not connected", p.name, p.type));
+      }
+    }
+  }
+
+  void check_module_inputs() {
+    for (const ModuleInputCheck& m : decl_.module_inputs) {
+      const PortSpec* out = nullptr;
+      if (resolve_output(m.bound, m.module, &out) < 0) continue;
+      if (out->type != m.type && m.type != MessageTraits<Trigger>::kName)
+        error(m.bound.where, m.module,
+              fmt::format("subgraph input '{}' is declared {}, but '{}/{}' produces {}", m.input,
+                          m.type, m.bound.node, m.bound.port, out->type));
+    }
+  }
+
+  void check_roles() {
+    std::vector<int> sources, gates;
+    for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
+      const RtNode& n = g_.nodes[i];
+      if (!n.spec) continue;
+      if (n.spec->kind() == NodeKind::kSource) sources.push_back(static_cast<int>(i));
+      if (n.spec->kind() == NodeKind::kGate) gates.push_back(static_cast<int>(i));
+      if (n.spec->kind() == NodeKind::kSink) g_.sinks.push_back(static_cast<int>(i));
+    }
+    const SourceLocation file_loc{decl_.file, 0, 0};
+    if (sources.empty()) {
+      error(file_loc, "", "the graph has no source node (exactly one is needed)");
+    } else if (sources.size() > 1) {
+      for (std::size_t k = 1; k < sources.size(); ++k)
+        error(g_.nodes[sources[k]].where, g_.nodes[sources[k]].id,
+              "a second source node; a graph has exactly one (first: '" +
+                  g_.nodes[sources[0]].id + "')");
+    } else {
+      g_.source = sources[0];
+    }
+    if (gates.size() > 1) {
+      for (std::size_t k = 1; k < gates.size(); ++k)
+        error(g_.nodes[gates[k]].where, g_.nodes[gates[k]].id,
+              "a second mode_gate; a graph has at most one (first: '" + g_.nodes[gates[0]].id +
+                  "')");
+    } else if (gates.size() == 1) {
+      g_.gate = gates[0];
+    }
+  }
+
+  // Every node of a mode's subgraph runs only when the gate picks that mode.
+  void add_branch_edges() {
+    for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
+      RtNode& n = g_.nodes[i];
+      if (n.branch.empty() || g_.gate < 0 || !n.spec) continue;
+      if (n.spec->kind() == NodeKind::kSink) {
+        error(n.where, n.id, "sinks see every frame; put them outside mode subgraphs");
+        continue;
+      }
+      const RtNode& gate = g_.nodes[g_.gate];
+      for (std::size_t k = 0; k < gate.binding.outputs.size(); ++k)
+        if (gate.binding.outputs[k].name == n.branch)
+          add_edge(static_cast<int>(i), g_.gate, static_cast<int>(k));
+    }
+    // Nodes without inputs start from the source.
+    for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
+      RtNode& n = g_.nodes[i];
+      if (!n.spec || static_cast<int>(i) == g_.source) continue;
+      if (n.spec->kind() == NodeKind::kSink) continue;
+      if (n.preds.empty() && g_.source >= 0) add_edge(static_cast<int>(i), g_.source, -1);
+    }
+  }
+
+  bool topological_order() {
+    const int count = static_cast<int>(g_.nodes.size());
+    std::vector<int> indegree(count, 0);
+    std::vector<std::vector<int>> succ(count);
+    for (int i = 0; i < count; ++i) {
+      for (const Edge& e : g_.nodes[i].preds) {
+        succ[e.pred].push_back(i);
+        ++indegree[i];
+      }
+    }
+    std::vector<int> ready;
+    for (int i = 0; i < count; ++i)
+      if (indegree[i] == 0) ready.push_back(i);
+    while (!ready.empty()) {
+      const int n = ready.back();
+      ready.pop_back();
+      g_.topo.push_back(n);
+      for (int s : succ[n])
+        if (--indegree[s] == 0) ready.push_back(s);
+    }
+    if (static_cast<int>(g_.topo.size()) == count) {
+      for (int i = 0; i < count; ++i) g_.nodes[i].succ = succ[i];
+      return true;
+    }
+    // Report one cycle: walk predecessors among the unsorted nodes until one repeats.
+    int at = -1;
+    for (int i = 0; i < count; ++i)
+      if (indegree[i] > 0) at = i;
+    std::vector<int> path;
+    std::vector<int> seen(count, -1);
+    while (seen[at] < 0) {
+      seen[at] = static_cast<int>(path.size());
+      path.push_back(at);
+      for (const Edge& e : g_.nodes[at].preds) {
+        if (indegree[e.pred] > 0) {
+          at = e.pred;
+          break;
+        }
+      }
+    }
+    std::vector<std::string> names;
+    for (std::size_t k = path.size(); k-- > static_cast<std::size_t>(seen[at]);)
+      names.push_back(g_.nodes[path[k]].id);
+    names.push_back(g_.nodes[path.back()].id);
+    error(g_.nodes[at].where, g_.nodes[at].id, "cycle: " + join(names, " -> "));
+    return false;
+  }
+
+  void analyse_activation() {
+    const int count = static_cast<int>(g_.nodes.size());
+    const int choices = g_.gate >= 0 ? g_.num_modes() + 1 : 1;
+    g_.choices = choices;
+    // Nodes downstream of the gate.
+    for (int n : g_.topo) {
+      for (const Edge& e : g_.nodes[n].preds)
+        if (e.pred == g_.gate || g_.nodes[e.pred].gated) g_.nodes[n].gated = true;
+    }
+    g_.active_count.assign(choices, 0);
+    for (int n = 0; n < count; ++n) {
+      RtNode& node = g_.nodes[n];
+      node.active.assign(choices, 1);
+      node.dyn_pending.assign(choices, 0);
+    }
+    for (int c = 0; c < choices; ++c) {
+      const int gate_port = c;  // gate outputs: modes in order, then "none"
+      for (int n : g_.topo) {
+        RtNode& node = g_.nodes[n];
+        if (!node.gated) continue;
+        int dyn = 0;
+        for (const Edge& e : node.preds) {
+          if (e.pred == g_.gate) dyn += (e.gate_port == gate_port);
+          else if (g_.nodes[e.pred].gated) dyn += g_.nodes[e.pred].active[c];
+        }
+        node.dyn_pending[c] = dyn;
+        node.active[c] = dyn > 0;
+        if (node.active[c]) ++g_.active_count[c];
+      }
+    }
+    for (int n = 0; n < count; ++n) {
+      RtNode& node = g_.nodes[n];
+      for (const Edge& e : node.preds)
+        if (!(e.pred == g_.gate || g_.nodes[e.pred].gated)) ++node.static_pending;
+      if (n != g_.source && node.spec->kind() != NodeKind::kSink) {
+        if (!node.gated) ++g_.base_outstanding;
+        else g_.gated_nodes.push_back(n);
+      }
+    }
+    if (g_.gate >= 0) ++g_.base_outstanding;  // placeholder the gate resolves
+    check_gated_required_inputs();
+  }
+
+  // A required input must be produced whenever its consumer runs.
+  void check_gated_required_inputs() {
+    std::vector<std::string> choice_names;
+    for (int c = 0; c < g_.choices; ++c) choice_names.push_back(g_.choice_name(c));
+    for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
+      const RtNode& n = g_.nodes[i];
+      if (!n.gated || n.spec->kind() == NodeKind::kSink) continue;
+      for (const InputRef& in : n.input_refs) {
+        const PortSpec* spec = find_port(n.spec->inputs(), in.port);
+        if (spec == nullptr || !spec->required) continue;
+        for (int c = 0; c < g_.choices; ++c) {
+          if (!n.active[c]) continue;
+          const RtNode& p = g_.nodes[in.producer];
+          const bool produced = in.producer == g_.gate ? in.gate_port == c
+                                                        : (!p.gated || p.active[c]);
+          if (!produced) {
+            error(n.where, n.id,
+                  fmt::format("required input '{}' comes from '{}', which does not run when "
+                              "the gate chooses '{}'; make the input optional or move the "
+                              "node into that branch",
+                              in.port, p.id, choice_names[c]));
+            break;
+          }
+        }
+      }
+    }
+  }
+
+  const GraphDecl& decl_;
+  std::vector<Diagnostic>& diags_;
+  CompiledGraph& g_;
+};
+
+}  // namespace
+
+void build_graph(const GraphDecl& decl, std::vector<Diagnostic>& diags, CompiledGraph& out) {
+  Builder(decl, diags, out).build();
+}
+
+}  // namespace graspflow::detail

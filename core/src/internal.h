@@ -1,0 +1,193 @@
+// Internal structures shared by the loader, the builder and the executor.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "graspflow/diagnostics.h"
+#include "graspflow/graph.h"
+#include "graspflow/node.h"
+#include "graspflow/params.h"
+
+namespace graspflow::detail {
+
+using Clock = std::chrono::steady_clock;
+inline std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+      .count();
+}
+
+// ---------------------------------------------------------------- runtime
+
+struct BoundPort {
+  const char* key = nullptr;
+  std::string name;
+  int slot = -1;  ///< -1: unconnected
+};
+
+struct PortBinding {
+  std::vector<BoundPort> inputs;
+  std::vector<BoundPort> outputs;
+};
+
+enum class RunState : std::uint8_t { kNotRun = 0, kRan, kSkipped, kFailed };
+
+struct NodeTiming {
+  std::int64_t ready_ns = 0;
+  std::int64_t start_ns = 0;
+  std::int64_t end_ns = 0;
+  RunState state = RunState::kNotRun;
+};
+
+/// One frame travelling through the graph.
+struct FrameState {
+  std::uint64_t seq = 0;
+  double stamp = 0.0;
+  std::int64_t created_ns = 0;
+  std::int64_t done_ns = 0;
+  std::vector<std::shared_ptr<const void>> slots;
+  std::unique_ptr<std::atomic<int>[]> pending;  ///< per node: arrivals still awaited
+  std::atomic<int> outstanding{0};              ///< active node runs not finished
+  std::vector<NodeTiming> timings;              ///< per node
+  int choice = -1;                              ///< gate choice; -1 = none / no gate
+  double confidence = 0.0;
+  bool dropped = false;
+  std::atomic<bool> failed{false};
+  std::mutex failure_mutex;
+  std::string failed_node;
+  std::string error;
+
+  void fail(const std::string& node, const std::string& message) {
+    std::lock_guard lock(failure_mutex);
+    if (!failed.load()) {
+      failed_node = node;
+      error = message;
+      failed.store(true);
+    }
+  }
+};
+
+// ---------------------------------------------------------------- params
+
+/// Applies a YAML mapping to a parameter struct, reporting every problem.
+class YamlParamReader final : public ParamVisitor {
+ public:
+  struct Value {
+    YAML::Node node;
+    SourceLocation where;
+  };
+  /// `values` maps parameter name to (YAML value, where it was written).
+  YamlParamReader(std::map<std::string, Value> values, std::string node_id,
+                  std::vector<Diagnostic>& diagnostics);
+
+  void field(std::string_view name, bool& value, std::string_view doc, const Limits& l) override;
+  void field(std::string_view name, int& value, std::string_view doc, const Limits& l) override;
+  void field(std::string_view name, std::int64_t& value, std::string_view doc,
+             const Limits& l) override;
+  void field(std::string_view name, double& value, std::string_view doc, const Limits& l) override;
+  void field(std::string_view name, std::string& value, std::string_view doc,
+             const Limits& l) override;
+  void field(std::string_view name, std::vector<double>& value, std::string_view doc,
+             const Limits& l) override;
+  void field(std::string_view name, std::vector<std::string>& value, std::string_view doc,
+             const Limits& l) override;
+  void field(std::string_view name, std::array<double, 3>& value, std::string_view doc,
+             const Limits& l) override;
+
+  /// Reports keys no field consumed; call after visiting.
+  void finish();
+  bool ok() const { return errors_ == 0; }
+
+ private:
+  template <class T>
+  void read(std::string_view name, T& value, const Limits& limits, const char* type_name);
+  void error(const SourceLocation& where, const std::string& message);
+
+  std::map<std::string, Value> values_;
+  std::vector<std::string> known_;
+  std::string node_id_;
+  std::vector<Diagnostic>& diagnostics_;
+  int errors_ = 0;
+};
+
+/// Collects the documentation of a parameter struct.
+class ParamDocCollector final : public ParamVisitor {
+ public:
+  std::vector<ParamDoc> docs;
+  void field(std::string_view name, bool& value, std::string_view doc, const Limits& l) override;
+  void field(std::string_view name, int& value, std::string_view doc, const Limits& l) override;
+  void field(std::string_view name, std::int64_t& value, std::string_view doc,
+             const Limits& l) override;
+  void field(std::string_view name, double& value, std::string_view doc, const Limits& l) override;
+  void field(std::string_view name, std::string& value, std::string_view doc,
+             const Limits& l) override;
+  void field(std::string_view name, std::vector<double>& value, std::string_view doc,
+             const Limits& l) override;
+  void field(std::string_view name, std::vector<std::string>& value, std::string_view doc,
+             const Limits& l) override;
+  void field(std::string_view name, std::array<double, 3>& value, std::string_view doc,
+             const Limits& l) override;
+};
+
+SourceLocation location_of(const YAML::Node& node, const std::string& file);
+
+// ---------------------------------------------------------------- declarations
+
+struct Ref {
+  std::string node;  ///< absolute id of the producer
+  std::string port;
+  SourceLocation where;
+  std::string text;  ///< as written
+};
+
+struct ModeDecl {
+  std::string name;
+  std::string rule;
+  std::map<std::string, YamlParamReader::Value> params;
+  SourceLocation where;
+};
+
+struct NodeDecl {
+  std::string id;  ///< absolute, namespaced: "tabletop/cluster"
+  std::string type;
+  SourceLocation where;       ///< of the node entry
+  SourceLocation type_where;  ///< of the `type:` value
+  std::map<std::string, YamlParamReader::Value> params;
+  std::vector<std::pair<std::string, Ref>> inputs;  ///< input port -> producer
+  std::string branch;  ///< mode whose subgraph holds the node, "" if none
+  std::vector<ModeDecl> modes;  ///< gate only
+};
+
+/// A module input bound by the includer, checked against its declared type.
+struct ModuleInputCheck {
+  std::string module;  ///< instance id
+  std::string input;
+  std::string type;
+  Ref bound;
+};
+
+struct GraphDecl {
+  std::string file;
+  std::string name;
+  ExecutionSettings execution;
+  std::vector<NodeDecl> nodes;
+  std::map<std::pair<std::string, std::string>, Ref> aliases;  ///< module outputs
+  std::vector<ModuleInputCheck> module_inputs;
+  std::vector<std::string> plugins;
+};
+
+/// Reads a graph file (and its subgraphs, plug-ins) into declarations.
+GraphDecl read_graph(const YAML::Node& root, const std::string& file, const LoadOptions& options,
+                     std::vector<Diagnostic>& diagnostics);
+
+std::string gate_type_name();
+
+}  // namespace graspflow::detail

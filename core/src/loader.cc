@@ -1,0 +1,541 @@
+// Graph files -> declarations: modules, mode subgraphs, plug-ins, --set.
+#include <filesystem>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "graspflow/registry.h"
+#include "internal.h"
+
+namespace graspflow::detail {
+namespace fs = std::filesystem;
+
+std::string gate_type_name() { return "mode_gate"; }
+
+namespace {
+
+const std::vector<std::string> kGraphKeys = {"name", "description", "plugins", "execution",
+                                             "nodes"};
+const std::vector<std::string> kModuleKeys = {"name", "description", "plugins", "inputs",
+                                              "outputs", "nodes"};
+const std::vector<std::string> kNodeKeys = {"id", "type", "module", "params", "inputs",
+                                            "modes", "description"};
+const std::vector<std::string> kModeKeys = {"rule", "params", "subgraph", "inputs",
+                                            "description"};
+
+struct ExecutionParams {
+  int max_in_flight = 4;
+  std::string policy = "block";
+  int threads = 0;
+  void visit(ParamVisitor& v) {
+    v.field("max_in_flight", max_in_flight, "frames inside the graph at once",
+            Limits::range(1, 1024));
+    v.field("policy", policy, "block: every frame processed; latest: drop the oldest waiting frame",
+            Limits::one_of({"block", "latest"}));
+    v.field("threads", threads, "worker threads, 0 = one per core", Limits::range(0, 256));
+  }
+};
+
+bool valid_id(const std::string& id) {
+  if (id.empty()) return false;
+  for (char c : id)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+  return true;
+}
+
+class Reader {
+ public:
+  Reader(const LoadOptions& options, std::vector<Diagnostic>& diagnostics, GraphDecl& out)
+      : options_(options), diags_(diagnostics), out_(out) {}
+
+  void read_main(const YAML::Node& root, const std::string& file) {
+    if (!root.IsMap()) {
+      error(location_of(root, file), "", "a graph file must be a mapping with a 'nodes:' list");
+      return;
+    }
+    check_keys(root, file, "", kGraphKeys, "graph file");
+    if (root["name"]) out_.name = root["name"].as<std::string>("");
+    read_plugins(root, file);
+    read_execution(root["execution"], file);
+    include_stack_.push_back(canonical(file));
+    read_nodes(root["nodes"], file, "", {}, "", location_of(root, file));
+    include_stack_.pop_back();
+  }
+
+  void apply_options() {
+    apply_source_replacement();
+    for (const auto& sink : options_.extra_sinks) add_extra_sink(sink);
+    if (options_.output_jsonl) apply_output(*options_.output_jsonl);
+    for (const auto& o : options_.overrides) apply_override(o);
+    resolve_aliases();
+  }
+
+ private:
+  void error(const SourceLocation& where, const std::string& node, const std::string& msg) {
+    diags_.push_back({where, node, msg});
+  }
+
+  static std::string canonical(const std::string& file) {
+    std::error_code ec;
+    auto p = fs::weakly_canonical(file, ec);
+    return ec ? file : p.string();
+  }
+
+  static std::string resolve_path(const std::string& relative, const std::string& from_file) {
+    fs::path p(relative);
+    if (p.is_absolute()) return p.string();
+    return (fs::path(from_file).parent_path() / p).lexically_normal().string();
+  }
+
+  void check_keys(const YAML::Node& map, const std::string& file, const std::string& node,
+                  const std::vector<std::string>& allowed, const char* what) {
+    for (const auto& kv : map) {
+      const std::string key = kv.first.as<std::string>("");
+      if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+      std::string msg = fmt::format("unknown key '{}' in {}", key, what);
+      const std::string guess = did_you_mean(key, allowed);
+      if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
+      msg += "; valid keys: " + join(allowed);
+      error(location_of(kv.first, file), node, msg);
+    }
+  }
+
+  void read_plugins(const YAML::Node& root, const std::string& file) {
+    const YAML::Node plugins = root["plugins"];
+    if (!plugins) return;
+    if (!plugins.IsSequence()) {
+      error(location_of(plugins, file), "", "'plugins' must be a list of shared-library paths");
+      return;
+    }
+    for (const auto& p : plugins) {
+      const std::string path = resolve_path(p.as<std::string>(""), file);
+      try {
+        load_plugin(path);
+        out_.plugins.push_back(path);
+      } catch (const std::exception& e) {
+        error(location_of(p, file), "", e.what());
+      }
+    }
+  }
+
+  void read_execution(const YAML::Node& exec, const std::string& file) {
+    ExecutionParams params;
+    if (exec) {
+      if (!exec.IsMap()) {
+        error(location_of(exec, file), "", "'execution' must be a mapping");
+        return;
+      }
+      YamlParamReader reader(values_of(exec, file), "", diags_);
+      params.visit(reader);
+      reader.finish();
+    }
+    out_.execution.max_in_flight = params.max_in_flight;
+    out_.execution.policy = params.policy == "latest" ? Policy::kLatest : Policy::kBlock;
+    out_.execution.threads = params.threads;
+  }
+
+  static std::map<std::string, YamlParamReader::Value> values_of(const YAML::Node& map,
+                                                                 const std::string& file) {
+    std::map<std::string, YamlParamReader::Value> values;
+    for (const auto& kv : map)
+      values[kv.first.as<std::string>("")] = {kv.second, location_of(kv.second, file)};
+    return values;
+  }
+
+  // "node/port" (relative to prefix) or "$input" (a module input).
+  bool resolve_ref(const YAML::Node& value, const std::string& file, const std::string& prefix,
+                   const std::map<std::string, Ref>& bindings, const std::string& node_id,
+                   Ref& out) {
+    const SourceLocation where = location_of(value, file);
+    if (!value.IsScalar()) {
+      error(where, node_id, "an input must be written 'node/port' or '$module_input'");
+      return false;
+    }
+    const std::string text = value.Scalar();
+    if (!text.empty() && text[0] == '$') {
+      const std::string name = text.substr(1);
+      auto it = bindings.find(name);
+      if (it == bindings.end()) {
+        std::vector<std::string> names;
+        for (const auto& [n, _] : bindings) names.push_back("$" + n);
+        error(where, node_id,
+              fmt::format("unknown module input '{}'; this module's inputs: {}", text,
+                          names.empty() ? "(none)" : join(names)));
+        return false;
+      }
+      out = it->second;
+      return true;
+    }
+    const auto slash = text.rfind('/');
+    if (slash == std::string::npos || slash == 0 || slash + 1 == text.size()) {
+      error(where, node_id,
+            fmt::format("input reference '{}' must be written 'node/port'", text));
+      return false;
+    }
+    out = Ref{prefix + text.substr(0, slash), text.substr(slash + 1), where, text};
+    return true;
+  }
+
+  std::vector<std::pair<std::string, Ref>> read_inputs(const YAML::Node& inputs,
+                                                       const std::string& file,
+                                                       const std::string& prefix,
+                                                       const std::map<std::string, Ref>& bindings,
+                                                       const std::string& node_id) {
+    std::vector<std::pair<std::string, Ref>> out;
+    if (!inputs) return out;
+    if (!inputs.IsMap()) {
+      error(location_of(inputs, file), node_id, "'inputs' must map port names to 'node/port'");
+      return out;
+    }
+    for (const auto& kv : inputs) {
+      Ref ref;
+      if (resolve_ref(kv.second, file, prefix, bindings, node_id, ref)) {
+        ref.where = location_of(kv.first, file);
+        out.emplace_back(kv.first.as<std::string>(""), ref);
+      }
+    }
+    return out;
+  }
+
+  void read_nodes(const YAML::Node& nodes, const std::string& file, const std::string& prefix,
+                  const std::map<std::string, Ref>& bindings, const std::string& branch,
+                  const SourceLocation& owner) {
+    if (!nodes) {
+      error(owner, "", "missing 'nodes:' list");
+      return;
+    }
+    if (!nodes.IsSequence()) {
+      error(location_of(nodes, file), "", "'nodes' must be a list of node entries");
+      return;
+    }
+    for (const auto& entry : nodes) read_node(entry, file, prefix, bindings, branch);
+  }
+
+  void read_node(const YAML::Node& entry, const std::string& file, const std::string& prefix,
+                 const std::map<std::string, Ref>& bindings, const std::string& branch) {
+    const SourceLocation where = location_of(entry, file);
+    if (!entry.IsMap()) {
+      error(where, "", "a node entry must be a mapping with 'id' and 'type' (or 'module')");
+      return;
+    }
+    const YAML::Node id_node = entry["id"];
+    if (!id_node || !id_node.IsScalar()) {
+      error(where, "", "node entry without 'id'");
+      return;
+    }
+    const std::string local_id = id_node.Scalar();
+    const std::string id = prefix + local_id;
+    check_keys(entry, file, id, kNodeKeys, "node entry");
+    if (!valid_id(local_id)) {
+      error(location_of(id_node, file), id,
+            "node ids may use letters, digits, '_' and '-' only ('/' namespaces modules)");
+      return;
+    }
+    if (!seen_ids_.insert(id).second) {
+      error(location_of(id_node, file), id, "duplicate node id '" + id + "'");
+      return;
+    }
+    if (entry["module"]) {
+      if (entry["type"]) error(where, id, "a node entry has either 'type' or 'module', not both");
+      include_module(entry["module"], file, prefix, bindings, branch, id, entry["inputs"]);
+      return;
+    }
+    const YAML::Node type = entry["type"];
+    if (!type || !type.IsScalar()) {
+      error(where, id, "node entry without 'type' (or 'module')");
+      return;
+    }
+    NodeDecl decl;
+    decl.id = id;
+    decl.type = type.Scalar();
+    decl.where = where;
+    decl.type_where = location_of(type, file);
+    decl.branch = branch;
+    if (const YAML::Node params = entry["params"]) {
+      if (params.IsMap()) {
+        decl.params = values_of(params, file);
+      } else if (!params.IsNull()) {
+        error(location_of(params, file), id, "'params' must be a mapping");
+      }
+    }
+    decl.inputs = read_inputs(entry["inputs"], file, prefix, bindings, id);
+    const bool is_gate = decl.type == gate_type_name();
+    // The gate is declared before the nodes of its mode subgraphs.
+    out_.nodes.push_back(std::move(decl));
+    const std::size_t index = out_.nodes.size() - 1;
+    if (const YAML::Node modes = entry["modes"]) {
+      if (!is_gate) {
+        error(location_of(modes, file), id, "only a 'mode_gate' node takes 'modes'");
+      } else {
+        std::vector<ModeDecl> parsed = read_modes(modes, file, prefix, bindings, id);
+        out_.nodes[index].modes = std::move(parsed);
+      }
+    } else if (is_gate) {
+      error(where, id, "a mode_gate needs a 'modes:' mapping");
+    }
+  }
+
+  std::vector<ModeDecl> read_modes(const YAML::Node& modes, const std::string& file,
+                                   const std::string& prefix,
+                                   const std::map<std::string, Ref>& bindings,
+                                   const std::string& gate_id) {
+    std::vector<ModeDecl> out;
+    if (!modes.IsMap()) {
+      error(location_of(modes, file), gate_id, "'modes' must map mode names to their settings");
+      return out;
+    }
+    for (const auto& kv : modes) {
+      ModeDecl mode;
+      mode.name = kv.first.as<std::string>("");
+      mode.where = location_of(kv.first, file);
+      const YAML::Node body = kv.second;
+      if (!valid_id(mode.name) || mode.name == "none") {
+        error(mode.where, gate_id,
+              fmt::format("invalid mode name '{}' (letters, digits, '_', '-'; not 'none')",
+                          mode.name));
+        continue;
+      }
+      mode.rule = mode.name;
+      if (body && body.IsMap()) {
+        check_keys(body, file, gate_id, kModeKeys, "mode entry");
+        if (body["rule"]) mode.rule = body["rule"].as<std::string>("");
+        if (body["params"] && body["params"].IsMap()) mode.params = values_of(body["params"], file);
+        if (body["subgraph"]) {
+          if (!seen_ids_.insert(prefix + mode.name).second) {
+            error(mode.where, gate_id,
+                  "mode '" + mode.name + "' clashes with a node id of the same name");
+          } else {
+            include_module(body["subgraph"], file, prefix, bindings, mode.name,
+                           prefix + mode.name, body["inputs"]);
+          }
+        }
+      } else if (body && !body.IsNull()) {
+        error(location_of(body, file), gate_id, "a mode entry must be a mapping");
+      }
+      out.push_back(std::move(mode));
+    }
+    return out;
+  }
+
+  void include_module(const YAML::Node& module_path, const std::string& file,
+                      const std::string& prefix, const std::map<std::string, Ref>& bindings,
+                      const std::string& branch, const std::string& instance_id,
+                      const YAML::Node& inputs) {
+    const SourceLocation where = location_of(module_path, file);
+    const std::string path = resolve_path(module_path.as<std::string>(""), file);
+    if (!fs::exists(path)) {
+      error(where, instance_id,
+            fmt::format("subgraph file '{}' not found (resolved to {})",
+                        module_path.as<std::string>(""), path));
+      return;
+    }
+    const std::string key = canonical(path);
+    if (std::find(include_stack_.begin(), include_stack_.end(), key) != include_stack_.end()) {
+      error(where, instance_id, "subgraph '" + path + "' includes itself");
+      return;
+    }
+    YAML::Node root;
+    try {
+      root = YAML::LoadFile(path);
+    } catch (const YAML::ParserException& e) {
+      error(SourceLocation{path, e.mark.line + 1, e.mark.column + 1}, instance_id,
+            "YAML syntax error: " + e.msg);
+      return;
+    } catch (const std::exception& e) {
+      error(where, instance_id, std::string("cannot read subgraph: ") + e.what());
+      return;
+    }
+    if (!root.IsMap()) {
+      error(SourceLocation{path, 1, 1}, instance_id, "a subgraph file must be a mapping");
+      return;
+    }
+    check_keys(root, path, instance_id, kModuleKeys, "subgraph file");
+    read_plugins(root, path);
+
+    // Bind the module's declared inputs to the includer's references.
+    std::map<std::string, Ref> inner;
+    std::map<std::string, std::string> declared;
+    if (const YAML::Node decl = root["inputs"]) {
+      for (const auto& kv : decl) declared[kv.first.as<std::string>("")] = kv.second.as<std::string>("");
+    }
+    for (auto& [name, ref] : read_inputs(inputs, file, prefix, bindings, instance_id)) {
+      if (!declared.count(name)) {
+        std::vector<std::string> names;
+        for (const auto& [n, _] : declared) names.push_back(n);
+        error(ref.where, instance_id,
+              fmt::format("subgraph {} has no input '{}'; its inputs: {}", path, name,
+                          names.empty() ? "(none)" : join(names)));
+        continue;
+      }
+      out_.module_inputs.push_back({instance_id, name, declared[name], ref});
+      inner[name] = ref;
+    }
+    for (const auto& [name, type] : declared) {
+      if (!inner.count(name))
+        error(where, instance_id,
+              fmt::format("subgraph input '{}' ({}) is not bound; add it under 'inputs:'", name,
+                          type));
+    }
+    include_stack_.push_back(key);
+    const std::string inner_prefix = instance_id + "/";
+    read_nodes(root["nodes"], path, inner_prefix, inner, branch, SourceLocation{path, 1, 1});
+    include_stack_.pop_back();
+    if (const YAML::Node outs = root["outputs"]) {
+      for (const auto& kv : outs) {
+        Ref ref;
+        if (resolve_ref(kv.second, path, inner_prefix, inner, instance_id, ref))
+          out_.aliases[{instance_id, kv.first.as<std::string>("")}] = ref;
+      }
+    }
+  }
+
+  NodeDecl* find(const std::string& id) {
+    for (auto& n : out_.nodes)
+      if (n.id == id) return &n;
+    return nullptr;
+  }
+
+  std::vector<std::string> ids() const {
+    std::vector<std::string> out;
+    for (const auto& n : out_.nodes) out.push_back(n.id);
+    return out;
+  }
+
+  void apply_override(const Override& o) {
+    const SourceLocation where{"--set " + o.text, 0, 0};
+    NodeDecl* decl = find(o.node);
+    if (decl == nullptr) {
+      std::string msg = "no node '" + o.node + "' in the graph";
+      const std::string guess = did_you_mean(o.node, ids());
+      if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
+      error(where, "", msg + "; nodes: " + join(ids()));
+      return;
+    }
+    YAML::Node value;
+    try {
+      value = YAML::Load(o.value);
+    } catch (const YAML::Exception& e) {
+      error(where, o.node, "value is not valid YAML: " + e.msg);
+      return;
+    }
+    const auto dot = o.param.find('.');
+    if (decl->type == gate_type_name() && dot != std::string::npos) {
+      const std::string mode = o.param.substr(0, dot);
+      for (auto& m : decl->modes) {
+        if (m.name == mode) {
+          m.params[o.param.substr(dot + 1)] = {value, where};
+          return;
+        }
+      }
+      error(where, o.node, "the gate has no mode '" + mode + "'");
+      return;
+    }
+    decl->params[o.param] = {value, where};
+  }
+
+  void apply_source_replacement() {
+    if (!options_.source_type) return;
+    const SourceLocation where{"--input", 0, 0};
+    for (auto& n : out_.nodes) {
+      const NodeType* t = Registry::instance().node(n.type);
+      if (t == nullptr || t->spec.kind() != NodeKind::kSource) continue;
+      n.type = *options_.source_type;
+      n.params.clear();
+      n.type_where = where;
+      try {
+        const YAML::Node params = YAML::Load(options_.source_params_yaml);
+        if (params.IsMap())
+          for (const auto& kv : params)
+            n.params[kv.first.as<std::string>("")] = {kv.second, where};
+      } catch (const YAML::Exception& e) {
+        error(where, n.id, "bad reader parameters: " + e.msg);
+      }
+      return;
+    }
+    error(where, "", "the graph has no source node to replace");
+  }
+
+  void add_extra_sink(const LoadOptions::ExtraSink& sink) {
+    NodeDecl decl;
+    decl.id = sink.id;
+    decl.type = sink.type;
+    decl.where = decl.type_where = SourceLocation{"<command line>", 0, 0};
+    if (!seen_ids_.insert(decl.id).second) {
+      error(decl.where, decl.id, "duplicate node id '" + decl.id + "'");
+      return;
+    }
+    try {
+      const YAML::Node params = YAML::Load(sink.params_yaml);
+      if (params.IsMap())
+        for (const auto& kv : params)
+          decl.params[kv.first.as<std::string>("")] = {kv.second, decl.where};
+    } catch (const YAML::Exception& e) {
+      error(decl.where, decl.id, "bad sink parameters: " + e.msg);
+    }
+    out_.nodes.push_back(std::move(decl));
+  }
+
+  void apply_output(const std::string& path) {
+    const SourceLocation where{"--output", 0, 0};
+    bool found = false;
+    for (auto& n : out_.nodes) {
+      if (n.type != "jsonl_sink") continue;
+      n.params["path"] = {YAML::Node(path), where};
+      found = true;
+    }
+    if (!found) {
+      YAML::Node params;
+      params["path"] = path;
+      add_extra_sink({"output", "jsonl_sink", YAML::Dump(params)});
+    }
+  }
+
+  // Module outputs are aliases of inner ports; nested modules chain them.
+  void resolve(Ref& ref) {
+    for (int depth = 0; depth < 64; ++depth) {
+      auto it = out_.aliases.find({ref.node, ref.port});
+      if (it == out_.aliases.end()) return;
+      ref.node = it->second.node;
+      ref.port = it->second.port;
+    }
+  }
+  void resolve_aliases() {
+    for (auto& n : out_.nodes)
+      for (auto& [_, ref] : n.inputs) resolve(ref);
+    for (auto& m : out_.module_inputs) resolve(m.bound);
+  }
+
+  const LoadOptions& options_;
+  std::vector<Diagnostic>& diags_;
+  GraphDecl& out_;
+  std::set<std::string> seen_ids_;
+  std::vector<std::string> include_stack_;
+};
+
+}  // namespace
+
+GraphDecl read_graph(const YAML::Node& root, const std::string& file, const LoadOptions& options,
+                     std::vector<Diagnostic>& diagnostics) {
+  GraphDecl out;
+  out.file = file;
+  Reader reader(options, diagnostics, out);
+  reader.read_main(root, file);
+  reader.apply_options();
+  return out;
+}
+
+}  // namespace graspflow::detail
+
+namespace graspflow {
+
+Override Override::parse(const std::string& text) {
+  const auto eq = text.find('=');
+  const auto dot = text.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq || dot == 0 ||
+      dot + 1 == eq)
+    throw std::invalid_argument("--set '" + text + "': expected NODE.PARAM=VALUE");
+  return Override{text.substr(0, dot), text.substr(dot + 1, eq - dot - 1), text.substr(eq + 1),
+                  text};
+}
+
+}  // namespace graspflow

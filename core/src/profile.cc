@@ -1,0 +1,113 @@
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "graspflow/profile.h"
+
+namespace graspflow {
+
+LatencyStats LatencyStats::from_samples(std::vector<double> s) {
+  LatencyStats out;
+  out.count = s.size();
+  if (s.empty()) return out;
+  std::sort(s.begin(), s.end());
+  double sum = 0;
+  for (double v : s) sum += v;
+  out.mean_ms = sum / static_cast<double>(s.size());
+  // Nearest-rank percentile.
+  auto pct = [&](double p) {
+    const auto rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(s.size())));
+    return s[std::clamp<std::size_t>(rank, 1, s.size()) - 1];
+  };
+  out.p50_ms = pct(0.50);
+  out.p95_ms = pct(0.95);
+  out.p99_ms = pct(0.99);
+  out.max_ms = s.back();
+  return out;
+}
+
+std::string RunReport::table() const {
+  std::string out = fmt::format(
+      "frames {}  processed {}  gated {}  dropped {}  failed {}  |  {:.3f} s  {:.1f} frames/s  "
+      "|  {} threads, policy {}, max_in_flight {}\n",
+      frames, processed, gated, dropped, failed, wall_s, fps, threads, policy, max_in_flight);
+  out += fmt::format("frame latency ms: mean {:.3f}  p50 {:.3f}  p95 {:.3f}  p99 {:.3f}  max {:.3f}\n\n",
+                     frame_latency.mean_ms, frame_latency.p50_ms, frame_latency.p95_ms,
+                     frame_latency.p99_ms, frame_latency.max_ms);
+  std::size_t w = 4;
+  for (const auto& n : nodes) w = std::max(w, n.id.size());
+  out += fmt::format("{:<{}}  {:<12} {:>7} {:>6} {:>6} {:>8} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}\n",
+                     "node", w, "mode", "calls", "fail", "skip", "avoided", "mean ms", "p50 ms",
+                     "p95 ms", "p99 ms", "max ms", "wait ms");
+  // "avoided": frames on which the gate routed elsewhere, so the node did no work.
+  for (const auto& n : nodes) {
+    out += fmt::format(
+        "{:<{}}  {:<12} {:>7} {:>6} {:>6} {:>8} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} {:>9.4f} "
+        "{:>9.4f}\n",
+        n.id, w, n.mode.empty() ? "-" : n.mode, n.calls, n.failures, n.skipped, n.not_invoked,
+        n.latency.mean_ms, n.latency.p50_ms, n.latency.p95_ms, n.latency.p99_ms,
+        n.latency.max_ms, n.queue_wait.mean_ms);
+  }
+  if (!modes.empty()) {
+    out += fmt::format("\n{:<12} {:>7} {:>12} {:>12} {:>11} {:>11}\n", "mode", "frames",
+                       "invocations", "avoided", "mean ms", "p95 ms");
+    for (const auto& m : modes)
+      out += fmt::format("{:<12} {:>7} {:>12} {:>12} {:>11.4f} {:>11.4f}\n", m.name, m.frames,
+                         m.invocations, m.avoided, m.frame_latency.mean_ms,
+                         m.frame_latency.p95_ms);
+  }
+  return out;
+}
+
+namespace {
+nlohmann::json stats_json(const LatencyStats& s) {
+  return {{"count", s.count}, {"mean_ms", s.mean_ms}, {"p50_ms", s.p50_ms},
+          {"p95_ms", s.p95_ms}, {"p99_ms", s.p99_ms}, {"max_ms", s.max_ms}};
+}
+}  // namespace
+
+std::string RunReport::json() const {
+  nlohmann::json j;
+  j["frames"] = frames;
+  j["outcomes"] = {{"processed", processed}, {"gated", gated}, {"dropped", dropped},
+                   {"failed", failed}};
+  j["wall_s"] = wall_s;
+  j["fps"] = fps;
+  j["threads"] = threads;
+  j["policy"] = policy;
+  j["max_in_flight"] = max_in_flight;
+  j["frame_latency"] = stats_json(frame_latency);
+  j["nodes"] = nlohmann::json::array();
+  for (const auto& n : nodes)
+    j["nodes"].push_back({{"id", n.id}, {"type", n.type}, {"mode", n.mode}, {"calls", n.calls},
+                          {"failures", n.failures}, {"skipped", n.skipped},
+                          {"not_invoked", n.not_invoked}, {"latency", stats_json(n.latency)},
+                          {"queue_wait", stats_json(n.queue_wait)}});
+  j["modes"] = nlohmann::json::array();
+  for (const auto& m : modes)
+    j["modes"].push_back({{"name", m.name}, {"frames", m.frames}, {"invocations", m.invocations},
+                          {"avoided", m.avoided}, {"frame_latency", stats_json(m.frame_latency)}});
+  return j.dump(2);
+}
+
+std::string RunReport::trace_json() const {
+  nlohmann::json events = nlohmann::json::array();
+  for (std::size_t t = 0; t < tracks.size(); ++t) {
+    events.push_back({{"name", "thread_name"}, {"ph", "M"}, {"pid", 1}, {"tid", t},
+                      {"args", {{"name", tracks[t]}}}});
+    events.push_back({{"name", "thread_sort_index"}, {"ph", "M"}, {"pid", 1}, {"tid", t},
+                      {"args", {{"sort_index", t}}}});
+  }
+  for (const auto& s : spans)
+    events.push_back({{"name", s.name}, {"cat", s.track == 0 ? "frame" : "node"}, {"ph", "X"},
+                      {"pid", 1}, {"tid", s.track}, {"ts", s.start_us}, {"dur", s.dur_us},
+                      {"args", {{"frame", s.frame}}}});
+  nlohmann::json j;
+  j["traceEvents"] = std::move(events);
+  j["displayTimeUnit"] = "ms";
+  return j.dump();
+}
+
+}  // namespace graspflow

@@ -1,0 +1,104 @@
+#include "graspflow/registry.h"
+
+#include <dlfcn.h>
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <set>
+#include <stdexcept>
+
+#include "graspflow/graph.h"
+
+namespace graspflow {
+
+Registry& Registry::instance() {
+  static Registry registry;
+  return registry;
+}
+
+void Registry::add_node(NodeType type) {
+  std::lock_guard lock(mutex_);
+  type.origin = origin_;
+  const std::string name = type.spec.type();
+  if (nodes_.count(name)) {
+    spdlog::warn("node type '{}' from {} registered again; keeping the first ({})", name, origin_,
+                 nodes_.at(name).origin);
+    return;
+  }
+  nodes_.emplace(name, std::move(type));
+}
+
+void Registry::add_mode(ModeType type) {
+  std::lock_guard lock(mutex_);
+  type.origin = origin_;
+  const std::string name = type.spec.name();
+  if (modes_.count(name)) {
+    spdlog::warn("mode '{}' from {} registered again; keeping the first ({})", name, origin_,
+                 modes_.at(name).origin);
+    return;
+  }
+  modes_.emplace(name, std::move(type));
+}
+
+const NodeType* Registry::node(const std::string& name) const {
+  std::lock_guard lock(mutex_);
+  auto it = nodes_.find(name);
+  return it == nodes_.end() ? nullptr : &it->second;
+}
+
+const ModeType* Registry::mode(const std::string& name) const {
+  std::lock_guard lock(mutex_);
+  auto it = modes_.find(name);
+  return it == modes_.end() ? nullptr : &it->second;
+}
+
+std::vector<std::string> Registry::node_names() const {
+  std::lock_guard lock(mutex_);
+  std::vector<std::string> out;
+  for (const auto& [name, _] : nodes_) out.push_back(name);
+  return out;
+}
+
+std::vector<std::string> Registry::mode_names() const {
+  std::lock_guard lock(mutex_);
+  std::vector<std::string> out;
+  for (const auto& [name, _] : modes_) out.push_back(name);
+  return out;
+}
+
+void Registry::set_origin(std::string origin) {
+  std::lock_guard lock(mutex_);
+  origin_ = std::move(origin);
+}
+
+std::optional<std::string> reader_for(const std::string& path) {
+  const Registry& reg = Registry::instance();
+  for (const auto& name : reg.node_names()) {
+    const NodeType* t = reg.node(name);
+    if (t->spec.kind() == NodeKind::kSource && t->accepts_input && t->accepts_input(path))
+      return name;
+  }
+  return std::nullopt;
+}
+
+void load_plugin(const std::string& path) {
+  static std::mutex mutex;
+  static std::set<std::string> loaded;  // dlopen handles are kept for the process lifetime
+  std::lock_guard lock(mutex);
+  std::error_code ec;
+  const std::string canonical = std::filesystem::weakly_canonical(path, ec).string();
+  if (loaded.count(canonical)) return;
+  if (!std::filesystem::exists(canonical))
+    throw std::runtime_error("plug-in file not found: " + path);
+  Registry::instance().set_origin(canonical);
+  void* handle = dlopen(canonical.c_str(), RTLD_NOW | RTLD_GLOBAL);
+  Registry::instance().set_origin("builtin");
+  if (handle == nullptr) {
+    const char* why = dlerror();
+    throw std::runtime_error("cannot load plug-in " + path + ": " + (why ? why : "unknown error"));
+  }
+  loaded.insert(canonical);
+  spdlog::debug("loaded plug-in {}", canonical);
+}
+
+}  // namespace graspflow

@@ -1,0 +1,23 @@
+# graspflow_nodes: the built-in node types and mode rules. Shared, so their
+# static registrars run when the library is loaded.
+add_library(graspflow_nodes SHARED
+  builtin.cc
+  demo/scalar_band_mode.cc
+  demo/scalar_nodes.cc
+  sinks/result_sinks.cc)
+add_library(graspflow::nodes ALIAS graspflow_nodes)
+graspflow_target_options(graspflow_nodes)
+target_include_directories(graspflow_nodes PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes>)
+target_link_libraries(graspflow_nodes
+  PUBLIC graspflow_core
+  PRIVATE spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json)
+set_target_properties(graspflow_nodes PROPERTIES
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+install(TARGETS graspflow_nodes EXPORT graspflowTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES builtin.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes)
+install(FILES demo/scalar_nodes.h demo/scalar_band_mode.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes/demo)
+install(FILES sinks/result_sinks.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes/sinks)
