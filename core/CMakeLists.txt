@@ -19,7 +19,7 @@ target_include_directories(graspflow_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(graspflow_core
   PRIVATE fmt::fmt TBB::tbb yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
-set_target_properties(graspflow_core PROPERTIES OUTPUT_NAME graspflow_core
+set_target_properties(graspflow_core PROPERTIES OUTPUT_NAME graspflow_core EXPORT_NAME core
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 install(TARGETS graspflow_core EXPORT graspflowTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

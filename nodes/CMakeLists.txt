@@ -13,7 +13,7 @@ target_include_directories(graspflow_nodes PUBLIC
 target_link_libraries(graspflow_nodes
   PUBLIC graspflow_core
   PRIVATE spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json)
-set_target_properties(graspflow_nodes PROPERTIES
+set_target_properties(graspflow_nodes PROPERTIES EXPORT_NAME nodes
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 install(TARGETS graspflow_nodes EXPORT graspflowTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

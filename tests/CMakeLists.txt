@@ -1,1 +1,40 @@
+include(GoogleTest)
 
+add_executable(graspflow_tests
+  cli_test.cc
+  executor_test.cc
+  nodes_test.cc
+  params_test.cc
+  validation_test.cc)
+graspflow_target_options(graspflow_tests)
+target_link_libraries(graspflow_tests PRIVATE graspflow_core graspflow_nodes GTest::gtest_main
+                      GTest::gmock nlohmann_json::nlohmann_json)
+target_include_directories(graspflow_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(graspflow_tests PRIVATE
+  GRASPFLOW_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  GRASPFLOW_CLI="$<TARGET_FILE:graspflow>")
+add_dependencies(graspflow_tests graspflow)
+gtest_discover_tests(graspflow_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# The out-of-tree plug-in example, built against the *installed* package.
+set(example_prefix ${CMAKE_BINARY_DIR}/_install)
+set(example_build ${CMAKE_BINARY_DIR}/_example_plugin)
+add_test(NAME example_plugin_build
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DPREFIX=${example_prefix}
+          -DEXAMPLE_SRC=${PROJECT_SOURCE_DIR}/examples/plugin -DEXAMPLE_BUILD=${example_build}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/build_example_plugin.cmake)
+set_tests_properties(example_plugin_build PROPERTIES FIXTURES_SETUP example_plugin TIMEOUT 600)
+
+add_executable(graspflow_plugin_tests plugin_test.cc)
+graspflow_target_options(graspflow_plugin_tests)
+target_link_libraries(graspflow_plugin_tests PRIVATE graspflow_core graspflow_nodes
+                      GTest::gtest_main GTest::gmock)
+target_include_directories(graspflow_plugin_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(graspflow_plugin_tests PRIVATE
+  GRASPFLOW_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  GRASPFLOW_EXAMPLE_PLUGIN="${example_build}/libgraspflow_example_plugin.so"
+  GRASPFLOW_EXAMPLE_DIR="${PROJECT_SOURCE_DIR}/examples/plugin"
+  GRASPFLOW_CLI="$<TARGET_FILE:graspflow>")
+gtest_discover_tests(graspflow_plugin_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES FIXTURES_REQUIRED example_plugin TIMEOUT 120)

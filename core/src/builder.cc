@@ -223,10 +223,14 @@ class Builder {
     return it->second;
   }
 
-  void add_edge(int node, int pred, int gate_port) {
-    auto& preds = g_.nodes[node].preds;
-    const Edge e{pred, gate_port};
-    if (std::find(preds.begin(), preds.end(), e) == preds.end()) preds.push_back(e);
+  void add_edge(int node, int pred, int gate_port, bool required) {
+    for (Edge& e : g_.nodes[node].preds) {
+      if (e.pred == pred && e.gate_port == gate_port) {
+        e.required |= required;
+        return;
+      }
+    }
+    g_.nodes[node].preds.push_back(Edge{pred, gate_port, required});
   }
 
   void bind_inputs() {
@@ -269,7 +273,8 @@ class Builder {
         }
         for (auto& b : n.binding.inputs)
           if (b.name == port_name) b.slot = slot;
-        if (n.spec->kind() != NodeKind::kSink) add_edge(static_cast<int>(i), producer, gate_port);
+        if (n.spec->kind() != NodeKind::kSink)
+          add_edge(static_cast<int>(i), producer, gate_port, in->required);
         n.input_refs.push_back({port_name, producer, gate_port});
       }
       for (const PortSpec& p : n.spec->inputs()) {
@@ -333,14 +338,14 @@ class Builder {
       const RtNode& gate = g_.nodes[g_.gate];
       for (std::size_t k = 0; k < gate.binding.outputs.size(); ++k)
         if (gate.binding.outputs[k].name == n.branch)
-          add_edge(static_cast<int>(i), g_.gate, static_cast<int>(k));
+          add_edge(static_cast<int>(i), g_.gate, static_cast<int>(k), true);
     }
     // Nodes without inputs start from the source.
     for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
       RtNode& n = g_.nodes[i];
       if (!n.spec || static_cast<int>(i) == g_.source) continue;
       if (n.spec->kind() == NodeKind::kSink) continue;
-      if (n.preds.empty() && g_.source >= 0) add_edge(static_cast<int>(i), g_.source, -1);
+      if (n.preds.empty() && g_.source >= 0) add_edge(static_cast<int>(i), g_.source, -1, true);
     }
   }
 
@@ -407,19 +412,28 @@ class Builder {
       node.active.assign(choices, 1);
       node.dyn_pending.assign(choices, 0);
     }
+    // A gated node runs for choice c when c is its home (its mode subgraph, or
+    // any choice outside subgraphs) and every required input is produced.
     for (int c = 0; c < choices; ++c) {
-      const int gate_port = c;  // gate outputs: modes in order, then "none"
       for (int n : g_.topo) {
         RtNode& node = g_.nodes[n];
         if (!node.gated) continue;
+        bool active = node.branch.empty() || node.branch == g_.choice_name(c);
         int dyn = 0;
         for (const Edge& e : node.preds) {
-          if (e.pred == g_.gate) dyn += (e.gate_port == gate_port);
-          else if (g_.nodes[e.pred].gated) dyn += g_.nodes[e.pred].active[c];
+          bool edge_active = true;
+          if (e.pred == g_.gate) {
+            edge_active = e.gate_port == c;
+            dyn += edge_active;
+          } else if (g_.nodes[e.pred].gated) {
+            edge_active = g_.nodes[e.pred].active[c];
+            dyn += edge_active;
+          }
+          if (e.required && !edge_active) active = false;
         }
-        node.dyn_pending[c] = dyn;
-        node.active[c] = dyn > 0;
-        if (node.active[c]) ++g_.active_count[c];
+        node.active[c] = active;
+        node.dyn_pending[c] = active ? dyn : 0;
+        if (active) ++g_.active_count[c];
       }
     }
     for (int n = 0; n < count; ++n) {
@@ -435,31 +449,23 @@ class Builder {
     check_gated_required_inputs();
   }
 
-  // A required input must be produced whenever its consumer runs.
+  // A gated node must run for at least one choice, else it is dead code.
   void check_gated_required_inputs() {
-    std::vector<std::string> choice_names;
-    for (int c = 0; c < g_.choices; ++c) choice_names.push_back(g_.choice_name(c));
-    for (std::size_t i = 0; i < g_.nodes.size(); ++i) {
-      const RtNode& n = g_.nodes[i];
+    for (const RtNode& n : g_.nodes) {
       if (!n.gated || n.spec->kind() == NodeKind::kSink) continue;
+      if (std::find(n.active.begin(), n.active.end(), 1) != n.active.end()) continue;
+      std::string why;
       for (const InputRef& in : n.input_refs) {
-        const PortSpec* spec = find_port(n.spec->inputs(), in.port);
-        if (spec == nullptr || !spec->required) continue;
-        for (int c = 0; c < g_.choices; ++c) {
-          if (!n.active[c]) continue;
-          const RtNode& p = g_.nodes[in.producer];
-          const bool produced = in.producer == g_.gate ? in.gate_port == c
-                                                        : (!p.gated || p.active[c]);
-          if (!produced) {
-            error(n.where, n.id,
-                  fmt::format("required input '{}' comes from '{}', which does not run when "
-                              "the gate chooses '{}'; make the input optional or move the "
-                              "node into that branch",
-                              in.port, p.id, choice_names[c]));
-            break;
-          }
-        }
+        const RtNode& p = g_.nodes[in.producer];
+        if (!p.branch.empty() && p.branch != n.branch)
+          why = fmt::format("input '{}' comes from '{}' (mode '{}')", in.port, p.id, p.branch);
       }
+      error(n.where, n.id,
+            fmt::format("node never runs: it {}, but {}; make that input optional or move the "
+                        "node",
+                        n.branch.empty() ? "is outside mode subgraphs"
+                                         : "belongs to mode '" + n.branch + "'",
+                        why.empty() ? "a required input is never produced" : why));
     }
   }
 

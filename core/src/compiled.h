@@ -41,8 +41,8 @@ class GateNode final : public Node {
 
 struct Edge {
   int pred = -1;
-  int gate_port = -1;  ///< output index when pred is the gate, else -1
-  bool operator==(const Edge&) const = default;
+  int gate_port = -1;     ///< output index when pred is the gate, else -1
+  bool required = true;   ///< feeds a required input (or is a branch-membership edge)
 };
 
 struct InputRef {

@@ -336,12 +336,16 @@ class Executor {
           GateDecision{g_.choice_name(c), choice, choice < 0 ? 0.0 : t->confidence});
     }
     // Tell the chosen branch how many arrivals to expect, then release it.
-    for (int m : g_.gated_nodes) {
-      if (g_.nodes[m].active[c]) t->pending[m].fetch_add(g_.nodes[m].dyn_pending[c] - 1);
-    }
     t->outstanding.fetch_add(g_.active_count[c] - 1);
+    std::vector<int> ready;  // active nodes no gated predecessor will trigger
+    for (int m : g_.gated_nodes) {
+      if (!g_.nodes[m].active[c]) continue;
+      const int delta = g_.nodes[m].dyn_pending[c] - 1;
+      if (t->pending[m].fetch_add(delta) + delta == 0) ready.push_back(m);
+    }
     tm.end_ns = now_ns();
     gate_ports_[c]->try_put(t);
+    for (int m : ready) bodies_[m]->try_put(t);
     node_done(t);
   }
 

@@ -55,6 +55,7 @@ void ScalarSourceNode::Params::visit(ParamVisitor& v) {
   v.field("frame_hz", frame_hz, "frame rate: stamps are frame / frame_hz",
           Limits::range(0.001, 1e6));
   v.field("realtime", realtime, "pace frames to frame_hz like a live camera");
+  v.field("fail_frames", fail_frames, "frame numbers whose pull throws (fault injection)");
 }
 
 NodeSpec ScalarSourceNode::spec() {
@@ -84,6 +85,10 @@ bool ScalarSourceNode::pull(Context& ctx) {
     const auto wait = due - steady_ns();
     if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
   }
+  ctx.set_stamp(static_cast<double>(i) / params_.frame_hz);
+  for (double f : params_.fail_frames)
+    if (static_cast<std::uint64_t>(f) == i)
+      throw NodeError("injected source fault at frame " + std::to_string(i));
   double value;
   if (!params_.values.empty()) {
     value = params_.values[i];
@@ -92,7 +97,6 @@ bool ScalarSourceNode::pull(Context& ctx) {
     if (params_.noise_std > 0)
       value += std::normal_distribution<double>(0.0, params_.noise_std)(rng_);
   }
-  ctx.set_stamp(static_cast<double>(i) / params_.frame_hz);
   ctx.put(kValue, Scalar{value});
   return true;
 }

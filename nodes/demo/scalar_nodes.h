@@ -52,6 +52,7 @@ class ScalarSourceNode final : public SourceNode {
     std::int64_t seed = 1;
     double frame_hz = 60.0;
     bool realtime = false;
+    std::vector<double> fail_frames;  ///< frames whose pull throws (fault injection)
     void visit(ParamVisitor& v);
   };
   static NodeSpec spec();

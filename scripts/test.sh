@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Sets up, builds and runs every test: once in a normal build, once under
+# AddressSanitizer + UndefinedBehaviorSanitizer.
+#
+#   bash scripts/test.sh            # both passes
+#   SKIP_SANITIZERS=1 bash scripts/test.sh   # normal build only
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs=$(nproc)
+
+bash scripts/setup.sh build
+ctest --test-dir build --output-on-failure --parallel "$jobs"
+
+if [ "${SKIP_SANITIZERS:-0}" != "1" ]; then
+  bash scripts/setup.sh build-asan -DCMAKE_BUILD_TYPE=Debug -DGRASPFLOW_SANITIZE=ON \
+    -DGRASPFLOW_BUILD_BENCH=OFF
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    ctest --test-dir build-asan --output-on-failure --parallel "$jobs"
+fi

@@ -1,0 +1,134 @@
+// The `graspflow` command line: subcommands, files written, exit codes.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = -1;
+  std::string out;  // stdout and stderr
+};
+
+Result cli(const std::string& args) {
+  const std::string cmd = std::string(GRASPFLOW_CLI) + " " + args + " 2>&1";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), pipe) != nullptr) r.out += buf.data();
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+fs::path temp_dir(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("graspflow_cli_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+const std::string kDemo = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/demo.yaml";
+
+TEST(Cli, RunWritesResultsProfileAndTrace) {
+  const auto dir = temp_dir("run");
+  const auto r = cli("run " + kDemo + " --frames 120 --output " + (dir / "r.jsonl").string() +
+                     " --profile " + (dir / "p.json").string() + " --trace " +
+                     (dir / "t.json").string() + " --set source.seed=3 --log-level warn");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("frames 120"));
+  EXPECT_THAT(r.out, HasSubstr("high/analyse"));
+  std::ifstream jsonl(dir / "r.jsonl");
+  std::string line;
+  std::uint64_t frame = 0;
+  while (std::getline(jsonl, line)) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_EQ(j["frame"], frame++);
+    for (const char* key : {"stamp", "mode", "outcome", "confidence", "plane", "objects",
+                            "target", "latency_ms"})
+      EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(frame, 120u);
+  std::ifstream profile(dir / "p.json");
+  const auto p = nlohmann::json::parse(profile);
+  EXPECT_EQ(p["frames"], 120);
+  EXPECT_EQ(p["modes"].size(), 3u);
+  std::ifstream trace(dir / "t.json");
+  const auto t = nlohmann::json::parse(trace);
+  EXPECT_GT(t["traceEvents"].size(), 120u);
+}
+
+TEST(Cli, ValidateReportsEveryErrorAndExits2) {
+  const auto dir = temp_dir("validate");
+  std::ofstream(dir / "bad.yaml") << "nodes:\n"
+                                     "  - {id: source, type: scalar_source, params: {count: -1}}\n"
+                                     "  - {id: s, type: scael, inputs: {in: source/value}}\n";
+  const auto r = cli("validate " + (dir / "bad.yaml").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("bad.yaml:2:"));
+  EXPECT_THAT(r.out, HasSubstr("bad.yaml:3:"));
+  EXPECT_THAT(r.out, HasSubstr("2 errors"));
+  const auto ok = cli("validate " + kDemo);
+  EXPECT_EQ(ok.code, 0) << ok.out;
+}
+
+TEST(Cli, RunOfAnInvalidGraphExits2) {
+  EXPECT_EQ(cli("run /no/such/graph.yaml").code, 2);
+  EXPECT_EQ(cli("run " + kDemo + " --set nosuch.x=1").code, 2);
+  EXPECT_EQ(cli("run " + kDemo + " --set malformed").code, 2);
+  const auto r = cli("run " + kDemo + " --input /no/reader/for/this.xyz");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("no registered reader"));
+}
+
+TEST(Cli, BadUsageExits2) {
+  EXPECT_EQ(cli("").code, 2);
+  EXPECT_EQ(cli("frobnicate").code, 2);
+  EXPECT_EQ(cli("run " + kDemo + " --frames -3").code, 2);
+}
+
+TEST(Cli, NodesDocumentsTypesAndDotDrawsModeClusters) {
+  const auto all = cli("nodes");
+  ASSERT_EQ(all.code, 0);
+  for (const char* type : {"scalar_source", "scale", "mode_gate", "jsonl_sink", "scalar_band"})
+    EXPECT_THAT(all.out, HasSubstr(type));
+  const auto one = cli("nodes scale");
+  EXPECT_THAT(one.out, HasSubstr("factor"));
+  EXPECT_THAT(one.out, HasSubstr("default 1"));
+  EXPECT_EQ(cli("nodes nosuch").code, 2);
+  const auto dot = cli("dot " + kDemo);
+  ASSERT_EQ(dot.code, 0);
+  EXPECT_THAT(dot.out, HasSubstr("digraph"));
+  EXPECT_THAT(dot.out, HasSubstr("subgraph \"cluster_high\""));
+  EXPECT_THAT(dot.out, HasSubstr("\"gate\" -> \"high/double\""));
+}
+
+TEST(Cli, InterruptFlushesResults) {
+  const auto dir = temp_dir("sigint");
+  const std::string out = (dir / "r.jsonl").string();
+  // An endless live source; SIGINT after a moment must end the run cleanly.
+  const std::string cmd = std::string("timeout -s INT 1 ") + GRASPFLOW_CLI + " run " + kDemo +
+                          " --set source.count=0 --set source.realtime=true --output " + out +
+                          " --log-level warn > /dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  std::ifstream in(out);
+  std::string line;
+  std::uint64_t n = 0;
+  while (std::getline(in, line)) EXPECT_EQ(nlohmann::json::parse(line)["frame"], n++);
+  EXPECT_GT(n, 10u);  // ~60 frames per second
+}
+
+}  // namespace

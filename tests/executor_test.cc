@@ -1,0 +1,346 @@
+// Execution on the TBB flow graph: frame order, exactly one outcome per
+// frame under concurrency and injected failures, gating, fan-in, both
+// backpressure policies, stop and frame limits.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <set>
+
+#include "support/graph_harness.h"
+
+namespace graspflow::test {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string values_list(int n, const std::function<double(int)>& f) {
+  std::string out = "[";
+  for (int i = 0; i < n; ++i) out += (i ? ", " : "") + std::to_string(f(i));
+  return out + "]";
+}
+
+// Values alternate: frame i is high (1.0+) when i % 3 == 0, low when i % 3 == 1, zero else.
+double pattern(int i) { return i % 3 == 0 ? 1.0 + i : (i % 3 == 1 ? -1.0 - i : 0.0); }
+
+std::string gated_graph(int frames, const std::string& extra_high = "") {
+  return R"(execution: {max_in_flight: 8, threads: 2}
+nodes:
+  - id: source
+    type: scalar_source
+    params: {values: )" +
+         values_list(frames, pattern) + R"(}
+  - id: gate
+    type: mode_gate
+    inputs: {value: source/value}
+    modes:
+      high: {rule: scalar_band, params: {min: 0.5}, subgraph: modules/double.yaml,
+             inputs: {value: source/value}}
+      low:  {rule: scalar_band, params: {max: -0.5}, subgraph: modules/negate_slow.yaml,
+             inputs: {value: source/value}}
+  - id: merge
+    type: add
+    inputs: {a: source/value, b: high/result}
+)" + extra_high;
+}
+
+TEST(Executor, GateRoutesEachFrameToExactlyOneBranch) {
+  const int n = 90;
+  const auto r = run_graph(gated_graph(n), {"high/result", "low/result", "merge/sum"});
+  ASSERT_EQ(r.records.size(), static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const auto& rec = r.records[i];
+    ASSERT_EQ(rec.frame, static_cast<std::uint64_t>(i));
+    const double v = pattern(i);
+    if (i % 3 == 0) {
+      EXPECT_EQ(rec.mode, "high");
+      EXPECT_EQ(rec.outcome, Outcome::kProcessed);
+      ASSERT_TRUE(r.values.at("high/result")[i].has_value());
+      EXPECT_DOUBLE_EQ(*r.values.at("high/result")[i], 2 * v);
+      EXPECT_FALSE(r.values.at("low/result")[i].has_value());
+      EXPECT_DOUBLE_EQ(*r.values.at("merge/sum")[i], 3 * v);  // optional input present
+    } else if (i % 3 == 1) {
+      EXPECT_EQ(rec.mode, "low");
+      EXPECT_EQ(rec.outcome, Outcome::kProcessed);
+      EXPECT_DOUBLE_EQ(*r.values.at("low/result")[i], -v);
+      EXPECT_FALSE(r.values.at("high/result")[i].has_value());
+      EXPECT_DOUBLE_EQ(*r.values.at("merge/sum")[i], v);  // optional input absent
+    } else {
+      EXPECT_EQ(rec.mode, "none");
+      EXPECT_EQ(rec.outcome, Outcome::kGated);
+      EXPECT_FALSE(r.values.at("high/result")[i].has_value());
+      EXPECT_FALSE(r.values.at("low/result")[i].has_value());
+    }
+  }
+  // The profiler shows the work the gate avoided.
+  const auto& dbl = node_profile(r.report, "high/double");
+  EXPECT_EQ(dbl.calls, 30u);
+  EXPECT_EQ(dbl.not_invoked, 60u);
+  const auto& slow = node_profile(r.report, "low/slow");
+  EXPECT_EQ(slow.calls, 30u);
+  EXPECT_EQ(slow.not_invoked, 60u);
+  ASSERT_EQ(r.report.modes.size(), 3u);
+  EXPECT_EQ(r.report.modes[0].name, "high");
+  EXPECT_EQ(r.report.modes[0].frames, 30u);
+  EXPECT_EQ(r.report.modes[0].invocations, 30u);  // 1 node in the high branch
+  EXPECT_EQ(r.report.modes[0].avoided, 30u * 2);  // the 2 low nodes, per high frame
+  EXPECT_EQ(r.report.modes[2].name, "none");
+  EXPECT_EQ(r.report.modes[2].avoided, 30u * 3);
+  EXPECT_EQ(r.report.processed, 60u);
+  EXPECT_EQ(r.report.gated, 30u);
+}
+
+TEST(Executor, UnchosenBranchesDoNoWork) {
+  // A branch whose node fails on every frame it runs: it must never run.
+  const std::string graph = R"(nodes:
+  - {id: source, type: scalar_source, params: {values: [1, 2, 3, 4, 5]}}
+  - id: gate
+    type: mode_gate
+    inputs: {value: source/value}
+    modes:
+      pos: {rule: scalar_band, params: {min: 0}}
+      neg: {rule: scalar_band, params: {max: 0}, subgraph: modules/always_fails.yaml,
+            inputs: {value: source/value}}
+)";
+  const auto r = run_graph(graph);
+  EXPECT_EQ(r.count(Outcome::kProcessed), 5u);
+  EXPECT_EQ(r.count(Outcome::kFailed), 0u);
+  EXPECT_EQ(node_profile(r.report, "neg/boom").calls, 0u);
+  EXPECT_EQ(node_profile(r.report, "neg/boom").not_invoked, 5u);
+}
+
+TEST(Executor, OrderAndExactlyOneOutcomeUnderConcurrencyAndFailures) {
+  const int n = 300;
+  const std::string graph = R"(execution: {max_in_flight: 16, threads: 2}
+nodes:
+  - id: source
+    type: scalar_source
+    params: {values: )" + values_list(n, pattern) + R"(, fail_frames: [5, 123]}
+  - id: jitter
+    type: work
+    inputs: {in: source/value}
+    params: {micros: 5, jitter_micros: 200, seed: 11}
+  - id: fault
+    type: fault
+    inputs: {in: jitter/out}
+    params: {every: 7, frames: [10, 250]}
+  - id: gate
+    type: mode_gate
+    inputs: {value: fault/out}
+    modes:
+      high: {rule: scalar_band, params: {min: 0.5}, subgraph: modules/double.yaml,
+             inputs: {value: fault/out}}
+      low:  {rule: scalar_band, params: {max: -0.5}, subgraph: modules/negate_slow.yaml,
+             inputs: {value: fault/out}}
+)";
+  const auto r = run_graph(graph);
+  ASSERT_EQ(r.records.size(), static_cast<std::size_t>(n));
+  std::set<int> expected_failures = {5, 123, 10, 250};
+  for (int i = 0; i < n; i += 7) expected_failures.insert(i);
+  for (int i = 0; i < n; ++i) {
+    const auto& rec = r.records[i];
+    ASSERT_EQ(rec.frame, static_cast<std::uint64_t>(i)) << "frames left out of order";
+    if (expected_failures.count(i)) {
+      EXPECT_EQ(rec.outcome, Outcome::kFailed) << i;
+      EXPECT_EQ(rec.failed_node, (i == 5 || i == 123) ? "source" : "fault") << i;
+      EXPECT_THAT(rec.error, HasSubstr("at frame " + std::to_string(i)));
+    } else {
+      EXPECT_EQ(rec.outcome, i % 3 == 2 ? Outcome::kGated : Outcome::kProcessed) << i;
+    }
+  }
+  EXPECT_EQ(r.report.failed, expected_failures.size());
+  EXPECT_EQ(r.report.processed + r.report.gated + r.report.failed, static_cast<std::uint64_t>(n));
+  EXPECT_EQ(node_profile(r.report, "fault").failures, expected_failures.size() - 2);
+  EXPECT_EQ(node_profile(r.report, "fault").skipped, 2u);  // the source failed first
+}
+
+TEST(Executor, RequiredInputFromABranchGatesTheConsumer) {
+  // 'after' sits outside the subgraphs but requires the 'up' branch's output:
+  // it runs on 'up' frames only. 'post' reads it optionally and runs always.
+  const std::string graph = R"(nodes:
+  - {id: source, type: scalar_source, params: {values: [1, -1, 2, -2]}}
+  - id: gate
+    type: mode_gate
+    inputs: {value: source/value}
+    modes:
+      up: {rule: scalar_band, params: {min: 0}, subgraph: modules/double.yaml,
+           inputs: {value: source/value}}
+  - {id: after, type: add, inputs: {a: up/result, b: source/value}}
+  - {id: post, type: add, inputs: {a: source/value, b: after/sum}}
+)";
+  const auto r = run_graph(graph, {"after/sum", "post/sum"});
+  ASSERT_EQ(r.records.size(), 4u);
+  EXPECT_EQ(r.modes(), (std::vector<std::string>{"up", "none", "up", "none"}));
+  EXPECT_DOUBLE_EQ(*r.values.at("after/sum")[0], 3.0);
+  EXPECT_FALSE(r.values.at("after/sum")[1].has_value());
+  EXPECT_DOUBLE_EQ(*r.values.at("after/sum")[2], 6.0);
+  EXPECT_DOUBLE_EQ(*r.values.at("post/sum")[0], 4.0);
+  EXPECT_DOUBLE_EQ(*r.values.at("post/sum")[1], -1.0);
+  EXPECT_DOUBLE_EQ(*r.values.at("post/sum")[3], -2.0);
+  EXPECT_EQ(node_profile(r.report, "after").calls, 2u);
+  EXPECT_EQ(node_profile(r.report, "after").not_invoked, 2u);
+  EXPECT_EQ(node_profile(r.report, "post").calls, 4u);
+}
+
+TEST(Executor, FanInJoinsWaitForEveryInput) {
+  const std::string graph = R"(execution: {max_in_flight: 8, threads: 2}
+nodes:
+  - {id: source, type: scalar_source, params: {values: )" +
+                            values_list(100, [](int i) { return i; }) + R"(}}
+  - {id: slow, type: work, inputs: {in: source/value}, params: {micros: 0, jitter_micros: 300}}
+  - {id: twice, type: scale, inputs: {in: slow/out}, params: {factor: 2}}
+  - {id: thrice, type: scale, inputs: {in: source/value}, params: {factor: 3}}
+  - {id: sum, type: add, inputs: {a: twice/out, b: thrice/out}}
+)";
+  const auto r = run_graph(graph, {"sum/sum"});
+  ASSERT_EQ(r.records.size(), 100u);
+  for (int i = 0; i < 100; ++i) {
+    EXPECT_EQ(r.records[i].outcome, Outcome::kProcessed);
+    EXPECT_EQ(r.records[i].mode, "none");
+    ASSERT_TRUE(r.values.at("sum/sum")[i].has_value());
+    EXPECT_DOUBLE_EQ(*r.values.at("sum/sum")[i], 5.0 * i);
+  }
+}
+
+TEST(Executor, SerialStatefulNodeInABranchSeesOnlyItsFrames) {
+  const int n = 60;
+  const std::string graph = R"(execution: {max_in_flight: 8, threads: 2}
+nodes:
+  - {id: source, type: scalar_source, params: {values: )" + values_list(n, pattern) + R"(}}
+  - id: gate
+    type: mode_gate
+    inputs: {value: source/value}
+    modes:
+      high: {rule: scalar_band, params: {min: 0.5}, subgraph: modules/sum.yaml,
+             inputs: {value: source/value}}
+)";
+  const auto r = run_graph(graph, {"high/total/sum"});
+  double expected = 0, last = 0;
+  for (int i = 0; i < n; i += 3) expected += pattern(i);
+  for (const auto& v : r.values.at("high/total/sum"))
+    if (v) last = std::max(last, *v);
+  EXPECT_DOUBLE_EQ(last, expected);
+  EXPECT_EQ(node_profile(r.report, "high/total").calls, 20u);
+}
+
+TEST(Executor, BlockPolicyProcessesEveryFrame) {
+  const std::string graph = R"(execution: {max_in_flight: 2, policy: block, threads: 2}
+nodes:
+  - {id: source, type: scalar_source, params: {count: 40}}
+  - {id: slow, type: work, inputs: {in: source/value}, params: {micros: 1000}}
+)";
+  const auto r = run_graph(graph);
+  ASSERT_EQ(r.records.size(), 40u);
+  EXPECT_EQ(r.report.dropped, 0u);
+  EXPECT_EQ(r.report.processed, 40u);
+  EXPECT_EQ(r.report.policy, "block");
+}
+
+TEST(Executor, LatestPolicyDropsTheOldestAndCountsExactly) {
+  // 400 frames offered at 4 kHz to a serial 1 ms node: most must be dropped.
+  const std::string graph = R"(execution: {max_in_flight: 2, policy: latest, threads: 2}
+nodes:
+  - {id: source, type: scalar_source, params: {count: 400, frame_hz: 4000, realtime: true}}
+  - {id: slow, type: running_sum, inputs: {in: busy/out}}
+  - {id: busy, type: work, inputs: {in: source/value}, params: {micros: 1000}}
+)";
+  const auto r = run_graph(graph);
+  ASSERT_EQ(r.records.size(), 400u);
+  std::uint64_t dropped = 0;
+  for (std::size_t i = 0; i < r.records.size(); ++i) {
+    ASSERT_EQ(r.records[i].frame, i);
+    if (r.records[i].outcome == Outcome::kDropped) {
+      ++dropped;
+      EXPECT_THAT(r.records[i].error, HasSubstr("policy latest"));
+    } else {
+      EXPECT_EQ(r.records[i].outcome, Outcome::kProcessed);
+    }
+  }
+  EXPECT_EQ(dropped, r.report.dropped);
+  EXPECT_GT(dropped, 100u);
+  EXPECT_EQ(r.report.processed + r.report.dropped, 400u);
+  EXPECT_EQ(node_profile(r.report, "busy").calls, r.report.processed);
+  // The newest frame is never the one dropped: the last frame is processed.
+  EXPECT_EQ(r.records.back().outcome, Outcome::kProcessed);
+}
+
+TEST(Executor, StopFlagEndsCleanlyWithEveryPulledFrameDelivered) {
+  std::atomic<bool> stop{false};
+  RunOptions options;
+  options.stop = &stop;
+  std::uint64_t seen = 0;
+  options.on_frame = [&](const FrameRecord& r) {
+    EXPECT_EQ(r.frame, seen++);
+    if (r.frame == 9) stop.store(true);
+  };
+  Graph graph = Graph::from_string(R"(nodes:
+  - {id: source, type: scalar_source, params: {count: 0}}
+  - {id: slow, type: work, inputs: {in: source/value}, params: {micros: 200}}
+)");
+  const RunReport report = graph.run(options);
+  EXPECT_GE(seen, 10u);
+  EXPECT_LT(seen, 10u + 8u);  // at most the frames already in flight
+  EXPECT_EQ(report.frames, seen);
+}
+
+TEST(Executor, MaxFramesAndRunOnce) {
+  RunOptions options;
+  options.max_frames = 7;
+  Graph graph = Graph::from_string(R"(nodes:
+  - {id: source, type: scalar_source, params: {count: 0}}
+)");
+  EXPECT_EQ(graph.run(options).frames, 7u);
+  EXPECT_THROW(graph.run(options), std::logic_error);
+}
+
+TEST(Executor, SourceOnlyGraphDeliversFrames) {
+  const auto r = run_graph(R"(nodes:
+  - {id: source, type: scalar_source, params: {count: 5}}
+  - {id: console, type: console_sink}
+)");
+  ASSERT_EQ(r.records.size(), 5u);
+  EXPECT_EQ(r.count(Outcome::kProcessed), 5u);
+}
+
+TEST(Executor, TraceHasATrackPerNode) {
+  RunOptions options;
+  options.trace = true;
+  const auto r = run_graph(gated_graph(9), {}, options);
+  ASSERT_EQ(r.report.tracks.size(), r.report.nodes.size() + 1);
+  EXPECT_EQ(r.report.tracks[0], "frames");
+  std::set<int> tracks;
+  for (const auto& s : r.report.spans) tracks.insert(s.track);
+  EXPECT_TRUE(tracks.count(0));
+  const std::string json = r.report.trace_json();
+  EXPECT_THAT(json, HasSubstr("\"traceEvents\""));
+  EXPECT_THAT(json, HasSubstr("\"thread_name\""));
+  EXPECT_THAT(json, HasSubstr("high/double"));
+}
+
+TEST(Executor, ProfileJsonAndTable) {
+  const auto r = run_graph(gated_graph(30));
+  const std::string table = r.report.table();
+  EXPECT_THAT(table, HasSubstr("frames 30"));
+  EXPECT_THAT(table, HasSubstr("high/double"));
+  EXPECT_THAT(table, HasSubstr("avoided"));
+  const std::string json = r.report.json();
+  EXPECT_THAT(json, HasSubstr("\"p99_ms\""));
+  EXPECT_THAT(json, HasSubstr("\"queue_wait\""));
+}
+
+TEST(LatencyStats, NearestRankPercentiles) {
+  std::vector<double> s;
+  for (int i = 1; i <= 100; ++i) s.push_back(i);
+  const auto st = LatencyStats::from_samples(s);
+  EXPECT_EQ(st.count, 100u);
+  EXPECT_DOUBLE_EQ(st.mean_ms, 50.5);
+  EXPECT_DOUBLE_EQ(st.p50_ms, 50);
+  EXPECT_DOUBLE_EQ(st.p95_ms, 95);
+  EXPECT_DOUBLE_EQ(st.p99_ms, 99);
+  EXPECT_DOUBLE_EQ(st.max_ms, 100);
+  EXPECT_EQ(LatencyStats::from_samples({}).count, 0u);
+}
+
+}  // namespace
+}  // namespace graspflow::test

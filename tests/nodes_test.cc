@@ -1,0 +1,222 @@
+// Node-level tests: the plain functions, each node through the harness
+// (inline YAML config, injected messages, collected outputs), and the YAML
+// usage snippets in the node specs, loaded so that they stay true.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "demo/scalar_band_mode.h"
+#include "demo/scalar_nodes.h"
+#include "graspflow/graph.h"
+#include "graspflow/registry.h"
+#include "graspflow/testing.h"
+#include "sinks/result_sinks.h"
+
+namespace graspflow::test {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::NodeHarness;
+
+TEST(SignalAt, RampPlusSine) {
+  const demo::SignalSpec spec{1.0, 0.5, 2.0, 4.0};
+  EXPECT_DOUBLE_EQ(demo::signal_at(spec, 0), 1.0);
+  EXPECT_NEAR(demo::signal_at(spec, 1), 1.0 + 0.5 + 2.0, 1e-12);  // sin(pi/2) = 1
+  EXPECT_NEAR(demo::signal_at(spec, 3), 1.0 + 1.5 - 2.0, 1e-12);
+}
+
+TEST(FrameJitter, DeterministicAndInRange) {
+  for (std::uint64_t f = 0; f < 1000; ++f) {
+    const double j = demo::frame_jitter_us(42, f, 100.0);
+    EXPECT_GE(j, 0.0);
+    EXPECT_LT(j, 100.0);
+    EXPECT_EQ(j, demo::frame_jitter_us(42, f, 100.0));
+  }
+  EXPECT_NE(demo::frame_jitter_us(1, 5, 100.0), demo::frame_jitter_us(2, 5, 100.0));
+  EXPECT_EQ(demo::frame_jitter_us(1, 5, 0.0), 0.0);
+}
+
+TEST(BandConfidence, EdgesSoftnessAndNaN) {
+  EXPECT_FALSE(demo::band_confidence(1.0, 0.0, 1.0, 0.0));  // max is exclusive
+  EXPECT_EQ(*demo::band_confidence(0.0, 0.0, 1.0, 0.0), 1.0);
+  EXPECT_NEAR(*demo::band_confidence(0.3, 0.0, 1.0, 0.3), 1.0 - std::exp(-1.0), 1e-12);
+  EXPECT_FALSE(demo::band_confidence(std::nan(""), -1e9, 1e9, 0.0));
+}
+
+TEST(ScaleNode, ScalesAndOffsets) {
+  NodeHarness dut("scale", "{factor: 3, offset: 1}");
+  dut.set("in", Scalar{2.0});
+  dut.run();
+  ASSERT_NE(dut.output<Scalar>("out"), nullptr);
+  EXPECT_DOUBLE_EQ(dut.output<Scalar>("out")->value, 7.0);
+}
+
+TEST(ScaleNode, MissingRequiredInputThrowsNodeError) {
+  NodeHarness dut("scale");
+  EXPECT_THROW(dut.run(), NodeError);
+}
+
+TEST(NodeHarness, RejectsBadParamsAndPorts) {
+  EXPECT_THROW(NodeHarness("scale", "{factor: nope}"), GraphError);
+  EXPECT_THROW(NodeHarness("no_such_type"), GraphError);
+  NodeHarness dut("scale");
+  EXPECT_THROW(dut.set("inn", Scalar{1}), std::invalid_argument);
+  EXPECT_THROW(dut.set("in", GateDecision{}), std::invalid_argument);
+}
+
+TEST(AddNode, OptionalSecondTerm) {
+  NodeHarness dut("add");
+  dut.set("a", Scalar{2.0});
+  dut.run();
+  EXPECT_DOUBLE_EQ(dut.output<Scalar>("sum")->value, 2.0);
+  dut.set("b", Scalar{5.0});
+  dut.run();
+  EXPECT_DOUBLE_EQ(dut.output<Scalar>("sum")->value, 7.0);
+}
+
+TEST(FaultNode, ThrowsOnChosenFramesOnly) {
+  NodeHarness dut("fault", "{frames: [3], every: 5, message: boom}");
+  dut.set("in", Scalar{1.0});
+  for (std::uint64_t f = 0; f < 12; ++f) {
+    dut.set_frame(f);
+    if (f == 3 || f % 5 == 0) {
+      try {
+        dut.run();
+        ADD_FAILURE() << "frame " << f << " should fail";
+      } catch (const NodeError& e) {
+        EXPECT_THAT(e.what(), HasSubstr("boom at frame " + std::to_string(f)));
+      }
+    } else {
+      EXPECT_NO_THROW(dut.run()) << f;
+      EXPECT_DOUBLE_EQ(dut.output<Scalar>("out")->value, 1.0);
+    }
+  }
+}
+
+TEST(RunningSumNode, KeepsState) {
+  NodeHarness dut("running_sum");
+  for (double v : {1.0, 2.0, 3.5}) {
+    dut.set("in", Scalar{v});
+    dut.run();
+  }
+  EXPECT_DOUBLE_EQ(dut.output<Scalar>("sum")->value, 6.5);
+}
+
+TEST(ScalarSourceNode, ListedValuesThenEndOfStream) {
+  NodeHarness dut("scalar_source", "{values: [4, 5], frame_hz: 10}");
+  EXPECT_TRUE(dut.run());
+  EXPECT_DOUBLE_EQ(dut.output<Scalar>("value")->value, 4.0);
+  EXPECT_TRUE(dut.run());
+  EXPECT_DOUBLE_EQ(dut.output<Scalar>("value")->value, 5.0);
+  EXPECT_FALSE(dut.run());
+}
+
+TEST(ScalarSourceNode, SeededNoiseIsReproducibleAndHasTheRequestedStd) {
+  auto sample = [](int seed) {
+    NodeHarness dut("scalar_source",
+                    "{count: 4000, amplitude: 0, noise_std: 0.5, seed: " + std::to_string(seed) + "}");
+    std::vector<double> v;
+    while (dut.run()) v.push_back(dut.output<Scalar>("value")->value);
+    return v;
+  };
+  const auto a = sample(3), b = sample(3), c = sample(4);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+  double sum = 0, sq = 0;
+  for (double x : a) sum += x, sq += x * x;
+  const double n = static_cast<double>(a.size());
+  const double mean = sum / n;
+  const double std = std::sqrt(sq / n - mean * mean);
+  EXPECT_NEAR(mean, 0.0, 0.03);        // 4 sigma of the mean estimate
+  EXPECT_NEAR(std, 0.5, 0.5 * 0.05);   // within 5 %
+}
+
+TEST(ResultLine, HasTheDesignFieldsInOrder) {
+  FrameRecord r;
+  r.frame = 12;
+  r.stamp = 1.25;
+  r.mode = "tabletop";
+  r.outcome = Outcome::kProcessed;
+  r.confidence = 0.93;
+  r.latency_ms = 1.8;
+  const std::string line = sinks::format_result_line(r, nullptr);
+  EXPECT_EQ(line,
+            R"({"frame":12,"stamp":1.25,"mode":"tabletop","outcome":"processed","confidence":0.93,)"
+            R"("plane":null,"objects":[],"target":null,"latency_ms":1.8})");
+  r.outcome = Outcome::kFailed;
+  r.failed_node = "ransac";
+  r.error = "boom";
+  const Scalar nan_value{std::nan("")};
+  const auto j = nlohmann::json::parse(sinks::format_result_line(r, &nan_value));
+  EXPECT_EQ(j["outcome"], "failed");
+  EXPECT_EQ(j["failed_node"], "ransac");
+  EXPECT_TRUE(j["value"].is_null());  // NaN is not valid JSON: written as null
+}
+
+TEST(JsonlSink, WritesOneLinePerFrameAndReportsUnwritablePaths) {
+  const auto dir = std::filesystem::temp_directory_path() / "graspflow_jsonl_test";
+  std::filesystem::remove_all(dir);
+  const auto path = (dir / "sub" / "r.jsonl").string();
+  {
+    NodeHarness dut("jsonl_sink", "{path: '" + path + "'}");
+    for (std::uint64_t f = 0; f < 3; ++f) {
+      FrameRecord r;
+      r.frame = f;
+      dut.consume(r);
+    }
+    dut.close();
+  }
+  std::ifstream in(path);
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) EXPECT_EQ(nlohmann::json::parse(line)["frame"], lines++);
+  EXPECT_EQ(lines, 3);
+  EXPECT_THROW(NodeHarness("jsonl_sink", "{path: /proc/no/such/dir/r.jsonl}"), std::runtime_error);
+}
+
+TEST(NodeSpecs, EveryRegisteredTypeIsDocumented) {
+  const std::string doc = describe_node_types();
+  for (const auto& name : Registry::instance().node_names()) {
+    EXPECT_THAT(doc, HasSubstr(name + "  [")) << name;
+    EXPECT_FALSE(Registry::instance().node(name)->spec.doc().empty()) << name;
+  }
+  for (const auto& name : Registry::instance().mode_names()) EXPECT_THAT(doc, HasSubstr(name));
+  EXPECT_THAT(describe_node_types("scale"), HasSubstr("factor"));
+  EXPECT_THROW(describe_node_types("nope"), std::invalid_argument);
+}
+
+TEST(NodeSpecs, UsageSnippetsLoad) {
+  const auto dir = std::filesystem::temp_directory_path() / "graspflow_snippets";
+  std::filesystem::create_directories(dir);
+  for (const auto& name : Registry::instance().node_names()) {
+    const NodeType* t = Registry::instance().node(name);
+    std::string snippet = t->spec.example_yaml();
+    if (snippet.empty()) continue;
+    // Indent the snippet under `nodes:` and add a source when it is not one.
+    std::string indented;
+    for (std::size_t start = 0; start < snippet.size();) {
+      const auto end = snippet.find('\n', start);
+      indented += "  " + snippet.substr(start, end - start) + "\n";
+      if (end == std::string::npos) break;
+      start = end + 1;
+    }
+    std::string yaml = "nodes:\n" + indented;
+    if (t->spec.kind() != NodeKind::kSource)
+      yaml += "  - {id: source, type: scalar_source, params: {count: 3}}\n";
+    LoadOptions load;
+    if (name == "jsonl_sink") load.overrides = {Override::parse("results.path=" + (dir / "s.jsonl").string())};
+    try {
+      Graph g = Graph::from_string(yaml, load, dir.string());
+      EXPECT_EQ(g.run().frames, 3u) << name;
+    } catch (const GraphError& e) {
+      ADD_FAILURE() << name << " snippet does not load:\n" << yaml << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace graspflow::test

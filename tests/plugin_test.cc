@@ -1,0 +1,71 @@
+// The out-of-tree example plug-in (examples/plugin), built against the
+// installed package, loaded through `plugins:`: its node type and mode rule
+// register, and frames are routed to its mode.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "graspflow/registry.h"
+#include "support/graph_harness.h"
+
+namespace graspflow::test {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::string kGraph = std::string(R"(plugins: [)") + GRASPFLOW_EXAMPLE_PLUGIN + R"(]
+nodes:
+  - {id: source, type: scalar_source, params: {values: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]}}
+  - id: gate
+    type: mode_gate
+    inputs: {value: source/value}
+    modes:
+      even: {rule: parity, params: {remainder: 0}}
+      odd: {rule: parity, params: {remainder: 1}, subgraph: )" + GRASPFLOW_EXAMPLE_DIR +
+                           R"(/graphs/odd.yaml, inputs: {value: source/value}}
+)";
+
+TEST(ExamplePlugin, RegistersItsTypesAndRoutesFramesToItsMode) {
+  const auto r = run_graph(kGraph, {"odd/result"});
+  ASSERT_NE(Registry::instance().node("clamp"), nullptr);
+  ASSERT_NE(Registry::instance().mode("parity"), nullptr);
+  EXPECT_EQ(Registry::instance().node("clamp")->origin.find("libgraspflow_example_plugin"),
+            Registry::instance().node("clamp")->origin.size() -
+                std::string("libgraspflow_example_plugin.so").size());
+  ASSERT_EQ(r.records.size(), 10u);
+  for (int i = 0; i < 10; ++i) {
+    EXPECT_EQ(r.records[i].mode, i % 2 ? "odd" : "even") << i;
+    EXPECT_EQ(r.records[i].outcome, Outcome::kProcessed);
+    if (i % 2) {
+      EXPECT_DOUBLE_EQ(*r.values.at("odd/result")[i], std::min(i, 5));
+    } else {
+      EXPECT_FALSE(r.values.at("odd/result")[i].has_value());
+    }
+  }
+  EXPECT_EQ(node_profile(r.report, "odd/clamp").calls, 5u);
+  EXPECT_EQ(node_profile(r.report, "odd/clamp").not_invoked, 5u);
+}
+
+TEST(ExamplePlugin, ItsParametersAreValidatedLikeBuiltIns) {
+  const auto d = diagnostics_of(std::string(R"(plugins: [)") + GRASPFLOW_EXAMPLE_PLUGIN + R"(]
+nodes:
+  - {id: source, type: scalar_source}
+  - {id: c, type: clamp, inputs: {in: source/value}, params: {low: 1}}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("unknown parameter 'low' (did you mean 'lo'?)"));
+}
+
+TEST(ExamplePlugin, CliListsPluginTypes) {
+  const std::string cmd = std::string(GRASPFLOW_CLI) + " nodes clamp --plugin " +
+                          GRASPFLOW_EXAMPLE_PLUGIN + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string out;
+  char buf[512];
+  while (fgets(buf, sizeof buf, pipe)) out += buf;
+  EXPECT_EQ(pclose(pipe), 0) << out;
+  EXPECT_THAT(out, HasSubstr("clamp  [process, unlimited, from "));
+}
+
+}  // namespace
+}  // namespace graspflow::test

@@ -1,0 +1,377 @@
+// One test per validation error: its message, its node and its location.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "support/graph_harness.h"
+
+namespace graspflow::test {
+namespace {
+
+using ::testing::HasSubstr;
+
+void expect_at(const Diagnostic& d, int line, int column) {
+  EXPECT_EQ(d.where.line, line) << d.format();
+  EXPECT_EQ(d.where.column, column) << d.format();
+  EXPECT_THAT(d.where.file, HasSubstr("<string>"));
+}
+
+TEST(Validation, ValidGraphHasNoDiagnostics) {
+  EXPECT_NO_THROW(Graph::from_string(R"(nodes:
+  - {id: source, type: scalar_source}
+  - {id: scale, type: scale, inputs: {in: source/value}}
+)"));
+}
+
+TEST(Validation, YamlSyntaxError) {
+  const auto d = diagnostics_of("nodes:\n  - id: [unclosed\n");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("YAML syntax error"));
+  EXPECT_GT(d[0].where.line, 0);
+}
+
+TEST(Validation, UnknownNodeTypeSuggestsTheClosest) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - id: s
+    type: scael
+    inputs: {in: source/value}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].node, "s");
+  EXPECT_THAT(d[0].message, HasSubstr("unknown node type 'scael'"));
+  EXPECT_THAT(d[0].message, HasSubstr("did you mean 'scale'?"));
+  expect_at(d[0], 4, 11);
+}
+
+TEST(Validation, UnknownParameterListsValidKeys) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - id: s
+    type: scale
+    inputs: {in: source/value}
+    params:
+      facter: 2
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].node, "s");
+  EXPECT_THAT(d[0].message, HasSubstr("unknown parameter 'facter' (did you mean 'factor'?)"));
+  EXPECT_THAT(d[0].message, HasSubstr("valid parameters: factor, offset"));
+  expect_at(d[0], 7, 15);
+}
+
+TEST(Validation, WrongParameterType) {
+  const auto d = diagnostics_of(R"(nodes:
+  - id: source
+    type: scalar_source
+    params: {count: many}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("parameter 'count' expects int64, got 'many'"));
+  expect_at(d[0], 4, 21);
+}
+
+TEST(Validation, SequenceWhereScalarExpected) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source, params: {noise_std: [1, 2]}}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("expects double, got a sequence"));
+}
+
+TEST(Validation, ParameterOutOfRange) {
+  const auto d = diagnostics_of(R"(nodes:
+  - id: source
+    type: scalar_source
+    params: {noise_std: -1.0}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("parameter 'noise_std': -1 is out of range >= 0"));
+  expect_at(d[0], 4, 25);
+}
+
+TEST(Validation, ExecutionChoiceMustBeListed) {
+  const auto d = diagnostics_of(R"(execution: {policy: lastest}
+nodes:
+  - {id: source, type: scalar_source}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("'lastest' is not one of {block, latest}"));
+  EXPECT_THAT(d[0].message, HasSubstr("did you mean 'latest'?"));
+  expect_at(d[0], 1, 21);
+}
+
+TEST(Validation, UnknownNodeKey) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source, parms: {count: 1}}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("unknown key 'parms' in node entry (did you mean 'params'?)"));
+  expect_at(d[0], 2, 39);
+}
+
+TEST(Validation, UnknownInputPort) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - id: s
+    type: scale
+    inputs: {input: source/value}
+)");
+  // The misnamed port is reported, and so is the required port left unconnected.
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_THAT(d[0].message, HasSubstr("node type 'scale' has no input 'input'"));
+  EXPECT_THAT(d[0].message, HasSubstr("inputs: in (Scalar)"));
+  expect_at(d[0], 5, 14);
+  EXPECT_THAT(d[1].message, HasSubstr("required input 'in' (Scalar) is not connected"));
+}
+
+TEST(Validation, UnknownOutputPort) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - {id: s, type: scale, inputs: {in: source/valeu}}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message,
+              HasSubstr("node 'source' (scalar_source) has no output 'valeu' (did you mean "
+                        "'value'?); outputs: value"));
+  expect_at(d[0], 3, 35);
+}
+
+TEST(Validation, UnknownProducerNode) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - {id: s, type: scale, inputs: {in: sorce/value}}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("unknown node 'sorce' (did you mean 'source'?)"));
+}
+
+TEST(Validation, ReferenceWithoutPort) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - {id: s, type: scale, inputs: {in: source}}
+)");
+  ASSERT_GE(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("must be written 'node/port'"));
+}
+
+TEST(Validation, PortTypeMismatch) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - id: gate
+    type: mode_gate
+    inputs: {value: source/value}
+    modes: {up: {rule: scalar_band, params: {min: 0}}}
+  - {id: s, type: scale, inputs: {in: gate/up}}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].node, "s");
+  EXPECT_THAT(d[0].message,
+              HasSubstr("type mismatch: input 'in' takes Scalar, but 'gate/up' produces "
+                        "GateDecision"));
+}
+
+TEST(Validation, UnconnectedRequiredInput) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - {id: sum, type: add, inputs: {b: source/value}}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].node, "sum");
+  EXPECT_THAT(d[0].message, HasSubstr("required input 'a' (Scalar) is not connected"));
+  expect_at(d[0], 3, 5);
+}
+
+TEST(Validation, DuplicateId) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - {id: s, type: scale, inputs: {in: source/value}}
+  - {id: s, type: scale, inputs: {in: source/value}}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("duplicate node id 's'"));
+  expect_at(d[0], 4, 10);
+}
+
+TEST(Validation, Cycle) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - {id: a, type: add, inputs: {a: source/value, b: c/out}}
+  - {id: b, type: scale, inputs: {in: a/sum}}
+  - {id: c, type: scale, inputs: {in: b/out}}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("cycle: "));
+  for (const char* id : {"a", "b", "c"}) EXPECT_THAT(d[0].message, HasSubstr(id));
+}
+
+TEST(Validation, MissingSubgraphFile) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - id: sub
+    module: no_such_module.yaml
+    inputs: {value: source/value}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].node, "sub");
+  EXPECT_THAT(d[0].message, HasSubstr("subgraph file 'no_such_module.yaml' not found"));
+  expect_at(d[0], 4, 13);
+}
+
+TEST(Validation, MissingPluginFile) {
+  const auto d = diagnostics_of(R"(plugins: [libnot_there.so]
+nodes:
+  - {id: source, type: scalar_source}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("plug-in file not found"));
+  expect_at(d[0], 1, 11);
+}
+
+TEST(Validation, CorruptPluginFile) {
+  const auto d = diagnostics_of(R"(plugins: [not_a_library.so]
+nodes:
+  - {id: source, type: scalar_source}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("cannot load plug-in"));
+}
+
+TEST(Validation, ModuleInputNotBoundAndUnknownBinding) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - id: sub
+    module: modules/double.yaml
+    inputs: {valu: source/value}
+)");
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_THAT(d[0].message, HasSubstr("has no input 'valu'; its inputs: value"));
+  EXPECT_THAT(d[1].message, HasSubstr("subgraph input 'value' (Scalar) is not bound"));
+}
+
+TEST(Validation, ModuleInputTypeMismatch) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - id: gate
+    type: mode_gate
+    inputs: {value: source/value}
+    modes: {up: {rule: scalar_band}}
+  - id: sub
+    module: modules/double.yaml
+    inputs: {value: gate/up}
+)");
+  ASSERT_GE(d.size(), 1u);
+  EXPECT_THAT(d[0].message,
+              HasSubstr("subgraph input 'value' is declared Scalar, but 'gate/up' produces "
+                        "GateDecision"));
+}
+
+TEST(Validation, NoSourceAndTwoSources) {
+  auto d = diagnostics_of(R"(nodes:
+  - {id: s, type: console_sink}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("no source node"));
+  d = diagnostics_of(R"(nodes:
+  - {id: a, type: scalar_source}
+  - {id: b, type: scalar_source}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].node, "b");
+  EXPECT_THAT(d[0].message, HasSubstr("a second source node"));
+}
+
+TEST(Validation, UnknownModeRule) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - id: gate
+    type: mode_gate
+    inputs: {value: source/value}
+    modes:
+      up: {rule: scalar_bnd}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("mode 'up': unknown mode rule 'scalar_bnd' (did you mean "
+                                      "'scalar_band'?)"));
+  expect_at(d[0], 7, 7);
+}
+
+TEST(Validation, ModeRuleParameterError) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - id: gate
+    type: mode_gate
+    inputs: {value: source/value}
+    modes:
+      up: {rule: scalar_band, params: {softness: -2}}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].node, "gate mode up");
+  EXPECT_THAT(d[0].message, HasSubstr("parameter 'softness': -2 is out of range >= 0"));
+}
+
+TEST(Validation, NodeThatCanNeverRun) {
+  // 'cross' belongs to mode 'b' but requires the output of mode 'a'.
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - id: gate
+    type: mode_gate
+    inputs: {value: source/value}
+    modes:
+      a: {rule: scalar_band, params: {min: 0}, subgraph: modules/double.yaml,
+          inputs: {value: source/value}}
+      b: {rule: scalar_band, params: {max: 0}, subgraph: modules/cross.yaml,
+          inputs: {value: a/result}}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].node, "b/cross");
+  EXPECT_THAT(d[0].message, HasSubstr("node never runs: it belongs to mode 'b'"));
+  EXPECT_THAT(d[0].message, HasSubstr("comes from 'a/double' (mode 'a')"));
+}
+
+TEST(Validation, EveryErrorIsReportedNotOnlyTheFirst) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source, params: {count: -5}}
+  - {id: a, type: scael, inputs: {in: source/value}}
+  - {id: b, type: scale, inputs: {in: source/value}, params: {factor: x}}
+  - {id: b, type: scale, inputs: {in: source/value}}
+)");
+  EXPECT_EQ(d.size(), 4u);
+}
+
+TEST(Validation, BadOverrides) {
+  const std::string graph = R"(nodes:
+  - {id: source, type: scalar_source}
+  - {id: scale, type: scale, inputs: {in: source/value}}
+)";
+  LoadOptions load;
+  load.overrides = {Override::parse("scael.factor=2"), Override::parse("scale.factor=abc"),
+                    Override::parse("scale.gain=2")};
+  const auto d = diagnostics_of(graph, load);
+  ASSERT_EQ(d.size(), 3u);
+  EXPECT_THAT(d[0].message, HasSubstr("no node 'scael' in the graph (did you mean 'scale'?)"));
+  EXPECT_EQ(d[0].where.file, "--set scael.factor=2");
+  EXPECT_THAT(d[1].message, HasSubstr("parameter 'factor' expects double, got 'abc'"));
+  EXPECT_EQ(d[1].where.file, "--set scale.factor=abc");
+  EXPECT_THAT(d[2].message, HasSubstr("unknown parameter 'gain'"));
+  EXPECT_THROW(Override::parse("scale=2"), std::invalid_argument);
+  EXPECT_THROW(Override::parse("scale.factor"), std::invalid_argument);
+}
+
+TEST(Validation, MissingGraphFile) {
+  const auto d = Graph::validate("/nonexistent/graph.yaml");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].format(), HasSubstr("/nonexistent/graph.yaml: graph file not found"));
+}
+
+TEST(Validation, ShippedGraphsAreValid) {
+  for (const auto& entry : std::filesystem::directory_iterator(GRASPFLOW_SOURCE_DIR "/graphs")) {
+    if (entry.path().extension() != ".yaml") continue;
+    const auto d = Graph::validate(entry.path().string());
+    EXPECT_TRUE(d.empty()) << entry.path() << ": " << (d.empty() ? "" : d[0].format());
+  }
+}
+
+}  // namespace
+}  // namespace graspflow::test
