@@ -118,7 +118,7 @@ TEST(Cli, InterruptFlushesResults) {
   const auto dir = temp_dir("sigint");
   const std::string out = (dir / "r.jsonl").string();
   // An endless live source; SIGINT after a moment must end the run cleanly.
-  const std::string cmd = std::string("timeout -s INT 1 ") + GRASPFLOW_CLI + " run " + kDemo +
+  const std::string cmd = std::string("timeout --preserve-status -s INT 1 ") + GRASPFLOW_CLI + " run " + kDemo +
                           " --set source.count=0 --set source.realtime=true --output " + out +
                           " --log-level warn > /dev/null 2>&1";
   const int status = std::system(cmd.c_str());

@@ -83,7 +83,8 @@ TEST(Executor, GateRoutesEachFrameToExactlyOneBranch) {
   ASSERT_EQ(r.report.modes.size(), 3u);
   EXPECT_EQ(r.report.modes[0].name, "high");
   EXPECT_EQ(r.report.modes[0].frames, 30u);
-  EXPECT_EQ(r.report.modes[0].invocations, 30u);  // 1 node in the high branch
+  // Gated bodies run on high frames: high/double and merge (downstream of the gate).
+  EXPECT_EQ(r.report.modes[0].invocations, 30u * 2);
   EXPECT_EQ(r.report.modes[0].avoided, 30u * 2);  // the 2 low nodes, per high frame
   EXPECT_EQ(r.report.modes[2].name, "none");
   EXPECT_EQ(r.report.modes[2].avoided, 30u * 3);

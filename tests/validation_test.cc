@@ -261,10 +261,11 @@ TEST(Validation, ModuleInputTypeMismatch) {
     module: modules/double.yaml
     inputs: {value: gate/up}
 )");
-  ASSERT_GE(d.size(), 1u);
-  EXPECT_THAT(d[0].message,
-              HasSubstr("subgraph input 'value' is declared Scalar, but 'gate/up' produces "
-                        "GateDecision"));
+  // Reported where the module is bound, and where the inner node reads it.
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_TRUE(any_message(d, "subgraph input 'value' is declared Scalar, but 'gate/up' "
+                             "produces GateDecision"));
+  EXPECT_TRUE(any_message(d, "input 'in' takes Scalar, but 'gate/up' produces GateDecision"));
 }
 
 TEST(Validation, NoSourceAndTwoSources) {

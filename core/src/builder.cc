@@ -61,6 +61,7 @@ class Builder {
   void build() {
     g_.name = decl_.name.empty() ? decl_.file : decl_.name;
     g_.execution = decl_.execution;
+    for (const auto& [key, ref] : decl_.aliases) g_.aliases[key] = {ref.node, ref.port};
     create_nodes();
     index_and_slots();
     bind_inputs();
@@ -240,7 +241,13 @@ class Builder {
       if (!n.spec) continue;
       std::set<std::string> connected;
       for (const auto& [port_name, ref] : d.inputs) {
+        if (ref.poisoned) {  // bound to an unbound module input, reported already
+          connected.insert(port_name);
+          continue;
+        }
         const PortSpec* in = find_port(n.spec->inputs(), port_name);
+        // A gate whose mode rules failed to build has incomplete ports: don't cascade.
+        if (in == nullptr && n.spec->kind() == NodeKind::kGate && !n.valid) continue;
         if (in == nullptr) {
           std::vector<std::string> names;
           for (const auto& p : n.spec->inputs()) names.push_back(p.name);

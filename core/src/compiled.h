@@ -76,6 +76,8 @@ struct CompiledGraph {
   ExecutionSettings execution;
   std::vector<RtNode> nodes;
   std::map<std::string, int> index;
+  std::map<std::pair<std::string, std::string>, std::pair<std::string, std::string>>
+      aliases;  ///< module outputs: (instance, output) -> (node, port)
   std::vector<int> topo;
   std::vector<int> sinks;
   std::vector<int> gated_nodes;

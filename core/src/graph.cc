@@ -35,12 +35,20 @@ struct FrameValues::Impl {
 
 const void* FrameValues::find(const std::string& ref, const char* type) const {
   const auto slash = ref.rfind('/');
-  auto it = slash == std::string::npos ? impl_.g.index.end()
-                                       : impl_.g.index.find(ref.substr(0, slash));
+  if (slash == std::string::npos)
+    throw std::invalid_argument("FrameValues: '" + ref + "' is not 'node/port'");
+  std::string node_id = ref.substr(0, slash);
+  std::string port = ref.substr(slash + 1);
+  // Module outputs ("tabletop/result") are aliases of inner ports; follow them.
+  for (int depth = 0; depth < 64; ++depth) {
+    auto alias = impl_.g.aliases.find({node_id, port});
+    if (alias == impl_.g.aliases.end()) break;
+    std::tie(node_id, port) = alias->second;
+  }
+  auto it = impl_.g.index.find(node_id);
   if (it == impl_.g.index.end())
     throw std::invalid_argument("FrameValues: no node for '" + ref + "'");
   const detail::RtNode& node = impl_.g.nodes[it->second];
-  const std::string port = ref.substr(slash + 1);
   for (std::size_t k = 0; k < node.binding.outputs.size(); ++k) {
     if (node.binding.outputs[k].name != port) continue;
     if (node.spec->outputs()[k].type != type)

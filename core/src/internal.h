@@ -146,6 +146,7 @@ struct Ref {
   std::string port;
   SourceLocation where;
   std::string text;  ///< as written
+  bool poisoned = false;  ///< stands for an unbound module input (already reported)
 };
 
 struct ModeDecl {

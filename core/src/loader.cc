@@ -371,10 +371,13 @@ class Reader {
       inner[name] = ref;
     }
     for (const auto& [name, type] : declared) {
-      if (!inner.count(name))
-        error(where, instance_id,
-              fmt::format("subgraph input '{}' ({}) is not bound; add it under 'inputs:'", name,
-                          type));
+      if (inner.count(name)) continue;
+      error(where, instance_id,
+            fmt::format("subgraph input '{}' ({}) is not bound; add it under 'inputs:'", name,
+                        type));
+      Ref poisoned;
+      poisoned.poisoned = true;
+      inner[name] = poisoned;
     }
     include_stack_.push_back(key);
     const std::string inner_prefix = instance_id + "/";

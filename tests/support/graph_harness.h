@@ -9,9 +9,20 @@
 #include <string>
 #include <vector>
 
+#include "builtin.h"
 #include "graspflow/graph.h"
 
 namespace graspflow::test {
+
+// Keeps the built-in node library linked into every test binary.
+inline const char* const kBuiltinNodes = graspflow::nodes::builtin_library();
+
+/// True when some diagnostic's message contains `text`.
+inline bool any_message(const std::vector<Diagnostic>& diags, const std::string& text) {
+  for (const auto& d : diags)
+    if (d.message.find(text) != std::string::npos) return true;
+  return false;
+}
 
 struct RunResult {
   std::vector<FrameRecord> records;  ///< in the order the framework delivered them

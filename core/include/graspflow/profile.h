@@ -29,8 +29,8 @@ struct NodeProfile {
 struct ModeProfile {
   std::string name;                ///< a mode, or "none"
   std::uint64_t frames = 0;        ///< frames the gate sent here
-  std::uint64_t invocations = 0;   ///< node bodies run in this branch
-  std::uint64_t avoided = 0;       ///< node bodies of other branches not run for these frames
+  std::uint64_t invocations = 0;   ///< bodies of gated nodes (downstream of the gate) run
+  std::uint64_t avoided = 0;       ///< gated nodes not run for these frames (work avoided)
   LatencyStats frame_latency;      ///< end-to-end latency of those frames
 };
 
