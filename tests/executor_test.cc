@@ -239,12 +239,13 @@ nodes:
 }
 
 TEST(Executor, LatestPolicyDropsTheOldestAndCountsExactly) {
-  // 400 frames offered at 4 kHz to a serial 1 ms node: most must be dropped.
-  const std::string graph = R"(execution: {max_in_flight: 2, policy: latest, threads: 2}
+  // 400 frames offered at 4 kHz (0.1 s) to a 5 ms node, one frame in flight:
+  // the graph cannot keep up, so frames are dropped rather than queued.
+  const std::string graph = R"(execution: {max_in_flight: 1, policy: latest, threads: 2}
 nodes:
   - {id: source, type: scalar_source, params: {count: 400, frame_hz: 4000, realtime: true}}
   - {id: slow, type: running_sum, inputs: {in: busy/out}}
-  - {id: busy, type: work, inputs: {in: source/value}, params: {micros: 1000}}
+  - {id: busy, type: work, inputs: {in: source/value}, params: {micros: 5000}}
 )";
   const auto r = run_graph(graph);
   ASSERT_EQ(r.records.size(), 400u);
@@ -259,7 +260,9 @@ nodes:
     }
   }
   EXPECT_EQ(dropped, r.report.dropped);
-  EXPECT_GT(dropped, 100u);
+  EXPECT_GT(dropped, 0u);
+  // One frame in flight at 5 ms each bounds what can have been processed.
+  EXPECT_LE(static_cast<double>(r.report.processed) * 0.005, r.report.wall_s + 0.005);
   EXPECT_EQ(r.report.processed + r.report.dropped, 400u);
   EXPECT_EQ(node_profile(r.report, "busy").calls, r.report.processed);
   // The newest frame is never the one dropped: the last frame is processed.
