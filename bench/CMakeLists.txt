@@ -1,1 +1,3 @@
-
+add_executable(framework_bench framework_bench.cc)
+graspflow_target_options(framework_bench)
+target_link_libraries(framework_bench PRIVATE graspflow_core graspflow_nodes benchmark::benchmark)
