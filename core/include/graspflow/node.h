@@ -76,24 +76,33 @@ struct PortSpec {
   bool required = true;
 };
 
+/// The PortSpec of a typed port handle.
+template <Message T>
+PortSpec port_spec(const Input<T>& p) {
+  return {p.name, p.name, MessageTraits<T>::kName, p.doc, p.required};
+}
+template <Message T>
+PortSpec port_spec(const OptionalInput<T>& p) {
+  return {p.name, p.name, MessageTraits<T>::kName, p.doc, false};
+}
+template <Message T>
+PortSpec port_spec(const Output<T>& p) {
+  return {p.name, p.name, MessageTraits<T>::kName, p.doc, true};
+}
+
 /// Everything the framework knows of a node type besides its factory.
 class NodeSpec {
  public:
   NodeSpec(std::string type, std::string doc) : type_(std::move(type)), doc_(std::move(doc)) {}
 
-  template <Message T>
-  NodeSpec& input(const Input<T>& port) {
-    inputs_.push_back({port.name, port.name, MessageTraits<T>::kName, port.doc, port.required});
-    return *this;
-  }
-  template <Message T>
-  NodeSpec& input(const OptionalInput<T>& port) {
-    inputs_.push_back({port.name, port.name, MessageTraits<T>::kName, port.doc, false});
+  template <class Port>
+  NodeSpec& input(const Port& port) {
+    inputs_.push_back(port_spec(port));
     return *this;
   }
   template <Message T>
   NodeSpec& output(const Output<T>& port) {
-    outputs_.push_back({port.name, port.name, MessageTraits<T>::kName, port.doc, true});
+    outputs_.push_back(port_spec(port));
     return *this;
   }
   NodeSpec& concurrency(Concurrency c) {

@@ -38,14 +38,9 @@ struct NodeType {
 class ModeSpec {
  public:
   ModeSpec(std::string name, std::string doc) : name_(std::move(name)), doc_(std::move(doc)) {}
-  template <Message T>
-  ModeSpec& input(const Input<T>& port) {
-    inputs_.push_back({port.name, port.name, MessageTraits<T>::kName, port.doc, port.required});
-    return *this;
-  }
-  template <Message T>
-  ModeSpec& input(const OptionalInput<T>& port) {
-    inputs_.push_back({port.name, port.name, MessageTraits<T>::kName, port.doc, false});
+  template <class Port>
+  ModeSpec& input(const Port& port) {
+    inputs_.push_back(port_spec(port));
     return *this;
   }
   const std::string& name() const { return name_; }
