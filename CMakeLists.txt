@@ -25,6 +25,9 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
+find_package(PNG REQUIRED)
+# PCL for point types, PCD I/O and (later) hulls/PCA. Its VTK config needs C enabled.
+find_package(PCL 1.13 REQUIRED COMPONENTS common io)
 
 # Installed layout: the CLI finds libgraspflow_* beside it in ../lib.
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")

@@ -4,7 +4,15 @@ add_library(graspflow_nodes SHARED
   builtin.cc
   demo/scalar_band_mode.cc
   demo/scalar_nodes.cc
-  sinks/result_sinks.cc)
+  sinks/result_sinks.cc
+  sources/camera_model.cc
+  sources/pcd_frame.cc
+  sources/png16.cc
+  sources/record.cc
+  sources/scene.cc
+  sources/simulator.cc
+  sources/source_nodes.cc
+  sources/tum_sequence.cc)
 add_library(graspflow::nodes ALIAS graspflow_nodes)
 graspflow_target_options(graspflow_nodes)
 target_include_directories(graspflow_nodes PUBLIC
@@ -12,7 +20,11 @@ target_include_directories(graspflow_nodes PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes>)
 target_link_libraries(graspflow_nodes
   PUBLIC graspflow_core
-  PRIVATE spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json)
+  PRIVATE spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json yaml-cpp PNG::PNG
+          ${PCL_LIBRARIES})
+target_link_libraries(graspflow_nodes PUBLIC Eigen3::Eigen)
+target_include_directories(graspflow_nodes SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(graspflow_nodes PRIVATE ${PCL_DEFINITIONS})
 set_target_properties(graspflow_nodes PROPERTIES EXPORT_NAME nodes
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 install(TARGETS graspflow_nodes EXPORT graspflowTargets
@@ -21,3 +33,4 @@ install(FILES builtin.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes)
 install(FILES demo/scalar_nodes.h demo/scalar_band_mode.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes/demo)
 install(FILES sinks/result_sinks.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes/sinks)
+install(FILES perception/messages.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes/perception)

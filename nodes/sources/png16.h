@@ -1,0 +1,24 @@
+// 16-bit greyscale PNG read/write with libpng (PCL's PNG helpers are not
+// built on Debian 12). Errors throw std::runtime_error naming the file.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace graspflow::sources {
+
+struct Gray16Image {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint16_t> pixels;  ///< row-major
+};
+
+/// Reads a 16-bit greyscale PNG. Rejects other bit depths and colour types,
+/// truncated or corrupt files, with a message naming the file.
+Gray16Image read_png16(const std::string& path);
+
+/// Writes a 16-bit greyscale PNG (creates or replaces the file).
+void write_png16(const std::string& path, const Gray16Image& image);
+
+}  // namespace graspflow::sources

@@ -1,0 +1,54 @@
+#include "record.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "simulator.h"
+#include "tum_sequence.h"
+
+namespace graspflow::sources {
+
+int record_sequence(const RecordOptions& o) {
+  namespace fs = std::filesystem;
+  Scene scene = load_scene(o.scene);
+  const std::string cam_path = o.camera.empty() ? scene.camera : o.camera;
+  CameraModel camera = cam_path.empty() ? CameraModel{} : load_camera(cam_path);
+  camera.noise.enabled = camera.noise.enabled && o.noise;
+  if (o.frames) scene.frames = *o.frames;
+  const Simulator sim(std::move(scene), camera, o.seed);
+  fs::create_directories(fs::path(o.out_dir) / "depth");
+  std::ofstream depth(fs::path(o.out_dir) / "depth.txt");
+  std::ofstream accel(fs::path(o.out_dir) / "accelerometer.txt");
+  std::ofstream gyro(fs::path(o.out_dir) / "gyroscope.txt");
+  std::ofstream truth(fs::path(o.out_dir) / "groundtruth.jsonl");
+  std::ofstream cam(fs::path(o.out_dir) / "camera.yaml");
+  if (!depth || !accel || !gyro || !truth || !cam)
+    throw std::runtime_error(o.out_dir + ": cannot create the sequence files");
+  const std::string header = fmt::format("# graspflow record: scene {} seed {} camera {}\n",
+                                         o.scene, o.seed, camera.name);
+  depth << header << "# timestamp filename\n";
+  accel << header << "# timestamp ax ay az (specific force, m/s^2, IMU frame)\n";
+  gyro << header << "# timestamp wx wy wz (rad/s, IMU frame)\n";
+  cam << format_tum_camera(camera.intrinsics, camera.depth_scale, camera.imu.imu_to_camera,
+                           camera.rate_hz);
+  for (int i = 0; i < sim.frames(); ++i) {
+    const SimFrame f = sim.frame(i);
+    depth << write_tum_depth(o.out_dir, static_cast<std::uint64_t>(i), f.stamp, f.depth,
+                             camera.depth_scale)
+          << "\n";
+    accel << fmt::format("{:.6f} {:.6f} {:.6f} {:.6f}\n", f.stamp, f.imu.accel[0], f.imu.accel[1],
+                         f.imu.accel[2]);
+    gyro << fmt::format("{:.6f} {:.6f} {:.6f} {:.6f}\n", f.stamp, f.imu.gyro[0], f.imu.gyro[1],
+                        f.imu.gyro[2]);
+    truth << format_truth_line(static_cast<std::uint64_t>(i), f.stamp, f.truth) << "\n";
+  }
+  for (std::ofstream* s : {&depth, &accel, &gyro, &truth, &cam}) {
+    s->flush();
+    if (!*s) throw std::runtime_error(o.out_dir + ": write failed");
+  }
+  return sim.frames();
+}
+
+}  // namespace graspflow::sources

@@ -1,0 +1,24 @@
+// `graspflow record`: writes a simulated sequence in the TUM layout, with
+// groundtruth.jsonl and camera.yaml, so that simulated and recorded data go
+// through the same reader.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace graspflow::sources {
+
+struct RecordOptions {
+  std::string scene;
+  std::string out_dir;
+  std::optional<int> frames;
+  std::uint64_t seed = 1;
+  std::string camera;  ///< "" = the scene's
+  bool noise = true;
+};
+
+/// Returns the number of frames written; throws on any error.
+int record_sequence(const RecordOptions& options);
+
+}  // namespace graspflow::sources
