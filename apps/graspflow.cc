@@ -5,6 +5,7 @@
 //   graspflow validate GRAPH
 //   graspflow nodes [TYPE]
 //   graspflow dot GRAPH
+//   graspflow record SCENE.yaml --out DIR [--frames N] [--seed S] [--camera CAM.yaml]
 //
 // Exit codes: 0 ok, 2 bad usage or invalid graph, 1 runtime failure.
 #include <CLI/CLI.hpp>
@@ -18,6 +19,7 @@
 
 #include "builtin.h"
 #include "graspflow/graph.h"
+#include "sources/record.h"
 
 namespace {
 
@@ -176,6 +178,20 @@ int main(int argc, char** argv) {
   auto* dot = app.add_subcommand("dot", "print the graph as Graphviz text");
   dot->add_option("graph", dot_path, "graph YAML file")->required();
 
+  graspflow::sources::RecordOptions rec;
+  int rec_frames = -1;
+  std::uint64_t rec_seed = 1;
+  bool rec_clean = false;
+  auto* record = app.add_subcommand(
+      "record", "write a simulated sequence (TUM layout + groundtruth.jsonl)");
+  record->add_option("scene", rec.scene, "scene YAML file (configs/scenes/)")->required();
+  record->add_option("--out", rec.out_dir, "output folder")->required();
+  record->add_option("--frames", rec_frames, "frames (default: the scene's)")
+      ->check(CLI::PositiveNumber);
+  record->add_option("--seed", rec_seed, "noise / tremor / IMU seed");
+  record->add_option("--camera", rec.camera, "camera YAML (default: the scene's)");
+  record->add_flag("--no-noise", rec_clean, "ideal depth: no ToF noise or invalid pixels");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -193,6 +209,19 @@ int main(int argc, char** argv) {
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
       return kUsage;
+    }
+    return kOk;
+  }
+  if (*record) {
+    if (rec_frames > 0) rec.frames = rec_frames;
+    rec.seed = rec_seed;
+    rec.noise = !rec_clean;
+    try {
+      const int n = graspflow::sources::record_sequence(rec);
+      std::cout << "wrote " << n << " frames to " << rec.out_dir << "\n";
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kRuntimeFailure;
     }
     return kOk;
   }

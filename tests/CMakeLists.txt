@@ -5,10 +5,11 @@ add_executable(graspflow_tests
   executor_test.cc
   nodes_test.cc
   params_test.cc
+  sources_test.cc
   validation_test.cc)
 graspflow_target_options(graspflow_tests)
 target_link_libraries(graspflow_tests PRIVATE graspflow_core graspflow_nodes GTest::gtest_main
-                      GTest::gmock nlohmann_json::nlohmann_json)
+                      GTest::gmock nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen)
 target_include_directories(graspflow_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(graspflow_tests PRIVATE
   GRASPFLOW_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

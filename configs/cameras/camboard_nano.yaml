@@ -23,7 +23,7 @@ noise:                     # after the paper's Figs. 8 and 9
   far_dropout: 0.15
   flying_threshold: 0.03
   flying_flagged: 0.7
-  reflective_saturation: 0.5
+  reflective_saturation: 0.25
 imu:
   accel_noise_std: 0.02    # m/s^2
   accel_bias_std: 0.05

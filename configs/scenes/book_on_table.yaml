@@ -4,7 +4,7 @@ name: book_on_table
 mode: tabletop
 camera: ../cameras/camboard_nano.yaml
 frames: 90
-trajectory: {from: [0.0, -0.5, 0.55], to: [0.0, -0.22, 0.3], look_at: [0.0, 0.0, 0.0], tremor_mm: 1.0}
+trajectory: {from: [0.0, -0.5, 0.55], to: [0.0, -0.22, 0.3], look_at: [0.0, 0.0, 0.0], tremor_mm: 0.3}
 objects:
   - {type: table, size: [1.2, 0.8], height: 0.0}
   - {type: box, name: book, size: [0.24, 0.17, 0.025], position: [0.0, 0.0, 0.0125], yaw_deg: 8}

@@ -4,7 +4,7 @@ mode: tabletop
 camera: ../cameras/camboard_nano.yaml
 frames: 120
 trajectory: {from: [0.0, -0.55, 0.55], to: [0.0, -0.25, 0.33], look_at: [0.0, 0.02, 0.0],
-             roll_deg: 4, tremor_mm: 1.5}
+             roll_deg: 4, tremor_mm: 0.4}
 objects:
   - {type: table, size: [1.2, 0.8], height: 0.0}
   - {type: box, name: cereal, size: [0.2, 0.07, 0.28], position: [-0.2, 0.12, 0.14], graspable: true}

@@ -4,7 +4,7 @@ name: eraser_topdown
 mode: tabletop
 camera: ../cameras/camboard_nano.yaml
 frames: 120
-trajectory: {from: [0.0, 0.0, 0.8], to: [0.0, 0.0, 0.2], look_at: [0.0, 0.0, 0.0], tremor_mm: 1.0}
+trajectory: {from: [0.0, 0.0, 0.8], to: [0.0, 0.0, 0.2], look_at: [0.0, 0.0, 0.0], tremor_mm: 0.3}
 objects:
   - {type: table, size: [1.2, 0.8], height: 0.0}
   - {type: box, name: eraser, size: [0.15, 0.05, 0.025], position: [0.0, 0.0, 0.0125], graspable: true}

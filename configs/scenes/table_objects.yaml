@@ -5,7 +5,7 @@ mode: tabletop
 camera: ../cameras/camboard_nano.yaml
 frames: 120
 trajectory: {from: [0.0, -0.62, 0.5], to: [0.0, -0.28, 0.26], look_at: [0.0, 0.0, 0.0],
-             roll_deg: 6, roll_period_s: 2.5, tremor_mm: 1.5, tremor_hz: 8}
+             roll_deg: 6, roll_period_s: 2.5, tremor_mm: 0.4, tremor_hz: 8}
 objects:
   - {type: plane, position: [0, 0, -0.75], normal: [0, 0, 1]}        # floor
   - {type: table, size: [1.2, 0.8], height: 0.0}

@@ -20,7 +20,7 @@ struct NoiseModel {
   double far_dropout = 0.15;       ///< probability of a low-amplitude dropout at max range
   double flying_threshold = 0.03;  ///< depth jump (m) to a neighbour that makes a flying pixel
   double flying_flagged = 0.7;     ///< fraction of flying pixels the camera flags
-  double reflective_saturation = 0.5;  ///< probability a reflective surface pixel saturates
+  double reflective_saturation = 0.25;  ///< probability a reflective surface pixel saturates
 
   /// Std of the Gaussian depth noise at depth z (m).
   double std_at(double z) const;

@@ -190,7 +190,9 @@ class SceneReader {
       const Vector3d c = pos + Vector3d(0, 0, hz) + dir * (r + hl / 2 - 0.005);
       const Vector3d half{hl / 2, hw / 2, ht / 2};
       const int obj = add_object(name + "_handle", c, yaw, half, Vector3d::UnitZ(), -1);
-      add(Shape::kBox, yaw, c, half, obj, reflective, name + "_handle");
+      // `reflective` is the metal body; the handle is plastic unless said otherwise.
+      add(Shape::kBox, yaw, c, half, obj, read_value<bool>(o, "handle_reflective", false, file_),
+          name + "_handle");
     } else if (type == "shelf") {
       // A back panel and `boards` horizontal boards; `position` is the bottom-front centre.
       const Vector3d size = vec(o, "size", {0.8, 0.3, 1.0}, file_);

@@ -1,0 +1,610 @@
+// Sources: simulator geometry against analytic depth, the noise model, the
+// accelerometer, ground truth, record -> read round trip, every bad-input
+// case, and the real PCD frames.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+
+#include "graspflow/testing.h"
+#include "sources/pcd_frame.h"
+#include "sources/png16.h"
+#include "sources/record.h"
+#include "sources/simulator.h"
+#include "sources/tum_sequence.h"
+#include "sources/yaml_util.h"
+#include "support/graph_harness.h"
+
+namespace graspflow::test {
+namespace {
+
+using ::testing::HasSubstr;
+using namespace graspflow::sources;
+using Eigen::Vector3d;
+namespace fs = std::filesystem;
+
+const std::string kConfigs = GRASPFLOW_SOURCE_DIR "/configs";
+const std::string kReal = GRASPFLOW_TEST_DATA_DIR "/real";
+
+fs::path fresh_dir(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("graspflow_src_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+Scene plane_scene(double height_of_camera) {
+  Scene s;
+  s.primitives.push_back({Shape::kPlane, Eigen::Matrix3d::Identity(), Vector3d::Zero(),
+                          Vector3d::Zero(), -1, false, "floor"});
+  s.trajectory.from = s.trajectory.to = {0, 0, height_of_camera};
+  s.trajectory.look_at = {0, 0, 0};
+  s.trajectory.tremor_mm = 0;
+  s.frames = 5;
+  return s;
+}
+
+CameraPose looking_down(double h) {
+  return {look_at({0, 0, h}, {0, 0, 0}), {0, 0, h}};
+}
+
+// ---------------------------------------------------------------- geometry
+
+TEST(Simulator, PlaneParallelToTheImageHasConstantDepth) {
+  const CameraModel cam;  // CamBoard-Nano-like defaults
+  const IdealRender r = render_ideal(plane_scene(0.5), cam.intrinsics, looking_down(0.5));
+  ASSERT_EQ(r.depth.size(), 160u * 120u);
+  for (double z : r.depth) ASSERT_NEAR(z, 0.5, 1e-9);
+}
+
+TEST(Simulator, TiltedPlaneMatchesAnalyticDepth) {
+  // Camera at 0.6 m looking straight down at a plane tilted 20 deg about world x.
+  Scene s = plane_scene(0.6);
+  s.primitives[0].rotation =
+      Eigen::AngleAxisd(20 * M_PI / 180, Vector3d::UnitX()).toRotationMatrix();
+  const CameraModel cam;
+  const CameraPose pose = looking_down(0.6);
+  const IdealRender r = render_ideal(s, cam.intrinsics, pose);
+  const Vector3d n = s.primitives[0].rotation.col(2);
+  const CameraIntrinsics& k = cam.intrinsics;
+  for (int v = 0; v < k.height; v += 7) {
+    for (int u = 0; u < k.width; u += 7) {
+      const Vector3d ray_c((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);  // z = 1
+      const Vector3d ray_w = pose.rotation * ray_c;
+      const double z = -n.dot(pose.position) / n.dot(ray_w);  // plane through the origin
+      ASSERT_NEAR(r.depth[v * k.width + u], z, 1e-9) << u << "," << v;
+    }
+  }
+}
+
+TEST(Simulator, BoxEdgeSeparatesTopFromTable) {
+  Scene s = plane_scene(0.5);
+  s.primitives.push_back({Shape::kBox, Eigen::Matrix3d::Identity(), {0, 0, 0.05},
+                          {0.05, 0.05, 0.05}, -1, false, "box"});
+  const CameraModel cam;
+  const CameraPose pose = looking_down(0.5);
+  const IdealRender r = render_ideal(s, cam.intrinsics, pose);
+  const CameraIntrinsics& k = cam.intrinsics;
+  const int v = static_cast<int>(k.cy);  // the row through the centre
+  for (int u = 0; u < k.width; ++u) {
+    // World x of this pixel on the box top (z depth 0.4): camera x is world x here.
+    const Vector3d ray = pose.rotation * Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1);
+    const double x_top = ray.x() * 0.4, x_table = ray.x() * 0.5;
+    const double z = r.depth[v * k.width + u];
+    if (std::abs(x_top) < 0.05 - 1e-3) {
+      EXPECT_NEAR(z, 0.4, 1e-9) << u;
+    } else if (std::abs(x_table) > 0.05 * 0.5 / 0.4 + 1e-3) {
+      EXPECT_NEAR(z, 0.5, 1e-9) << u;  // beyond the box's silhouette
+    }
+  }
+}
+
+TEST(Simulator, RayPrimitiveIntersections) {
+  Hit hit;
+  const Primitive sphere{Shape::kSphere, Eigen::Matrix3d::Identity(), {0, 0, 1}, {0.2, 0.2, 0.2}, -1, false, ""};
+  ASSERT_TRUE(intersect(sphere, Vector3d::Zero(), Vector3d::UnitZ(), 1e-6, hit));
+  EXPECT_NEAR(hit.t, 0.8, 1e-12);
+  EXPECT_NEAR(hit.normal.z(), -1.0, 1e-12);
+  const Primitive cyl{Shape::kCylinder, Eigen::Matrix3d::Identity(), {0, 0, 1}, {0.1, 0.1, 0.3}, -1, false, ""};
+  ASSERT_TRUE(intersect(cyl, Vector3d::Zero(), Vector3d::UnitZ(), 1e-6, hit));
+  EXPECT_NEAR(hit.t, 0.7, 1e-12);  // the bottom cap
+  ASSERT_TRUE(intersect(cyl, {-1, 0, 1}, Vector3d::UnitX(), 1e-6, hit));
+  EXPECT_NEAR(hit.t, 0.9, 1e-12);  // the side
+  EXPECT_FALSE(intersect(cyl, {-1, 0, 1.5}, Vector3d::UnitX(), 1e-6, hit));
+  Primitive bounded{Shape::kPlane, Eigen::Matrix3d::Identity(), {0, 0, 1}, {0.1, 0.1, 0}, -1, false, ""};
+  EXPECT_TRUE(intersect(bounded, {0.05, 0, 0}, Vector3d::UnitZ(), 1e-6, hit));
+  EXPECT_FALSE(intersect(bounded, {0.2, 0, 0}, Vector3d::UnitZ(), 1e-6, hit));
+}
+
+// ---------------------------------------------------------------- noise
+
+TEST(NoiseModel, StdAt30_60_90cmWithin10PercentOfTheModel) {
+  NoiseModel m;
+  m.wave_amplitude = 0;  // the Gaussian part alone
+  m.far_dropout = 0;
+  for (double h : {0.3, 0.6, 0.9}) {
+    const Scene s = plane_scene(h);
+    const CameraModel cam;
+    const IdealRender ideal = render_ideal(s, cam.intrinsics, looking_down(h));
+    double sum = 0, sq = 0;
+    std::size_t n = 0;
+    for (int f = 0; f < 5; ++f) {
+      DepthFrame out;
+      out.camera = cam.intrinsics;
+      Simulator::add_noise(m, s, ideal, 7, f, out);
+      for (float z : out.depth) {
+        if (z <= 0) continue;
+        const double e = z - h;
+        sum += e;
+        sq += e * e;
+        ++n;
+      }
+    }
+    ASSERT_GT(n, 50000u);
+    const double mean = sum / static_cast<double>(n);
+    const double std = std::sqrt(sq / static_cast<double>(n) - mean * mean);
+    EXPECT_NEAR(std, m.std_at(h), 0.1 * m.std_at(h)) << "at " << h << " m";
+    EXPECT_NEAR(mean, 0.0, 0.2e-3) << "at " << h << " m";
+  }
+  EXPECT_NEAR(m.std_at(0.3), 0.005, 1e-12);
+  EXPECT_NEAR(m.std_at(0.9), 0.008, 1e-12);
+}
+
+TEST(NoiseModel, WaveErrorIsSpatiallyCorrelatedAndBounded) {
+  NoiseModel m;
+  m.std_at_30cm = m.std_at_90cm = 0;  // the wave alone
+  m.far_dropout = 0;
+  const Scene s = plane_scene(0.5);
+  const CameraModel cam;
+  const IdealRender ideal = render_ideal(s, cam.intrinsics, looking_down(0.5));
+  DepthFrame out;
+  out.camera = cam.intrinsics;
+  Simulator::add_noise(m, s, ideal, 7, 3, out);
+  double num = 0, den = 0, peak = 0;
+  for (int v = 0; v < 120; ++v)
+    for (int u = 0; u + 1 < 160; ++u) {
+      const double a = out.depth[v * 160 + u] - 0.5, b = out.depth[v * 160 + u + 1] - 0.5;
+      num += a * b;
+      den += a * a;
+      peak = std::max(peak, std::abs(a));
+    }
+  EXPECT_GT(num / den, 0.9);  // neighbours move together
+  EXPECT_LE(peak, m.wave_amplitude + 1e-6);
+  EXPECT_GT(peak, 0.5 * m.wave_amplitude);
+}
+
+TEST(NoiseModel, InvalidPixelsAreFlagged) {
+  NoiseModel m;
+  const CameraModel cam;
+  // Beyond the camera's 1 m range: every pixel is out of range.
+  {
+    const Scene s = plane_scene(1.5);
+    const IdealRender ideal = render_ideal(s, cam.intrinsics, looking_down(1.5));
+    DepthFrame out;
+    out.camera = cam.intrinsics;
+    Simulator::add_noise(m, s, ideal, 1, 0, out);
+    EXPECT_EQ(out.valid_count(), 0u);
+    for (auto f : out.flags) ASSERT_EQ(f, kPixelOutOfRange);
+  }
+  // A box edge makes flying pixels; a reflective top saturates some pixels.
+  {
+    Scene s = plane_scene(0.5);
+    s.primitives.push_back({Shape::kBox, Eigen::Matrix3d::Identity(), {0, 0, 0.1},
+                            {0.05, 0.05, 0.1}, -1, true, "shiny"});
+    const IdealRender ideal = render_ideal(s, cam.intrinsics, looking_down(0.5));
+    DepthFrame out;
+    out.camera = cam.intrinsics;
+    Simulator::add_noise(m, s, ideal, 1, 0, out);
+    std::size_t flying = 0, saturated = 0, valid_on_box = 0;
+    for (std::size_t i = 0; i < out.flags.size(); ++i) {
+      flying += out.flags[i] == kPixelFlying;
+      saturated += out.flags[i] == kPixelSaturated;
+      valid_on_box += ideal.primitive[i] == 1 && out.flags[i] == kPixelValid;
+      if (out.flags[i] != kPixelValid) {
+        ASSERT_EQ(out.depth[i], 0.0f);
+      }
+    }
+    EXPECT_GT(flying, 20u);
+    EXPECT_GT(saturated, 50u);
+    EXPECT_GT(valid_on_box, 50u);
+  }
+}
+
+// ---------------------------------------------------------------- IMU
+
+CameraModel quiet_camera() {
+  CameraModel cam = load_camera(kConfigs + "/cameras/camboard_nano.yaml");
+  cam.imu.accel_noise_std = cam.imu.accel_bias_std = 0;
+  cam.imu.gyro_noise_std = cam.imu.gyro_bias_std = 0;
+  return cam;
+}
+
+TEST(Simulator, AccelerometerAtRestReads981Up) {
+  Scene s = plane_scene(0.5);
+  s.trajectory.look_at = {0.2, 0.3, 0};  // an oblique view
+  const CameraModel cam = quiet_camera();
+  const Simulator sim(s, cam, 3);
+  const SimFrame f = sim.frame(2);
+  Eigen::Matrix3d r_ci;
+  for (int i = 0; i < 9; ++i) r_ci(i / 3, i % 3) = cam.imu.imu_to_camera[i];
+  const Vector3d a_i(f.imu.accel[0], f.imu.accel[1], f.imu.accel[2]);
+  EXPECT_NEAR(a_i.norm(), 9.81, 1e-3);
+  // Rotated into the camera, then into the world: straight up.
+  const Vector3d up_w = f.pose.rotation * (r_ci * a_i);
+  EXPECT_NEAR(up_w.x(), 0.0, 1e-3);
+  EXPECT_NEAR(up_w.y(), 0.0, 1e-3);
+  EXPECT_NEAR(up_w.z(), 9.81, 1e-3);
+  for (double w : f.imu.gyro) EXPECT_NEAR(w, 0.0, 1e-6);
+  // With the camera's noise and bias: still within a few sigma.
+  const Simulator noisy(s, load_camera(kConfigs + "/cameras/camboard_nano.yaml"), 3);
+  const auto n = noisy.frame(2).imu.accel;
+  EXPECT_NEAR(std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]), 9.81, 0.3);
+}
+
+TEST(Simulator, AccelerometerSeesTheTrajectorysAcceleration) {
+  // A smoothstep approach accelerates at the start: specific force exceeds g there.
+  Scene s = plane_scene(0.9);
+  s.trajectory.to = {0, 0, 0.3};
+  s.frames = 30;  // 0.5 s at 60 Hz: a brisk move
+  const Simulator sim(s, quiet_camera(), 1);
+  // Moving down from rest: the acceleration points down, so |specific force| < g.
+  const auto a = sim.frame(1).imu.accel;
+  EXPECT_LT(std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]), 9.81 - 1.0);
+}
+
+TEST(Simulator, DeterministicForASeed) {
+  const Scene s = load_scene(kConfigs + "/scenes/table_objects.yaml");
+  const CameraModel cam = load_camera(s.camera);
+  const Simulator a(s, cam, 5), b(s, cam, 5), c(s, cam, 6);
+  const SimFrame fa = a.frame(17), fb = b.frame(17), fc = c.frame(17);
+  EXPECT_EQ(fa.depth.depth, fb.depth.depth);
+  EXPECT_EQ(fa.imu.accel, fb.imu.accel);
+  EXPECT_NE(fa.depth.depth, fc.depth.depth);
+}
+
+// ---------------------------------------------------------------- ground truth
+
+TEST(GroundTruth, GraspPointsAlongTheMinorAxisParallelToTheSupport) {
+  SceneObject box{"box", {0, 0, 0.04}, Eigen::Matrix3d::Identity(), {0.03, 0.06, 0.04},
+                  Vector3d::UnitZ(), -1};
+  auto g = grasp_points(box, Vector3d(0, 1, -1).normalized());
+  EXPECT_TRUE(g[0].isApprox(Vector3d(-0.03, 0, 0.04)));
+  EXPECT_TRUE(g[1].isApprox(Vector3d(0.03, 0, 0.04)));
+  // Standing on its long side the vertical extent is the smallest, but it is
+  // not parallel to the table: the minor horizontal axis (y, 0.05) wins.
+  SceneObject tall{"tall", {0, 0, 0.1}, Eigen::Matrix3d::Identity(), {0.08, 0.05, 0.01},
+                   Vector3d::UnitZ(), -1};
+  g = grasp_points(tall, Vector3d::UnitY());
+  EXPECT_NEAR((g[1] - g[0]).norm(), 0.10, 1e-12);
+  EXPECT_NEAR(std::abs((g[1] - g[0]).normalized().y()), 1.0, 1e-12);
+  // An upright cylinder: across the camera's view, at the radius.
+  SceneObject mug{"mug", {0, 0, 0.05}, Eigen::Matrix3d::Identity(), {0.04, 0.04, 0.05},
+                  Vector3d::UnitZ(), 2};
+  g = grasp_points(mug, Vector3d(0, 1, -0.5).normalized());
+  EXPECT_NEAR((g[1] - g[0]).norm(), 0.08, 1e-12);
+  EXPECT_NEAR(std::abs((g[1] - g[0]).normalized().x()), 1.0, 1e-12);
+}
+
+TEST(GroundTruth, LeverIsGraspedTopAndBottom) {
+  const Scene s = load_scene(kConfigs + "/scenes/door_lever.yaml");
+  ASSERT_EQ(s.objects.size(), 1u);
+  const auto g = grasp_points(s.objects[0], Vector3d::UnitY());
+  const Vector3d d = g[1] - g[0];
+  EXPECT_NEAR(d.norm(), 0.022, 1e-9);  // the lever's vertical width
+  EXPECT_NEAR(std::abs(d.normalized().z()), 1.0, 1e-9);
+}
+
+TEST(GroundTruth, VisibleObjectsInCameraFrame) {
+  const Scene s = load_scene(kConfigs + "/scenes/table_objects.yaml");
+  const Simulator sim(s, load_camera(s.camera), 1);
+  const SimFrame f = sim.frame(60);
+  EXPECT_EQ(f.truth.mode, "tabletop");
+  ASSERT_EQ(f.truth.objects.size(), 3u);
+  for (const auto& o : f.truth.objects) {
+    EXPECT_GT(o.visible_pixels, 10);
+    EXPECT_GT(o.centroid[2], 0.1);  // in front of the camera
+    EXPECT_LT(o.centroid[2], 1.0);
+  }
+}
+
+// ---------------------------------------------------------------- record / read
+
+TEST(Record, RoundTripThroughTheTumReaderIsEqualWithinQuantisation) {
+  const auto dir = fresh_dir("roundtrip");
+  RecordOptions o;
+  o.scene = kConfigs + "/scenes/table_objects.yaml";
+  o.out_dir = dir.string();
+  o.frames = 6;
+  o.seed = 9;
+  ASSERT_EQ(record_sequence(o), 6);
+  const Scene scene = load_scene(o.scene);
+  Scene six = scene;
+  six.frames = 6;
+  const Simulator sim(six, load_camera(scene.camera), 9);
+
+  testing::NodeHarness dut("tum_source", "{path: '" + dir.string() + "'}");
+  for (int i = 0; i < 6; ++i) {
+    ASSERT_TRUE(dut.run());
+    const SimFrame expect = sim.frame(i);
+    const auto* depth = dut.output<DepthFrame>("depth");
+    ASSERT_NE(depth, nullptr);
+    ASSERT_EQ(depth->depth.size(), expect.depth.depth.size());
+    EXPECT_EQ(depth->camera.width, 160);
+    EXPECT_NEAR(depth->camera.fx, expect.depth.camera.fx, 1e-9);
+    for (std::size_t k = 0; k < depth->depth.size(); ++k)
+      ASSERT_NEAR(depth->depth[k], expect.depth.depth[k], 0.5 / 5000 + 1e-6) << k;
+    const auto* imu = dut.output<ImuSample>("imu");
+    ASSERT_NE(imu, nullptr);
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(imu->accel[a], expect.imu.accel[a], 1e-6);
+    EXPECT_EQ(imu->imu_to_camera, expect.imu.imu_to_camera);
+    const auto* truth = dut.output<GroundTruth>("truth");
+    ASSERT_NE(truth, nullptr);
+    ASSERT_EQ(truth->objects.size(), expect.truth.objects.size());
+    for (std::size_t k = 0; k < truth->objects.size(); ++k)
+      for (int a = 0; a < 3; ++a)
+        EXPECT_NEAR(truth->objects[k].grasp[0][a], expect.truth.objects[k].grasp[0][a], 1e-12);
+  }
+  EXPECT_FALSE(dut.run());  // end of stream
+}
+
+TEST(Record, EveryShippedSceneRendersWithEveryCamera) {
+  for (const auto& e : fs::directory_iterator(kConfigs + "/scenes")) {
+    const Scene s = load_scene(e.path().string());
+    for (const auto& c : fs::directory_iterator(kConfigs + "/cameras")) {
+      const Simulator sim(s, load_camera(c.path().string()), 1);
+      const SimFrame f = sim.frame(sim.frames() - 1);
+      EXPECT_GT(f.depth.valid_count(), f.depth.depth.size() / 5) << e.path() << " " << c.path();
+      EXPECT_EQ(f.truth.mode, s.mode);
+    }
+  }
+}
+
+// ---------------------------------------------------------------- bad input
+
+// A small valid sequence to break in different ways.
+fs::path small_sequence(const std::string& name) {
+  const auto dir = fresh_dir(name);
+  RecordOptions o;
+  o.scene = kConfigs + "/scenes/table_objects.yaml";
+  o.out_dir = dir.string();
+  o.frames = 4;
+  record_sequence(o);
+  return dir;
+}
+
+std::string open_error(const fs::path& dir) {
+  try {
+    open_tum(dir.string(), CameraIntrinsics{}, 5000);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void rewrite(const fs::path& file, const std::string& text) { std::ofstream(file) << text; }
+
+TEST(TumReader, MissingFolderAndFiles) {
+  EXPECT_THAT(open_error("/no/such/sequence"), HasSubstr("not a folder"));
+  const auto dir = fresh_dir("empty");
+  EXPECT_THAT(open_error(dir), HasSubstr("depth.txt: cannot open"));
+}
+
+TEST(TumReader, TimestampsOutOfOrderOrDuplicated) {
+  const auto dir = small_sequence("order");
+  rewrite(dir / "depth.txt", "# c\n0.1 depth/000000.png\n0.05 depth/000001.png\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("depth.txt:3: timestamp 0.05 is out of order"));
+  rewrite(dir / "depth.txt", "0.1 depth/000000.png\n0.1 depth/000001.png\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("depth.txt:2: timestamp 0.1 is duplicated"));
+  rewrite(dir / "depth.txt", "0.1 depth/000000.png extra\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("depth.txt:1: expected 'timestamp depth/NAME.png'"));
+}
+
+TEST(TumReader, NanOrGarbageInTheAccelerometer) {
+  const auto dir = small_sequence("nan");
+  rewrite(dir / "accelerometer.txt", "0.0 0 0 9.81\n0.1 nan 0 9.81\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("accelerometer.txt:2: value 'nan' is not finite"));
+  rewrite(dir / "accelerometer.txt", "0.0 0 zero 9.81\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("accelerometer.txt:1: 'zero' is not a number"));
+  rewrite(dir / "accelerometer.txt", "0.0 0 0 inf\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("is not finite"));
+}
+
+TEST(TumReader, AccelerometerGapsAndAbsence) {
+  const auto dir = small_sequence("gaps");
+  // Only the first frame has a sample within the gap limit.
+  rewrite(dir / "accelerometer.txt", "0.0 0 0 9.81\n");
+  {
+    testing::NodeHarness dut("tum_source", "{path: '" + dir.string() + "', max_accel_gap: 0.01}");
+    ASSERT_TRUE(dut.run());
+    EXPECT_NE(dut.output<ImuSample>("imu"), nullptr);
+    dut.clear();
+    ASSERT_TRUE(dut.run());
+    EXPECT_EQ(dut.output<ImuSample>("imu"), nullptr);  // 16.7 ms away: no gravity for it
+  }
+  fs::remove(dir / "accelerometer.txt");
+  testing::NodeHarness dut("tum_source", "{path: '" + dir.string() + "'}");
+  ASSERT_TRUE(dut.run());
+  EXPECT_EQ(dut.output<ImuSample>("imu"), nullptr);
+  EXPECT_NE(dut.output<DepthFrame>("depth"), nullptr);
+}
+
+TEST(TumReader, BadPngsFailTheirFrameOnlyAndNameTheFile) {
+  const auto dir = small_sequence("png");
+  // Frame 1: missing. Frame 2: truncated. Frame 3: 8-bit.
+  fs::remove(dir / "depth/000001.png");
+  {
+    const auto p = dir / "depth/000002.png";
+    const auto size = fs::file_size(p);
+    fs::resize_file(p, size / 2);
+  }
+  {
+    // A valid 8-bit greyscale PNG of 1x1 pixel.
+    const unsigned char png8[] = {
+        0x89, 0x50, 0x4E, 0x47, 0x0D, 0x0A, 0x1A, 0x0A, 0x00, 0x00, 0x00, 0x0D, 0x49, 0x48, 0x44,
+        0x52, 0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00, 0x01, 0x08, 0x00, 0x00, 0x00, 0x00, 0x3A,
+        0x7E, 0x9B, 0x55, 0x00, 0x00, 0x00, 0x0A, 0x49, 0x44, 0x41, 0x54, 0x78, 0x9C, 0x63, 0x60,
+        0x00, 0x00, 0x00, 0x02, 0x00, 0x01, 0xE5, 0x27, 0xDE, 0xFC, 0x00, 0x00, 0x00, 0x00, 0x49,
+        0x45, 0x4E, 0x44, 0xAE, 0x42, 0x60, 0x82};
+    std::ofstream(dir / "depth/000003.png", std::ios::binary)
+        .write(reinterpret_cast<const char*>(png8), sizeof png8);
+  }
+  const auto r = run_graph("nodes:\n  - {id: source, type: tum_source, params: {path: '" +
+                           dir.string() + "'}}\n");
+  ASSERT_EQ(r.records.size(), 4u);
+  EXPECT_EQ(r.records[0].outcome, Outcome::kProcessed);
+  for (int i = 1; i < 4; ++i) {
+    EXPECT_EQ(r.records[i].outcome, Outcome::kFailed) << i;
+    EXPECT_EQ(r.records[i].failed_node, "source");
+    EXPECT_THAT(r.records[i].error, HasSubstr("00000" + std::to_string(i) + ".png"));
+  }
+  EXPECT_THAT(r.records[1].error, HasSubstr("missing (listed at depth.txt:4)"));
+  EXPECT_THAT(r.records[3].error, HasSubstr("expected a 16-bit greyscale PNG, found 8-bit"));
+}
+
+TEST(TumReader, ImageSizeDifferentFromCameraYaml) {
+  const auto dir = small_sequence("size");
+  std::ifstream in(dir / "camera.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  text.replace(text.find("width: 160"), 10, "width: 170");
+  rewrite(dir / "camera.yaml", text);
+  const TumSequence seq = open_tum(dir.string(), {}, 5000);
+  try {
+    read_tum_depth(seq, 0);
+    FAIL() << "size mismatch not detected";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("000000.png: image is 160x120 but the camera is 170x120 (camera.yaml)"));
+  }
+}
+
+TEST(TumReader, BadCameraYamlAndGroundTruth) {
+  const auto dir = small_sequence("camyaml");
+  rewrite(dir / "camera.yaml", "width: 160\nheigth: 120\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("unknown key 'heigth'"));
+  rewrite(dir / "camera.yaml", "width: [1\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("YAML syntax error"));
+  fs::remove(dir / "camera.yaml");
+  rewrite(dir / "groundtruth.jsonl", "{\"mode\": \"tabletop\"}\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("groundtruth.jsonl: 1 lines for 4 depth frames"));
+  rewrite(dir / "groundtruth.jsonl", "{oops\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("groundtruth.jsonl:1: not valid JSON"));
+}
+
+TEST(Png16, RejectsNonPngAndTooShortFiles) {
+  const auto dir = fresh_dir("png16");
+  rewrite(dir / "a.png", "hello");
+  EXPECT_THROW(read_png16((dir / "a.png").string()), std::runtime_error);
+  EXPECT_THROW(read_png16((dir / "none.png").string()), std::runtime_error);
+  Gray16Image img{3, 2, {0, 1, 2, 65535, 4000, 5}};
+  write_png16((dir / "b.png").string(), img);
+  EXPECT_EQ(read_png16((dir / "b.png").string()).pixels, img.pixels);
+}
+
+TEST(SceneFiles, ErrorsNameTheFileAndLine) {
+  const auto dir = fresh_dir("scenes");
+  rewrite(dir / "s.yaml", "name: x\nobjects:\n  - {type: cube, size: [1, 1, 1]}\n");
+  try {
+    load_scene((dir / "s.yaml").string());
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("s.yaml:3:"));
+    EXPECT_THAT(e.what(), HasSubstr("unknown object type 'cube'"));
+  }
+  rewrite(dir / "s.yaml", "objects:\n  - {type: sphere, radius: -1}\n");
+  EXPECT_THROW(load_scene((dir / "s.yaml").string()), ConfigError);
+  rewrite(dir / "c.yaml", "width: 160\nhfov: 90\n");
+  try {
+    load_camera((dir / "c.yaml").string());
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("c.yaml:2:1: unknown key 'hfov'"));
+  }
+  EXPECT_THROW(load_scene((dir / "missing.yaml").string()), ConfigError);
+}
+
+TEST(SimSource, MissingSceneIsAGraphError) {
+  const auto d = diagnostics_of(
+      "nodes:\n  - {id: source, type: sim_source, params: {scene: /no/scene.yaml}}\n");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("/no/scene.yaml: cannot open scene file"));
+}
+
+TEST(SimSource, EmitsDepthImuAndTruth) {
+  testing::NodeHarness dut("sim_source", "{scene: '" + kConfigs +
+                                             "/scenes/door_knob.yaml', frames: 2, seed: 4}");
+  ASSERT_TRUE(dut.run());
+  EXPECT_EQ(dut.output<DepthFrame>("depth")->camera.width, 160);
+  EXPECT_EQ(dut.output<GroundTruth>("truth")->mode, "doorknob");
+  EXPECT_NE(dut.output<ImuSample>("imu"), nullptr);
+  ASSERT_TRUE(dut.run());
+  EXPECT_FALSE(dut.run());
+}
+
+// ---------------------------------------------------------------- PCD
+
+TEST(PcdReader, RealFramesLoadWithTheRightSizeAndIntrinsics) {
+  const std::vector<std::pair<std::string, std::size_t>> files = {
+      {"milk_cartoon_all_small_clorox.pcd", 241407},
+      {"frame_20121214T142255.814212.pcd", 271575},
+      {"frame_20121214T142256.068683.pcd", 271395},
+      {"frame_20121214T142256.332395.pcd", 271328}};
+  for (const auto& [name, valid] : files) {
+    const DepthFrame f = load_pcd_frame(kReal + "/" + name, {});
+    EXPECT_EQ(f.camera.width, 640) << name;
+    EXPECT_EQ(f.camera.height, 480) << name;
+    EXPECT_EQ(f.valid_count(), valid) << name;  // NaN points are invalid pixels
+    EXPECT_NEAR(f.camera.fx, 525, 15) << name;   // a Kinect-class camera
+    EXPECT_NEAR(f.camera.cx, 319.5, 5) << name;
+  }
+}
+
+TEST(PcdReader, FolderInputThroughTheCliReaderLookup) {
+  ASSERT_EQ(reader_for(kReal), std::optional<std::string>("pcd_source"));
+  ASSERT_EQ(reader_for(kReal + "/milk_cartoon_all_small_clorox.pcd"),
+            std::optional<std::string>("pcd_source"));
+  const auto dir = small_sequence("reader");
+  EXPECT_EQ(reader_for(dir.string()), std::optional<std::string>("tum_source"));
+  EXPECT_FALSE(reader_for("/no/such/path").has_value());
+  LoadOptions load;
+  load.source_type = "pcd_source";
+  load.source_params_yaml = "{path: '" + kReal + "'}";
+  load.overrides = {Override::parse("source.gravity=[-0.0019, 0.8213, 0.5705]")};
+  RunOptions options;
+  options.max_frames = 2;
+  const auto r = run_graph(
+      "nodes:\n  - {id: source, type: sim_source, params: {scene: '" + kConfigs +
+          "/scenes/table_objects.yaml'}}\n",
+      {}, options, load);
+  ASSERT_EQ(r.records.size(), 2u);
+  EXPECT_EQ(r.count(Outcome::kProcessed), 2u);
+}
+
+TEST(PcdReader, CorruptOrMissingFiles) {
+  const auto dir = fresh_dir("pcd");
+  rewrite(dir / "bad.pcd", "# .PCD v0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+                           "WIDTH 10\nHEIGHT 1\nPOINTS 10\nDATA binary\nshort");
+  EXPECT_THROW(load_pcd_frame((dir / "bad.pcd").string(), {}), std::runtime_error);
+  EXPECT_THROW(load_pcd_frame((dir / "none.pcd").string(), {}), std::runtime_error);
+  EXPECT_THROW(list_pcd_files(fresh_dir("nopcd").string()), std::runtime_error);
+  // NaN points in an unorganized cloud are skipped, finite ones projected.
+  rewrite(dir / "nan.pcd", "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
+                           "COUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\n"
+                           "DATA ascii\n0 0 1\nnan nan nan\n0.1 0 1\n");
+  const DepthFrame f = load_pcd_frame((dir / "nan.pcd").string(), {});
+  EXPECT_EQ(f.valid_count(), 2u);
+  EXPECT_FLOAT_EQ(f.at(320, 240), 1.0f);  // (0,0,1) with fx=525, cx=319.5 rounds to u=320
+}
+
+TEST(PcdReader, IntrinsicsFit) {
+  double f = 0, c = 0;
+  EXPECT_TRUE(fit_axis({-0.1, 0.0, 0.1, 0.2}, {-2.5, 10, 22.5, 35}, f, c));
+  EXPECT_NEAR(f, 125, 1e-9);
+  EXPECT_NEAR(c, 10, 1e-9);
+  EXPECT_FALSE(fit_axis({0.1}, {3}, f, c));
+}
+
+}  // namespace
+}  // namespace graspflow::test
