@@ -59,3 +59,4 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/graspflowConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/graspflowConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspflow)
 install(DIRECTORY graphs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/graspflow/graphs)
+install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/graspflow/configs)

@@ -24,7 +24,9 @@ target_link_libraries(graspflow_nodes
           ${PCL_LIBRARIES})
 target_link_libraries(graspflow_nodes PUBLIC Eigen3::Eigen)
 target_include_directories(graspflow_nodes SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(graspflow_nodes PRIVATE ${PCL_DEFINITIONS})
+target_compile_definitions(graspflow_nodes PRIVATE ${PCL_DEFINITIONS}
+  GRASPFLOW_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}"
+  GRASPFLOW_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/graspflow")
 set_target_properties(graspflow_nodes PROPERTIES EXPORT_NAME nodes
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 install(TARGETS graspflow_nodes EXPORT graspflowTargets

@@ -3,16 +3,35 @@
 #include <cmath>
 #include <numbers>
 
+#include <cstdlib>
+#include <filesystem>
+
 #include "yaml_util.h"
 
 namespace graspflow::sources {
+
+std::string resolve_data_path(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (path.empty() || fs::path(path).is_absolute() || fs::exists(path, ec)) return path;
+  std::vector<std::string> roots;
+  if (const char* env = std::getenv("GRASPFLOW_DATA_DIR")) roots.push_back(env);
+  roots.push_back(GRASPFLOW_SOURCE_DATA_DIR);
+  roots.push_back(GRASPFLOW_INSTALL_DATA_DIR);
+  for (const auto& root : roots) {
+    const fs::path candidate = fs::path(root) / path;
+    if (fs::exists(candidate, ec)) return candidate.string();
+  }
+  return path;  // the caller reports it missing, under the name it was given
+}
 
 double NoiseModel::std_at(double z) const {
   const double slope = (std_at_90cm - std_at_30cm) / 0.6;
   return std::max(0.25 * std_at_30cm, std_at_30cm + slope * (z - 0.3));
 }
 
-CameraModel load_camera(const std::string& path) {
+CameraModel load_camera(const std::string& given) {
+  const std::string path = resolve_data_path(given);
   const YAML::Node root = load_yaml_file(path, "camera");
   if (!root.IsMap()) throw ConfigError(path + ": a camera file must be a mapping");
   check_keys(root,

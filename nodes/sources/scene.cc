@@ -235,7 +235,8 @@ class SceneReader {
 
 }  // namespace
 
-Scene load_scene(const std::string& path) {
+Scene load_scene(const std::string& given) {
+  const std::string path = resolve_data_path(given);
   const YAML::Node root = load_yaml_file(path, "scene");
   if (!root.IsMap()) throw ConfigError(path + ": a scene file must be a mapping");
   Scene scene;

@@ -22,6 +22,11 @@ inline std::string where(const YAML::Node& n, const std::string& file) {
   return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
 }
 
+/// Resolves a relative config path ("configs/scenes/x.yaml"): as given (from the
+/// working directory), else under $GRASPFLOW_DATA_DIR, else under the source
+/// tree and the installed share/graspflow folder this build knows of.
+std::string resolve_data_path(const std::string& path);
+
 /// Loads a YAML file; syntax errors and missing files become ConfigError.
 inline YAML::Node load_yaml_file(const std::string& path, const char* what) {
   try {
