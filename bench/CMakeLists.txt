@@ -1,3 +1,8 @@
 add_executable(framework_bench framework_bench.cc)
 graspflow_target_options(framework_bench)
 target_link_libraries(framework_bench PRIVATE graspflow_core graspflow_nodes benchmark::benchmark)
+
+add_executable(sim_bench sim_bench.cc)
+graspflow_target_options(sim_bench)
+target_link_libraries(sim_bench PRIVATE graspflow_nodes benchmark::benchmark)
+target_compile_definitions(sim_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -330,11 +330,32 @@ bool intersect(const Primitive& p, const Vector3d& o, const Vector3d& d, double 
   return true;
 }
 
+double Primitive::bound() const {
+  switch (shape) {
+    case Shape::kPlane:
+      return half.x() > 0 && half.y() > 0 ? std::hypot(half.x(), half.y())
+                                          : std::numeric_limits<double>::infinity();
+    case Shape::kBox: return half.norm();
+    case Shape::kCylinder: return std::hypot(half.x(), half.z());
+    case Shape::kSphere: return half.x();
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
 bool cast_ray(const Scene& scene, const Vector3d& o, const Vector3d& d, Hit& hit) {
   bool any = false;
   Hit h;
+  const double dd = d.squaredNorm();
   for (std::size_t i = 0; i < scene.primitives.size(); ++i) {
-    if (intersect(scene.primitives[i], o, d, 1e-6, h) && (!any || h.t < hit.t)) {
+    const Primitive& p = scene.primitives[i];
+    // Cull by the bounding sphere: skip when the ray's line misses it.
+    const double r = p.bound();
+    if (std::isfinite(r)) {
+      const Vector3d oc = p.center - o;
+      const double along = oc.dot(d);
+      if (oc.squaredNorm() - along * along / dd > r * r) continue;
+    }
+    if (intersect(p, o, d, 1e-6, h) && (!any || h.t < hit.t)) {
       hit = h;
       hit.primitive = static_cast<int>(i);
       any = true;

@@ -22,6 +22,8 @@ struct Primitive {
   int object = -1;          ///< index into Scene::objects, -1 = not graspable
   bool reflective = false;  ///< saturates the ToF sensor with some probability
   std::string name;
+  /// Radius of a sphere about `center` that holds the primitive (ray culling).
+  double bound() const;
 };
 
 /// A graspable object: its true geometry, for ground truth.
