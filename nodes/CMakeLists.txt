@@ -4,6 +4,7 @@ add_library(graspflow_nodes SHARED
   builtin.cc
   demo/scalar_band_mode.cc
   demo/scalar_nodes.cc
+  perception/depth_stats.cc
   sinks/result_sinks.cc
   sources/camera_model.cc
   sources/pcd_frame.cc

@@ -205,8 +205,12 @@ TEST(NodeSpecs, UsageSnippetsLoad) {
       start = end + 1;
     }
     std::string yaml = "nodes:\n" + indented;
+    // Snippets read `source/value` (Scalar) or `source/depth` (DepthFrame).
     if (t->spec.kind() != NodeKind::kSource)
-      yaml += "  - {id: source, type: scalar_source, params: {count: 3}}\n";
+      yaml += snippet.find("source/depth") != std::string::npos
+                  ? "  - {id: source, type: sim_source, params: {scene: "
+                    "configs/scenes/table_objects.yaml, frames: 3}}\n"
+                  : "  - {id: source, type: scalar_source, params: {count: 3}}\n";
     LoadOptions load;
     if (name == "jsonl_sink") load.overrides = {Override::parse("results.path=" + (dir / "s.jsonl").string())};
     try {

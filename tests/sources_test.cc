@@ -582,6 +582,31 @@ TEST(PcdReader, FolderInputThroughTheCliReaderLookup) {
   EXPECT_EQ(r.count(Outcome::kProcessed), 2u);
 }
 
+TEST(InspectGraph, RunsOnTheSimulatorARecordingAndTheRealFrames) {
+  const std::string graph = GRASPFLOW_SOURCE_DIR "/graphs/inspect.yaml";
+  const auto dir = small_sequence("inspect");
+  const auto out = fresh_dir("inspect_out");
+  for (const std::string& input : {std::string(), dir.string(), kReal}) {
+    LoadOptions load;
+    load.output_jsonl = (out / "r.jsonl").string();
+    if (!input.empty()) {
+      load.source_type = reader_for(input);
+      load.source_params_yaml = "{path: '" + input + "'}";
+    }
+    RunOptions options;
+    options.max_frames = 4;
+    std::vector<double> medians;
+    options.on_frame_values = [&](const FrameRecord& r, const FrameValues& v) {
+      EXPECT_EQ(r.outcome, Outcome::kProcessed);
+      medians.push_back(v.get<Scalar>("stats/median_depth")->value);
+    };
+    Graph(Graph::load(graph, load)).run(options);
+    ASSERT_EQ(medians.size(), 4u) << input;
+    for (double m : medians) EXPECT_GT(m, 0.2) << input;  // every source gives real depth
+    for (double m : medians) EXPECT_LT(m, input == kReal ? 3.0 : 1.0) << input;
+  }
+}
+
 TEST(PcdReader, CorruptOrMissingFiles) {
   const auto dir = fresh_dir("pcd");
   rewrite(dir / "bad.pcd", "# .PCD v0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
