@@ -12,7 +12,7 @@ bash scripts/setup.sh build
 ctest --test-dir build --output-on-failure --parallel "$jobs"
 
 if [ "${SKIP_SANITIZERS:-0}" != "1" ]; then
-  bash scripts/setup.sh build-asan -DCMAKE_BUILD_TYPE=Debug -DGRASPFLOW_SANITIZE=ON \
+  bash scripts/setup.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRASPFLOW_SANITIZE=ON \
     -DGRASPFLOW_BUILD_BENCH=OFF
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --test-dir build-asan --output-on-failure --parallel "$jobs"
