@@ -5,6 +5,10 @@ add_library(graspflow_nodes SHARED
   demo/scalar_band_mode.cc
   demo/scalar_nodes.cc
   perception/depth_stats.cc
+  perception/geometry.cc
+  perception/paper_modes.cc
+  perception/perception_nodes.cc
+  sinks/overlay_sink.cc
   sinks/result_sinks.cc
   sources/camera_model.cc
   sources/pcd_frame.cc

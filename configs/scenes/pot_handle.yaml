@@ -1,12 +1,14 @@
-# A pot on a counter, its handle sticking out towards the hand; the camera
-# comes in at handle height, so the handle and pot fill the view.
+# A pot at the front edge of a counter, its handle sticking out over the edge
+# (below it: the floor, out of range). The hand comes from the front left at
+# handle height, so the handle and the pot fill the view and no large plane does.
 name: pot_handle
 mode: pot_handle
 camera: ../cameras/camboard_nano.yaml
 frames: 120
-trajectory: {from: [0.05, -0.6, 0.16], to: [0.02, -0.34, 0.13], look_at: [0.0, -0.17, 0.1],
+trajectory: {from: [-0.2, -0.55, 0.11], to: [-0.02, -0.32, 0.1], look_at: [0.113, -0.113, 0.1],
              roll_deg: 5, tremor_mm: 0.4}
 objects:
-  - {type: table, size: [1.5, 0.7], height: 0.0}
+  - {type: plane, position: [0, 0, -0.9], normal: [0, 0, 1]}        # floor, out of range
+  - {type: table, size: [1.5, 0.3], position: [0.0, 0.05, 0.0], height: 0.0}   # front edge y = -0.1
   - {type: pot, name: pot, position: [0.0, 0.0, 0.0], radius: 0.1, height: 0.12,
-     handle_length: 0.12, handle_yaw_deg: -90, handle_height: 0.1, reflective: true}
+     handle_length: 0.12, handle_yaw_deg: -45, handle_height: 0.1, reflective: true}

@@ -71,8 +71,59 @@ struct GroundTruth {
   std::vector<GroundTruthObject> objects;
 };
 
+/// An organized point cloud from a range image: one point per pixel, NaN
+/// where the pixel is invalid; `valid` lists the valid pixel indices.
+struct PointCloud {
+  int width = 0, height = 0;
+  std::vector<std::array<float, 3>> points;  ///< row-major; NaN = invalid
+  std::vector<int> valid;                    ///< indices of finite points
+  CameraIntrinsics camera;                   ///< of the (possibly decimated) grid
+  bool is_valid(int i) const { return points[i][2] == points[i][2]; }
+};
+
+/// Unit gravity ("down") in the camera frame.
+struct Gravity {
+  Vec3 down{0, 1, 0};
+  bool known = false;   ///< false: orientation cannot be judged
+  std::string source;   ///< "imu" or "parameter"
+};
+
+/// The most prominent plane (n . p + d = 0, n unit, pointing to the camera).
+struct PlaneEstimate {
+  bool found = false;
+  Vec3 normal{0, 0, -1};
+  double d = 0.0;
+  std::size_t inliers = 0, outliers = 0;   ///< over all valid points
+  std::string orientation = "unknown";     ///< horizontal | vertical | oblique | unknown
+  double angle_to_gravity_deg = -1;        ///< between the normal and "up"; -1 unknown
+  std::array<double, 2> span{0, 0};        ///< in-plane extent of the inliers (m): major, minor
+  std::vector<std::uint8_t> inlier_mask;   ///< per pixel of the cloud: 1 = on the plane
+  /// outliers / inliers, the paper's prominence measure (infinite when no plane).
+  double ratio() const { return inliers == 0 ? 1e30 : double(outliers) / double(inliers); }
+};
+
+/// One segmented object with its principal axes, box and grasp points.
+struct DetectedObject {
+  Vec3 centroid{0, 0, 0};              ///< centre of the bounding box
+  std::array<Vec3, 3> axes{};          ///< unit: major, middle, minor
+  Vec3 extent{0, 0, 0};                ///< full box sizes along the axes
+  std::size_t points = 0;
+  std::array<Vec3, 2> grasp{};         ///< the two opposing grasp points
+  std::vector<int> pixels;             ///< cloud pixel indices (for drawing)
+};
+
+struct Objects {
+  std::string mode;                    ///< the analyser that produced them
+  std::vector<DetectedObject> objects;
+  int target = -1;                     ///< object the hand most likely goes for, -1 none
+};
+
 }  // namespace graspflow
 
+GRASPFLOW_MESSAGE(graspflow::PointCloud, "PointCloud");
+GRASPFLOW_MESSAGE(graspflow::Gravity, "Gravity");
+GRASPFLOW_MESSAGE(graspflow::PlaneEstimate, "PlaneEstimate");
+GRASPFLOW_MESSAGE(graspflow::Objects, "Objects");
 GRASPFLOW_MESSAGE(graspflow::DepthFrame, "DepthFrame");
 GRASPFLOW_MESSAGE(graspflow::ImuSample, "ImuSample");
 GRASPFLOW_MESSAGE(graspflow::GroundTruth, "GroundTruth");

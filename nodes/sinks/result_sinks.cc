@@ -12,7 +12,17 @@
 
 namespace graspflow::sinks {
 
-std::string format_result_line(const FrameRecord& r, const Scalar* value) {
+namespace {
+nlohmann::ordered_json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+}
+nlohmann::ordered_json vec(const Vec3& v) {
+  return {finite_or_null(v[0]), finite_or_null(v[1]), finite_or_null(v[2])};
+}
+}  // namespace
+
+std::string format_result_line(const FrameRecord& r, const Scalar* value,
+                               const PlaneEstimate* plane, const Objects* objects) {
   // Keys are emitted in the documented order (ordered_json keeps insertion order).
   nlohmann::ordered_json j;
   j["frame"] = r.frame;
@@ -20,9 +30,28 @@ std::string format_result_line(const FrameRecord& r, const Scalar* value) {
   j["mode"] = r.mode;
   j["outcome"] = to_string(r.outcome);
   j["confidence"] = r.confidence;
-  j["plane"] = nullptr;
+  if (plane != nullptr && plane->found) {
+    j["plane"] = {{"normal", vec(plane->normal)}, {"d", finite_or_null(plane->d)},
+                  {"inliers", plane->inliers}, {"outliers", plane->outliers},
+                  {"orientation", plane->orientation},
+                  {"span", {finite_or_null(plane->span[0]), finite_or_null(plane->span[1])}}};
+  } else {
+    j["plane"] = nullptr;
+  }
   j["objects"] = nlohmann::ordered_json::array();
-  j["target"] = nullptr;
+  if (objects != nullptr) {
+    for (const auto& o : objects->objects) {
+      nlohmann::ordered_json obj;
+      obj["centroid"] = vec(o.centroid);
+      obj["axes"] = {vec(o.axes[0]), vec(o.axes[1]), vec(o.axes[2])};
+      obj["extent"] = vec(o.extent);
+      obj["points"] = o.points;
+      obj["grasp"] = {vec(o.grasp[0]), vec(o.grasp[1])};
+      j["objects"].push_back(std::move(obj));
+    }
+  }
+  if (objects != nullptr && objects->target >= 0) j["target"] = objects->target;
+  else j["target"] = nullptr;
   j["latency_ms"] = std::round(r.latency_ms * 1000.0) / 1000.0;
   if (!r.failed_node.empty()) j["failed_node"] = r.failed_node;
   if (!r.error.empty()) j["error"] = r.error;
@@ -43,6 +72,8 @@ NodeSpec JsonlSinkNode::spec() {
                   "Writes the result stream: one JSON line per frame, in frame order, for "
                   "every outcome (DESIGN 4.2). `graspflow run --output` sets its path.")
       .input(kValue)
+      .input(kPlane)
+      .input(kObjects)
       .example(R"(- id: results
   type: jsonl_sink
   inputs: {value: source/value}
@@ -63,7 +94,9 @@ JsonlSinkNode::~JsonlSinkNode() { close(); }
 
 void JsonlSinkNode::consume(const FrameRecord& record, Context& ctx) {
   if (file_ == nullptr) throw std::runtime_error("jsonl_sink: file already closed");
-  const std::string line = format_result_line(record, ctx.get_if(kValue)) + "\n";
+  const std::string line = format_result_line(record, ctx.get_if(kValue), ctx.get_if(kPlane),
+                                              ctx.get_if(kObjects)) +
+                           "\n";
   if (std::fwrite(line.data(), 1, line.size(), file_) != line.size())
     throw std::runtime_error("jsonl_sink: write to '" + params_.path +
                              "' failed: " + std::strerror(errno));

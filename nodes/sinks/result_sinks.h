@@ -15,17 +15,22 @@
 #include <string>
 
 #include "graspflow/node.h"
+#include "perception/messages.h"
 
 namespace graspflow::sinks {
 
-/// One result line (without newline) in the fixed DESIGN 4.2 shape. The
-/// perception fields (plane, objects, target) stay null/empty until a graph
-/// provides them; `value` (optional) is written as the extra field "value".
-std::string format_result_line(const FrameRecord& record, const Scalar* value);
+/// One result line (without newline) in the fixed DESIGN 4.2 shape. `plane`
+/// and `objects` may be null (written as null / [] / target null); `value`
+/// (optional) is written as the extra field "value".
+std::string format_result_line(const FrameRecord& record, const Scalar* value,
+                               const PlaneEstimate* plane = nullptr,
+                               const Objects* objects = nullptr);
 
 class JsonlSinkNode final : public SinkNode {
  public:
   static constexpr OptionalInput<Scalar> kValue{"value", "optional: written as field \"value\""};
+  static constexpr OptionalInput<PlaneEstimate> kPlane{"plane", "optional: the \"plane\" field"};
+  static constexpr OptionalInput<Objects> kObjects{"objects", "optional: \"objects\" and \"target\""};
   struct Params {
     std::string path = "results.jsonl";
     bool flush_each_frame = false;

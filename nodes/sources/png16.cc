@@ -107,7 +107,8 @@ Gray16Image read_png16(const std::string& path) {
 }
 
 namespace {
-std::string write_impl(std::FILE* file, const Gray16Image& image, std::vector<png_bytep>& rows) {
+std::string write_impl(std::FILE* file, int width, int height, int bit_depth, int colour,
+                       bool swap, std::vector<png_bytep>& rows) {
   ErrorSink sink;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &sink, on_png_error,
                                             on_png_warning);
@@ -122,12 +123,12 @@ std::string write_impl(std::FILE* file, const Gray16Image& image, std::vector<pn
     return sink.message[0] ? sink.message : "PNG write failed";
   }
   png_init_io(png, file);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
-               static_cast<png_uint_32>(image.height), 16, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
+               bit_depth, colour, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
   png_set_compression_level(png, 3);
   png_write_info(png, info);
-  png_set_swap(png);
+  if (swap) png_set_swap(png);
   png_write_image(png, rows.data());
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
@@ -145,7 +146,22 @@ void write_png16(const std::string& path, const Gray16Image& image) {
   for (int y = 0; y < image.height; ++y)
     rows[y] = reinterpret_cast<png_bytep>(
         const_cast<std::uint16_t*>(image.pixels.data()) + static_cast<std::size_t>(y) * image.width);
-  const std::string error = write_impl(file.get(), image, rows);
+  const std::string error =
+      write_impl(file.get(), image.width, image.height, 16, PNG_COLOR_TYPE_GRAY, true, rows);
+  if (!error.empty()) throw std::runtime_error(path + ": " + error);
+  if (std::fflush(file.get()) != 0) throw std::runtime_error(path + ": write failed");
+}
+
+void write_png_rgb(const std::string& path, int width, int height,
+                   const std::vector<std::uint8_t>& rgb) {
+  if (width <= 0 || height <= 0 || rgb.size() != static_cast<std::size_t>(width) * height * 3)
+    throw std::invalid_argument(path + ": image size does not match its pixels");
+  std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "wb"));
+  if (!file) throw std::runtime_error(path + ": cannot create: " + std::strerror(errno));
+  std::vector<png_bytep> rows(static_cast<std::size_t>(height));
+  for (int y = 0; y < height; ++y)
+    rows[y] = const_cast<png_bytep>(rgb.data() + static_cast<std::size_t>(y) * width * 3);
+  const std::string error = write_impl(file.get(), width, height, 8, PNG_COLOR_TYPE_RGB, false, rows);
   if (!error.empty()) throw std::runtime_error(path + ": " + error);
   if (std::fflush(file.get()) != 0) throw std::runtime_error(path + ": write failed");
 }

@@ -21,4 +21,8 @@ Gray16Image read_png16(const std::string& path);
 /// Writes a 16-bit greyscale PNG (creates or replaces the file).
 void write_png16(const std::string& path, const Gray16Image& image);
 
+/// Writes an 8-bit RGB PNG; `rgb` holds width*height*3 bytes, row-major.
+void write_png_rgb(const std::string& path, int width, int height,
+                   const std::vector<std::uint8_t>& rgb);
+
 }  // namespace graspflow::sources

@@ -189,6 +189,10 @@ class Context {
     return std::static_pointer_cast<const T>(read_shared(port.name));
   }
   template <Message T>
+  std::shared_ptr<const T> share_optional(const OptionalInput<T>& port) const {
+    return std::static_pointer_cast<const T>(read_shared(port.name));
+  }
+  template <Message T>
   void put(const Output<T>& port, T value) {
     write(port.name, std::make_shared<const T>(std::move(value)));
   }

@@ -1,0 +1,11 @@
+# Doorknob analyser: knobs and levers protruding from the vertical plane.
+inputs:
+  cloud: PointCloud
+  plane: PlaneEstimate
+outputs:
+  objects: segment/objects      # Objects
+nodes:
+  - id: segment
+    type: plane_objects
+    inputs: {cloud: $cloud, plane: $plane}
+    params: {mode: doorknob, min_height: 0.015, max_height: 0.15, max_gap: 0.02, min_points: 20}

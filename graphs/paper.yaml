@@ -1,0 +1,72 @@
+# The system of the paper (Steinkamp et al., II.C-D) as a graspflow graph.
+# Each depth frame becomes an organized cloud; RANSAC finds the most prominent
+# plane; gravity (accelerometer) says whether it is horizontal or vertical;
+# the mode gate sends the frame to exactly one analyser: tabletop, doorknob,
+# pot_handle, or none. Thresholds are parameters with the paper's values.
+#
+#   graspflow run graphs/paper.yaml --output out/paper.jsonl
+#   graspflow run graphs/paper.yaml --input out/door_knob --output out/door.jsonl
+#   graspflow run graphs/paper.yaml --input tests/data/real --set cloud.max_range=3.0 \
+#       --set source.gravity=[-0.0019,0.8213,0.5705]
+name: paper
+execution:
+  max_in_flight: 4
+  policy: block
+nodes:
+  - id: source
+    type: sim_source
+    params: {scene: configs/scenes/table_objects.yaml, seed: 1}
+    # out: depth (DepthFrame), imu (ImuSample), truth (GroundTruth)
+
+  - id: cloud
+    type: range_to_cloud
+    inputs: {depth: source/depth}            # DepthFrame
+    params: {min_range: 0.05, max_range: 1.0, stride: 1}
+    # out: cloud (PointCloud, organized, invalid pixels NaN)
+
+  - id: gravity
+    type: gravity
+    inputs: {imu: source/imu}                # ImuSample (optional)
+    params: {smoothing: 0.3}
+    # out: gravity (Gravity, unit down in the camera frame)
+
+  - id: plane
+    type: ransac_plane
+    inputs: {cloud: cloud/cloud, gravity: gravity/gravity}
+    params: {threshold: 0.012, iterations: 150, seed: 1, orientation_tolerance_deg: 15}
+    # out: plane (PlaneEstimate: normal, d, inliers, outliers, orientation)
+
+  - id: gate
+    type: mode_gate
+    inputs: {plane: plane/plane, cloud: cloud/cloud, gravity: gravity/gravity}
+    modes:
+      tabletop:                              # prominent horizontal plane
+        params: {max_ratio: 3.0}
+        subgraph: modes/tabletop.yaml
+        inputs: {cloud: cloud/cloud, plane: plane/plane}
+      doorknob:                              # prominent vertical plane
+        params: {max_ratio: 3.0}
+        subgraph: modes/doorknob.yaml
+        inputs: {cloud: cloud/cloud, plane: plane/plane}
+      pot_handle:                            # no prominent plane + elongated unsupported cluster
+        params: {max_ratio: 3.0, min_height: 0.05}
+        subgraph: modes/pot_handle.yaml
+        inputs: {cloud: cloud/cloud, plane: plane/plane, gravity: gravity/gravity}
+    # out: tabletop, doorknob, pot_handle, none (GateDecision): exactly one per frame
+
+  - id: objects
+    type: objects_merge
+    inputs: {a: tabletop/objects, b: doorknob/objects, c: pot_handle/objects}   # Objects (optional)
+
+  - id: results
+    type: jsonl_sink                          # DESIGN 4.2, every frame, in order
+    inputs: {plane: plane/plane, objects: objects/objects}
+    params: {path: out/paper.jsonl}
+
+  - id: overlay
+    type: overlay_png                         # Fig. 1-style PNGs every 10th frame
+    inputs: {cloud: cloud/cloud, plane: plane/plane, objects: objects/objects}
+    params: {dir: out/overlay, every: 10, scale: 3}
+
+  - id: console
+    type: console_sink

@@ -1,0 +1,407 @@
+#include "geometry.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+
+namespace graspflow::perception {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+Vector3d at(const PointCloud& c, int i) {
+  const auto& p = c.points[i];
+  return {p[0], p[1], p[2]};
+}
+
+Vec3 arr(const Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+}  // namespace
+
+PointCloud cloud_from_depth(const DepthFrame& f, const CloudOptions& o) {
+  const int stride = std::max(1, o.stride);
+  const CameraIntrinsics& k = f.camera;
+  PointCloud c;
+  c.width = (k.width + stride - 1) / stride;
+  c.height = (k.height + stride - 1) / stride;
+  c.camera = k;
+  c.camera.width = c.width;
+  c.camera.height = c.height;
+  c.camera.fx = k.fx / stride;
+  c.camera.fy = k.fy / stride;
+  c.camera.cx = k.cx / stride;
+  c.camera.cy = k.cy / stride;
+  c.points.assign(static_cast<std::size_t>(c.width) * c.height, {kNaN, kNaN, kNaN});
+  c.valid.reserve(c.points.size());
+  const bool has_flags = f.flags.size() == f.depth.size();
+  for (int v = 0, cv = 0; v < k.height; v += stride, ++cv) {
+    for (int u = 0, cu = 0; u < k.width; u += stride, ++cu) {
+      const std::size_t i = static_cast<std::size_t>(v) * k.width + u;
+      const float z = f.depth[i];
+      if (!(z > 0) || !std::isfinite(z) || (has_flags && f.flags[i] != kPixelValid)) continue;
+      if (z < o.min_range || z > o.max_range) continue;
+      const int j = cv * c.width + cu;
+      c.points[j] = {static_cast<float>((u - k.cx) / k.fx * z),
+                     static_cast<float>((v - k.cy) / k.fy * z), z};
+      c.valid.push_back(j);
+    }
+  }
+  return c;
+}
+
+bool fit_plane(const std::vector<Vector3d>& pts, Vector3d& normal, double& d) {
+  if (pts.size() < 3) return false;
+  Vector3d mean = Vector3d::Zero();
+  for (const auto& p : pts) mean += p;
+  mean /= static_cast<double>(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  if (es.info() != Eigen::Success) return false;
+  normal = es.eigenvectors().col(0).normalized();
+  d = -normal.dot(mean);
+  return std::isfinite(d);
+}
+
+PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o) {
+  PlaneEstimate out;
+  out.inlier_mask.assign(c.points.size(), 0);
+  const std::size_t n = c.valid.size();
+  if (n < std::max<std::size_t>(3, o.min_inliers)) {
+    out.outliers = n;
+    return out;
+  }
+  std::vector<int> pool;
+  for (std::size_t i = 0; i < n; i += std::max(1, o.sample_stride)) pool.push_back(c.valid[i]);
+  std::mt19937_64 rng(o.seed);
+  std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
+  const int score_stride = std::max(1, o.score_stride);
+  std::size_t best_score = 0;
+  Vector3d best_n = Vector3d::UnitZ();
+  double best_d = 0;
+  for (int it = 0; it < o.iterations; ++it) {
+    const Vector3d a = at(c, pool[pick(rng)]), b = at(c, pool[pick(rng)]), e = at(c, pool[pick(rng)]);
+    Vector3d nn = (b - a).cross(e - a);
+    const double len = nn.norm();
+    if (len < 1e-9) continue;
+    nn /= len;
+    const double dd = -nn.dot(a);
+    std::size_t score = 0;
+    for (std::size_t k = 0; k < n; k += score_stride) {
+      const auto& p = c.points[c.valid[k]];
+      score += std::abs(nn.x() * p[0] + nn.y() * p[1] + nn.z() * p[2] + dd) < o.threshold;
+    }
+    if (score > best_score) {
+      best_score = score;
+      best_n = nn;
+      best_d = dd;
+    }
+  }
+  // Refine by least squares on all inliers, then recount.
+  auto collect = [&](const Vector3d& nn, double dd, std::vector<Vector3d>* pts) {
+    std::size_t count = 0;
+    for (int i : c.valid) {
+      const Vector3d p = at(c, i);
+      if (std::abs(nn.dot(p) + dd) < o.threshold) {
+        ++count;
+        if (pts) pts->push_back(p);
+      }
+    }
+    return count;
+  };
+  std::vector<Vector3d> inliers;
+  collect(best_n, best_d, &inliers);
+  Vector3d nn = best_n;
+  double dd = best_d;
+  if (fit_plane(inliers, nn, dd) && collect(nn, dd, nullptr) < inliers.size()) {
+    nn = best_n;  // keep the refinement only when it does not lose support
+    dd = best_d;
+  }
+  if (dd < 0) {  // orient the normal towards the camera (origin on the positive side)
+    nn = -nn;
+    dd = -dd;
+  }
+  for (int i : c.valid) {
+    if (std::abs(nn.dot(at(c, i)) + dd) < o.threshold) {
+      out.inlier_mask[i] = 1;
+      ++out.inliers;
+    }
+  }
+  out.outliers = n - out.inliers;
+  // In-plane extent of the inliers (2D PCA), so that a small flat patch (the
+  // side of a pot) is not taken for a table or a door.
+  {
+    Vector3d e1, e2;
+    plane_basis(nn, e1, e2);
+    std::vector<Vector2d> q;
+    std::size_t k = 0;
+    for (int i : c.valid)
+      if (out.inlier_mask[i] && (k++ % 4) == 0) q.emplace_back(e1.dot(at(c, i)), e2.dot(at(c, i)));
+    if (q.size() >= 3) {
+      Vector2d mean = Vector2d::Zero();
+      for (const auto& p : q) mean += p;
+      mean /= static_cast<double>(q.size());
+      Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+      for (const auto& p : q) cov += (p - mean) * (p - mean).transpose();
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+      for (int a = 0; a < 2; ++a) {
+        const Vector2d axis = es.eigenvectors().col(1 - a);
+        double lo = 1e30, hi = -1e30;
+        for (const auto& p : q) {
+          lo = std::min(lo, axis.dot(p));
+          hi = std::max(hi, axis.dot(p));
+        }
+        out.span[a] = hi - lo;
+      }
+    }
+  }
+  out.normal = arr(nn);
+  out.d = dd;
+  out.found = out.inliers >= o.min_inliers;
+  return out;
+}
+
+void classify_orientation(PlaneEstimate& plane, const Gravity& g, double tol) {
+  if (!plane.found || !g.known) {
+    plane.orientation = plane.found ? "unknown" : "none";
+    plane.angle_to_gravity_deg = -1;
+    return;
+  }
+  const Vector3d n(plane.normal[0], plane.normal[1], plane.normal[2]);
+  const Vector3d up = -Vector3d(g.down[0], g.down[1], g.down[2]).normalized();
+  const double angle = std::acos(std::clamp(std::abs(n.dot(up)), 0.0, 1.0)) * 180.0 / std::numbers::pi;
+  plane.angle_to_gravity_deg = angle;
+  plane.orientation = angle <= tol ? "horizontal" : (angle >= 90.0 - tol ? "vertical" : "oblique");
+}
+
+std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::vector<std::uint8_t>& mask,
+                                              double max_gap, std::size_t min_points) {
+  std::vector<int> label(c.points.size(), -1);
+  std::vector<std::vector<int>> out;
+  std::vector<int> stack;
+  const float gap2 = static_cast<float>(max_gap * max_gap);
+  for (int seed : c.valid) {
+    if (!mask[seed] || label[seed] >= 0) continue;
+    std::vector<int> comp;
+    stack.assign(1, seed);
+    label[seed] = static_cast<int>(out.size());
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      comp.push_back(i);
+      const int u = i % c.width, v = i / c.width;
+      const auto& p = c.points[i];
+      for (int dv = -1; dv <= 1; ++dv) {
+        for (int du = -1; du <= 1; ++du) {
+          const int uu = u + du, vv = v + dv;
+          if ((du == 0 && dv == 0) || uu < 0 || vv < 0 || uu >= c.width || vv >= c.height) continue;
+          const int j = vv * c.width + uu;
+          if (!mask[j] || label[j] >= 0) continue;
+          const auto& q = c.points[j];
+          const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+          if (dx * dx + dy * dy + dz * dz > gap2) continue;
+          label[j] = label[seed];
+          stack.push_back(j);
+        }
+      }
+    }
+    if (comp.size() >= min_points) {
+      out.push_back(std::move(comp));
+    } else {
+      for (int i : comp) label[i] = -2;  // too small; keep it out of later components
+    }
+  }
+  return out;
+}
+
+std::vector<Vector2d> convex_hull(std::vector<Vector2d> p) {
+  std::sort(p.begin(), p.end(), [](const Vector2d& a, const Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (p.size() < 3) return p;
+  auto cross = [](const Vector2d& o, const Vector2d& a, const Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Vector2d> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+bool inside_convex(const std::vector<Vector2d>& h, const Vector2d& p) {
+  if (h.size() < 3) return false;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    const Vector2d& a = h[i];
+    const Vector2d& b = h[(i + 1) % h.size()];
+    if ((b.x() - a.x()) * (p.y() - a.y()) - (b.y() - a.y()) * (p.x() - a.x()) < 0) return false;
+  }
+  return true;
+}
+
+void plane_basis(const Vector3d& n, Vector3d& e1, Vector3d& e2) {
+  const Vector3d ref = std::abs(n.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
+  e1 = n.cross(ref).normalized();
+  e2 = n.cross(e1);
+}
+
+DetectedObject object_on_plane(const PointCloud& c, const std::vector<int>& pixels,
+                               const Vector3d& n, double d, double top_q) {
+  Vector3d e1, e2;
+  plane_basis(n, e1, e2);
+  std::vector<Vector2d> uv;
+  std::vector<double> heights;
+  uv.reserve(pixels.size());
+  heights.reserve(pixels.size());
+  Vector2d mean = Vector2d::Zero();
+  for (int i : pixels) {
+    const Vector3d p = at(c, i);
+    uv.emplace_back(e1.dot(p), e2.dot(p));
+    heights.push_back(n.dot(p) + d);
+    mean += uv.back();
+  }
+  mean /= static_cast<double>(uv.size());
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const auto& q : uv) cov += (q - mean) * (q - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+  const Vector2d a_major = es.eigenvectors().col(1), a_minor = es.eigenvectors().col(0);
+  double lo1 = 1e30, hi1 = -1e30, lo2 = 1e30, hi2 = -1e30;
+  for (const auto& q : uv) {
+    lo1 = std::min(lo1, a_major.dot(q));
+    hi1 = std::max(hi1, a_major.dot(q));
+    lo2 = std::min(lo2, a_minor.dot(q));
+    hi2 = std::max(hi2, a_minor.dot(q));
+  }
+  auto mid = heights.begin() +
+             static_cast<std::ptrdiff_t>(top_q * static_cast<double>(heights.size() - 1));
+  std::nth_element(heights.begin(), mid, heights.end());
+  const double top = std::max(*mid, 1e-3);
+  const Vector2d centre2 = a_major * (lo1 + hi1) / 2 + a_minor * (lo2 + hi2) / 2;
+  // The box stands on the plane: its centre is half its height above the plane.
+  const Vector3d on_plane = e1 * centre2.x() + e2 * centre2.y() - n * d;
+  const Vector3d centre = on_plane + n * (top / 2);
+  const Vector3d major = (e1 * a_major.x() + e2 * a_major.y()).normalized();
+  const Vector3d minor = (e1 * a_minor.x() + e2 * a_minor.y()).normalized();
+  DetectedObject o;
+  o.points = pixels.size();
+  o.pixels = pixels;
+  o.centroid = arr(centre);
+  const double len_major = hi1 - lo1, len_minor = hi2 - lo2;
+  // Axes sorted by extent: major, middle, minor (the height may be any of them).
+  std::array<std::pair<double, Vector3d>, 3> ax = {
+      std::pair{len_major, major}, std::pair{len_minor, minor}, std::pair{top, Vector3d(n)}};
+  std::sort(ax.begin(), ax.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (int k = 0; k < 3; ++k) {
+    o.axes[k] = arr(ax[k].second);
+    o.extent[k] = ax[k].first;
+  }
+  // Grasp: the two side centres along the minor axis parallel to the plane.
+  o.grasp = {arr(centre - minor * (len_minor / 2)), arr(centre + minor * (len_minor / 2))};
+  return o;
+}
+
+DetectedObject object_by_pca(const PointCloud& c, const std::vector<int>& pixels, const Vector3d& up) {
+  Vector3d mean = Vector3d::Zero();
+  for (int i : pixels) mean += at(c, i);
+  mean /= static_cast<double>(pixels.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int i : pixels) cov += (at(c, i) - mean) * (at(c, i) - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  DetectedObject o;
+  o.points = pixels.size();
+  o.pixels = pixels;
+  Vector3d lo = Vector3d::Constant(1e30), hi = Vector3d::Constant(-1e30);
+  Eigen::Matrix3d axes;
+  for (int k = 0; k < 3; ++k) axes.col(k) = es.eigenvectors().col(2 - k);  // major first
+  for (int i : pixels) {
+    const Vector3d q = axes.transpose() * (at(c, i) - mean);
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  const Vector3d centre = mean + axes * ((lo + hi) / 2);
+  o.centroid = arr(centre);
+  for (int k = 0; k < 3; ++k) {
+    o.axes[k] = arr(axes.col(k));
+    o.extent[k] = hi[k] - lo[k];
+  }
+  // The minor axis taken perpendicular to "up": of the two axes most
+  // horizontal, the shorter one.
+  int best[2] = {0, 1};
+  std::array<int, 3> order = {0, 1, 2};
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return std::abs(axes.col(a).dot(up)) < std::abs(axes.col(b).dot(up));
+  });
+  best[0] = order[0];
+  best[1] = order[1];
+  const int minor = o.extent[best[0]] <= o.extent[best[1]] ? best[0] : best[1];
+  Vector3d dir = axes.col(minor) - up * axes.col(minor).dot(up);
+  if (dir.norm() < 1e-6) dir = axes.col(minor);
+  dir.normalize();
+  const double half = o.extent[minor] / 2;
+  o.grasp = {arr(centre - dir * half), arr(centre + dir * half)};
+  return o;
+}
+
+int target_nearest_axis(const std::vector<DetectedObject>& objects) {
+  int best = -1;
+  double best_angle = 1e30;
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    const auto& c = objects[k].centroid;
+    const double norm = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    if (norm <= 0) continue;
+    const double angle = std::acos(std::clamp(c[2] / norm, -1.0, 1.0));
+    if (angle < best_angle) {
+      best_angle = angle;
+      best = static_cast<int>(k);
+    }
+  }
+  return best;
+}
+
+Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const PlaneObjectsOptions& o) {
+  Objects out;
+  if (!plane.found) return out;
+  const Vector3d n(plane.normal[0], plane.normal[1], plane.normal[2]);
+  Vector3d e1, e2;
+  plane_basis(n, e1, e2);
+  // Convex hull of the plane's inliers, in plane coordinates.
+  std::vector<Vector2d> in2;
+  std::size_t seen = 0;
+  for (int i : c.valid) {
+    if (!plane.inlier_mask[i]) continue;
+    if (seen++ % static_cast<std::size_t>(std::max(1, o.hull_stride)) != 0) continue;
+    const Vector3d p = at(c, i);
+    in2.emplace_back(e1.dot(p), e2.dot(p));
+  }
+  const std::vector<Vector2d> hull = convex_hull(std::move(in2));
+  // The prism: above the plane, below max_height, inside the hull.
+  std::vector<std::uint8_t> mask(c.points.size(), 0);
+  for (int i : c.valid) {
+    if (plane.inlier_mask[i]) continue;
+    const Vector3d p = at(c, i);
+    const double h = n.dot(p) + plane.d;
+    if (h < o.min_height || h > o.max_height) continue;
+    if (!inside_convex(hull, {e1.dot(p), e2.dot(p)})) continue;
+    mask[i] = 1;
+  }
+  for (const auto& comp : grid_components(c, mask, o.max_gap, o.min_points))
+    out.objects.push_back(object_on_plane(c, comp, n, plane.d, o.top_quantile));
+  out.target = target_nearest_axis(out.objects);
+  return out;
+}
+
+}  // namespace graspflow::perception

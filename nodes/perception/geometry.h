@@ -1,0 +1,88 @@
+// The perception algorithms of the paper (II.C, II.D) as plain functions over
+// organized clouds: range image -> cloud, RANSAC plane with least-squares
+// refinement, plane orientation against gravity, grid connected components,
+// convex hull, and boxes / grasp points of objects on a plane. Neighbourhoods
+// come from the image grid, not from kd-trees.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "perception/messages.h"
+
+namespace graspflow::perception {
+
+struct CloudOptions {
+  double min_range = 0.0;  ///< metres; points nearer are dropped
+  double max_range = 1e9;
+  int stride = 1;          ///< keep every stride-th pixel in u and v
+};
+
+/// Back-projects valid, unflagged pixels (z > 0, finite, flags == 0) to 3D.
+PointCloud cloud_from_depth(const DepthFrame& frame, const CloudOptions& options);
+
+struct RansacOptions {
+  double threshold = 0.012;   ///< inlier distance (m)
+  int iterations = 150;       ///< hypotheses tried
+  int sample_stride = 3;      ///< hypotheses drawn from every n-th valid point
+  int score_stride = 4;       ///< hypotheses scored on every n-th valid point
+  std::size_t min_inliers = 200;
+  std::uint64_t seed = 1;
+};
+
+/// Most prominent plane by RANSAC, refined by least squares over its inliers;
+/// inliers/outliers counted over all valid points. `found` is false when the
+/// cloud is too small or no plane reaches min_inliers.
+PlaneEstimate ransac_plane(const PointCloud& cloud, const RansacOptions& options);
+
+/// Least-squares plane (normal = smallest principal axis) through points.
+bool fit_plane(const std::vector<Eigen::Vector3d>& points, Eigen::Vector3d& normal, double& d);
+
+/// Fills orientation and angle_to_gravity_deg: horizontal when the normal is
+/// within tolerance of "up", vertical when within tolerance of 90 degrees.
+void classify_orientation(PlaneEstimate& plane, const Gravity& gravity, double tolerance_deg);
+
+/// 8-connected components over the grid among pixels with mask != 0; two
+/// neighbours join when their 3D distance is below max_gap.
+std::vector<std::vector<int>> grid_components(const PointCloud& cloud,
+                                              const std::vector<std::uint8_t>& mask,
+                                              double max_gap, std::size_t min_points);
+
+/// Convex hull (counter-clockwise) of 2D points; monotone chain.
+std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points);
+bool inside_convex(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p);
+
+/// An orthonormal basis (e1, e2) of the plane with normal n.
+void plane_basis(const Eigen::Vector3d& n, Eigen::Vector3d& e1, Eigen::Vector3d& e2);
+
+/// Box of an object resting on (or protruding from) a plane: the in-plane
+/// principal axes of its points, its height above the plane, and the grasp
+/// points at the centres of the two sides along the minor in-plane axis.
+DetectedObject object_on_plane(const PointCloud& cloud, const std::vector<int>& pixels,
+                               const Eigen::Vector3d& normal, double d, double top_quantile);
+
+/// Box of a free object by 3D PCA; grasp points along its minor axis taken
+/// perpendicular to `up` (parallel to a horizontal support).
+DetectedObject object_by_pca(const PointCloud& cloud, const std::vector<int>& pixels,
+                             const Eigen::Vector3d& up);
+
+struct PlaneObjectsOptions {
+  double min_height = 0.012;   ///< above the plane (m): lower points are plane noise
+  double max_height = 0.35;
+  double max_gap = 0.02;       ///< grid neighbours farther apart split objects
+  std::size_t min_points = 25;
+  double top_quantile = 0.95;  ///< of heights, taken as the object top (robust to noise)
+  int hull_stride = 7;         ///< hull from every n-th inlier
+};
+
+/// The paper's tabletop analysis: the plane's inlier hull extruded along the
+/// normal into a prism, the points inside clustered into objects, a box and
+/// grasp points per object, and the target (nearest the optical axis).
+Objects objects_on_plane(const PointCloud& cloud, const PlaneEstimate& plane,
+                         const PlaneObjectsOptions& options);
+
+/// Index of the object nearest the optical axis, -1 when none.
+int target_nearest_axis(const std::vector<DetectedObject>& objects);
+
+}  // namespace graspflow::perception

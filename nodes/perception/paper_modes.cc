@@ -1,0 +1,139 @@
+#include "paper_modes.h"
+
+#include <cmath>
+
+#include "graspflow/registry.h"
+
+namespace graspflow::perception {
+
+using Eigen::Vector3d;
+
+std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstimate& plane,
+                                           const Gravity& g, const HandleOptions& o) {
+  if (c.valid.empty()) return std::nullopt;
+  const Vector3d n(plane.normal[0], plane.normal[1], plane.normal[2]);
+  std::vector<std::uint8_t> mask(c.points.size(), 0);
+  for (int i : c.valid) {
+    if (plane.found && plane.inlier_mask[i]) continue;
+    if (plane.found) {
+      const auto& p = c.points[i];
+      const double h = n.x() * p[0] + n.y() * p[1] + n.z() * p[2] + plane.d;
+      if (h < o.min_height) continue;  // on or near the plane: supported
+    }
+    mask[i] = 1;
+  }
+  const Vector3d up = g.known ? -Vector3d(g.down[0], g.down[1], g.down[2]) : Vector3d(0, -1, 0);
+  std::optional<HandleCandidate> best;
+  for (const auto& comp : grid_components(c, mask, o.max_gap, o.min_points)) {
+    DetectedObject obj = object_by_pca(c, comp, up);
+    const double middle = std::max(obj.extent[1], 1e-3);
+    if (obj.extent[0] / middle < o.min_elongation || middle > o.max_width) continue;
+    const double fraction = static_cast<double>(comp.size()) / static_cast<double>(c.valid.size());
+    if (fraction < o.min_fraction) continue;
+    if (!best || fraction > best->fraction) best = HandleCandidate{std::move(obj), fraction};
+  }
+  return best;
+}
+
+namespace {
+bool prominent(const PlaneEstimate& p, double max_ratio, double min_span) {
+  return p.found && p.ratio() < max_ratio && p.span[1] >= min_span;
+}
+void visit_prominence(ParamVisitor& v, double& max_ratio, double& min_span) {
+  v.field("max_ratio", max_ratio, "plane prominent when outliers/inliers is below this",
+          Limits::at_least(0));
+  v.field("min_span", min_span, "... and its inliers span at least this in-plane (m)",
+          Limits::at_least(0));
+}
+}  // namespace
+
+void TabletopMode::Params::visit(ParamVisitor& v) { visit_prominence(v, max_ratio, min_span); }
+ModeSpec TabletopMode::spec() {
+  return ModeSpec("tabletop", "A prominent horizontal plane: objects rest on a table.").input(kPlane);
+}
+std::optional<double> TabletopMode::score(const Context& ctx) const {
+  const PlaneEstimate& p = ctx.get(kPlane);
+  if (!prominent(p, p_.max_ratio, p_.min_span) || p.orientation != "horizontal") return std::nullopt;
+  return 1.0 / (1.0 + p.ratio());
+}
+GRASPFLOW_REGISTER_MODE(TabletopMode);
+
+void DoorknobMode::Params::visit(ParamVisitor& v) { visit_prominence(v, max_ratio, min_span); }
+ModeSpec DoorknobMode::spec() {
+  return ModeSpec("doorknob", "A prominent vertical plane: a knob or handle protrudes from it.")
+      .input(kPlane);
+}
+std::optional<double> DoorknobMode::score(const Context& ctx) const {
+  const PlaneEstimate& p = ctx.get(kPlane);
+  if (!prominent(p, p_.max_ratio, p_.min_span) || p.orientation != "vertical") return std::nullopt;
+  return 1.0 / (1.0 + p.ratio());
+}
+GRASPFLOW_REGISTER_MODE(DoorknobMode);
+
+void PotHandleMode::Params::visit(ParamVisitor& v) {
+  visit_prominence(v, max_ratio, min_span);
+  v.field("min_height", min_height, "handle at least this far above the plane (m)", Limits::at_least(0));
+  v.field("max_width", max_width, "handle's middle extent at most (m)", Limits::at_least(0));
+  v.field("min_elongation", min_elongation, "major / middle extent at least", Limits::at_least(1));
+  v.field("min_fraction", min_fraction, "handle's share of valid points at least", Limits::range(0, 1));
+}
+HandleOptions PotHandleMode::Params::handle() const {
+  HandleOptions o;
+  o.min_height = min_height;
+  o.max_width = max_width;
+  o.min_elongation = min_elongation;
+  o.min_fraction = min_fraction;
+  return o;
+}
+ModeSpec PotHandleMode::spec() {
+  return ModeSpec("pot_handle",
+                  "No prominent plane, and a prominent elongated cluster with a small minor "
+                  "axis, above a plane but not supported by it.")
+      .input(kPlane)
+      .input(kCloud)
+      .input(kGravity);
+}
+std::optional<double> PotHandleMode::score(const Context& ctx) const {
+  const PlaneEstimate& p = ctx.get(kPlane);
+  if (prominent(p, p_.max_ratio, p_.min_span)) return std::nullopt;
+  const Gravity* g = ctx.get_if(kGravity);
+  const auto h = find_handle(ctx.get(kCloud), p, g ? *g : Gravity{}, p_.handle());
+  if (!h) return std::nullopt;
+  return std::min(1.0, h->fraction / (4 * p_.min_fraction));
+}
+GRASPFLOW_REGISTER_MODE(PotHandleMode);
+
+void HandleObjectNode::Params::visit(ParamVisitor& v) {
+  v.field("min_height", min_height, "handle at least this far above the plane (m)", Limits::at_least(0));
+  v.field("max_width", max_width, "handle's middle extent at most (m)", Limits::at_least(0));
+  v.field("min_elongation", min_elongation, "major / middle extent at least", Limits::at_least(1));
+  v.field("min_fraction", min_fraction, "handle's share of valid points at least", Limits::range(0, 1));
+}
+NodeSpec HandleObjectNode::spec() {
+  return NodeSpec("handle_object",
+                  "Pot-handle analysis: the elongated cluster's PCA axes, box and grasp points "
+                  "along its minor axis parallel to the support.")
+      .input(kCloud)
+      .input(kPlane)
+      .input(kGravity)
+      .output(kObjects)
+      .concurrency(Concurrency::kUnlimited);
+}
+void HandleObjectNode::process(Context& ctx) {
+  HandleOptions o;
+  o.min_height = p_.min_height;
+  o.max_width = p_.max_width;
+  o.min_elongation = p_.min_elongation;
+  o.min_fraction = p_.min_fraction;
+  const Gravity* g = ctx.get_if(kGravity);
+  Objects out;
+  out.mode = "pot_handle";
+  if (auto h = find_handle(ctx.get(kCloud), ctx.get(kPlane), g ? *g : Gravity{}, o)) {
+    out.objects.push_back(std::move(h->object));
+    out.target = 0;
+  }
+  ctx.put(kObjects, std::move(out));
+}
+GRASPFLOW_REGISTER_NODE(HandleObjectNode);
+
+}  // namespace graspflow::perception
