@@ -191,6 +191,8 @@ int main(int argc, char** argv) {
   record->add_option("--seed", rec_seed, "noise / tremor / IMU seed");
   record->add_option("--camera", rec.camera, "camera YAML (default: the scene's)");
   record->add_flag("--no-noise", rec_clean, "ideal depth: no ToF noise or invalid pixels");
+  record->add_option("--every", rec.every, "keep every n-th frame (same trajectory, rate / n)")
+      ->check(CLI::Range(1, 1000));
 
   try {
     app.parse(argc, argv);

@@ -5,6 +5,7 @@ add_executable(graspflow_tests
   executor_test.cc
   nodes_test.cc
   params_test.cc
+  perception_test.cc
   sources_test.cc
   validation_test.cc)
 graspflow_target_options(graspflow_tests)

@@ -260,7 +260,8 @@ void plane_basis(const Vector3d& n, Vector3d& e1, Vector3d& e2) {
 }
 
 DetectedObject object_on_plane(const PointCloud& c, const std::vector<int>& pixels,
-                               const Vector3d& n, double d, double top_q) {
+                               const Vector3d& n, double d, double top_q, double isotropy,
+                               bool outer) {
   Vector3d e1, e2;
   plane_basis(n, e1, e2);
   std::vector<Vector2d> uv;
@@ -279,28 +280,48 @@ DetectedObject object_on_plane(const PointCloud& c, const std::vector<int>& pixe
   for (const auto& q : uv) cov += (q - mean) * (q - mean).transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
   const Vector2d a_major = es.eigenvectors().col(1), a_minor = es.eigenvectors().col(0);
-  double lo1 = 1e30, hi1 = -1e30, lo2 = 1e30, hi2 = -1e30;
+  // Extents from the 1st and 99th percentiles: robust to flying pixels at the rim.
+  std::vector<double> s1, s2;
+  s1.reserve(uv.size());
+  s2.reserve(uv.size());
   for (const auto& q : uv) {
-    lo1 = std::min(lo1, a_major.dot(q));
-    hi1 = std::max(hi1, a_major.dot(q));
-    lo2 = std::min(lo2, a_minor.dot(q));
-    hi2 = std::max(hi2, a_minor.dot(q));
+    s1.push_back(a_major.dot(q));
+    s2.push_back(a_minor.dot(q));
   }
+  auto quantile = [](std::vector<double>& v, double q) {
+    auto it = v.begin() + static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));
+    std::nth_element(v.begin(), it, v.end());
+    return *it;
+  };
+  const double lo1 = quantile(s1, 0.01), hi1 = quantile(s1, 0.99);
+  const double lo2 = quantile(s2, 0.01), hi2 = quantile(s2, 0.99);
   auto mid = heights.begin() +
              static_cast<std::ptrdiff_t>(top_q * static_cast<double>(heights.size() - 1));
   std::nth_element(heights.begin(), mid, heights.end());
   const double top = std::max(*mid, 1e-3);
   const Vector2d centre2 = a_major * (lo1 + hi1) / 2 + a_minor * (lo2 + hi2) / 2;
-  // The box stands on the plane: its centre is half its height above the plane.
+  const double len_major = hi1 - lo1, len_minor = hi2 - lo2;
+  // Standing on the plane: the centre is half its height up. Protruding (a knob
+  // on a stem): the graspable part is the outer end, about as deep as it is wide.
+  const double up = outer ? std::max(top / 2, top - len_minor / 2) : top / 2;
   const Vector3d on_plane = e1 * centre2.x() + e2 * centre2.y() - n * d;
-  const Vector3d centre = on_plane + n * (top / 2);
+  const Vector3d centre = on_plane + n * up;
   const Vector3d major = (e1 * a_major.x() + e2 * a_major.y()).normalized();
-  const Vector3d minor = (e1 * a_minor.x() + e2 * a_minor.y()).normalized();
+  Vector3d minor = (e1 * a_minor.x() + e2 * a_minor.y()).normalized();
+  double grasp_width = len_minor;
+  if (len_major > 0 && len_minor / len_major > isotropy) {
+    // Round: every in-plane axis is a minor axis; grasp across the view
+    // (perpendicular to the plane normal and the optical axis).
+    const Vector3d across = n.cross(Vector3d::UnitZ());
+    if (across.norm() > 1e-6) {
+      minor = across.normalized();
+      grasp_width = 0.5 * (len_major + len_minor);
+    }
+  }
   DetectedObject o;
   o.points = pixels.size();
   o.pixels = pixels;
   o.centroid = arr(centre);
-  const double len_major = hi1 - lo1, len_minor = hi2 - lo2;
   // Axes sorted by extent: major, middle, minor (the height may be any of them).
   std::array<std::pair<double, Vector3d>, 3> ax = {
       std::pair{len_major, major}, std::pair{len_minor, minor}, std::pair{top, Vector3d(n)}};
@@ -310,7 +331,7 @@ DetectedObject object_on_plane(const PointCloud& c, const std::vector<int>& pixe
     o.extent[k] = ax[k].first;
   }
   // Grasp: the two side centres along the minor axis parallel to the plane.
-  o.grasp = {arr(centre - minor * (len_minor / 2)), arr(centre + minor * (len_minor / 2))};
+  o.grasp = {arr(centre - minor * (grasp_width / 2)), arr(centre + minor * (grasp_width / 2))};
   return o;
 }
 
@@ -399,7 +420,7 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
     mask[i] = 1;
   }
   for (const auto& comp : grid_components(c, mask, o.max_gap, o.min_points))
-    out.objects.push_back(object_on_plane(c, comp, n, plane.d, o.top_quantile));
+    out.objects.push_back(object_on_plane(c, comp, n, plane.d, o.top_quantile, o.isotropy, o.outer));
   out.target = target_nearest_axis(out.objects);
   return out;
 }

@@ -59,8 +59,13 @@ void plane_basis(const Eigen::Vector3d& n, Eigen::Vector3d& e1, Eigen::Vector3d&
 /// Box of an object resting on (or protruding from) a plane: the in-plane
 /// principal axes of its points, its height above the plane, and the grasp
 /// points at the centres of the two sides along the minor in-plane axis.
+/// Round objects (footprint minor/major above `isotropy`) are grasped across
+/// the camera's view, as the hand approaches. `outer`: the grasp sits at the
+/// outermost part (a knob on its stem: top - minor/2 from the plane) instead
+/// of the middle of an object standing on the plane (top/2).
 DetectedObject object_on_plane(const PointCloud& cloud, const std::vector<int>& pixels,
-                               const Eigen::Vector3d& normal, double d, double top_quantile);
+                               const Eigen::Vector3d& normal, double d, double top_quantile,
+                               double isotropy = 0.75, bool outer = false);
 
 /// Box of a free object by 3D PCA; grasp points along its minor axis taken
 /// perpendicular to `up` (parallel to a horizontal support).
@@ -74,6 +79,8 @@ struct PlaneObjectsOptions {
   std::size_t min_points = 25;
   double top_quantile = 0.95;  ///< of heights, taken as the object top (robust to noise)
   int hull_stride = 7;         ///< hull from every n-th inlier
+  double isotropy = 0.75;      ///< footprint minor/major above this: a round object
+  bool outer = false;          ///< grasp the outer part (protruding objects)
 };
 
 /// The paper's tabletop analysis: the plane's inlier hull extruded along the

@@ -117,6 +117,9 @@ void PlaneObjectsNode::Params::visit(ParamVisitor& v) {
   v.field("min_points", min_points, "smaller clusters are dropped", Limits::at_least(1));
   v.field("top_quantile", top_quantile, "height quantile taken as the object's top",
           Limits::range(0.5, 1.0));
+  v.field("isotropy", isotropy, "footprint minor/major above this: round, grasped across the view",
+          Limits::range(0.0, 1.0));
+  v.field("outer", outer, "grasp the outer end of protruding objects (knobs), not their middle");
 }
 NodeSpec PlaneObjectsNode::spec() {
   return NodeSpec("plane_objects",
@@ -134,6 +137,8 @@ void PlaneObjectsNode::process(Context& ctx) {
   o.max_gap = p_.max_gap;
   o.min_points = static_cast<std::size_t>(p_.min_points);
   o.top_quantile = p_.top_quantile;
+  o.isotropy = p_.isotropy;
+  o.outer = p_.outer;
   Objects out = objects_on_plane(ctx.get(kCloud), ctx.get(kPlane), o);
   out.mode = p_.mode;
   ctx.put(kObjects, std::move(out));

@@ -95,6 +95,8 @@ class PlaneObjectsNode final : public Node {
     double max_gap = 0.02;
     std::int64_t min_points = 25;
     double top_quantile = 0.95;
+    double isotropy = 0.75;
+    bool outer = false;
     void visit(ParamVisitor& v);
   };
   static NodeSpec spec();

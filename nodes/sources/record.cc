@@ -33,22 +33,24 @@ int record_sequence(const RecordOptions& o) {
   gyro << header << "# timestamp wx wy wz (rad/s, IMU frame)\n";
   cam << format_tum_camera(camera.intrinsics, camera.depth_scale, camera.imu.imu_to_camera,
                            camera.rate_hz);
-  for (int i = 0; i < sim.frames(); ++i) {
-    const SimFrame f = sim.frame(i);
-    depth << write_tum_depth(o.out_dir, static_cast<std::uint64_t>(i), f.stamp, f.depth,
+  const int every = std::max(1, o.every);
+  int written = 0;
+  for (int k = 0; k * every < sim.frames(); ++k, ++written) {
+    const SimFrame f = sim.frame(k * every);
+    depth << write_tum_depth(o.out_dir, static_cast<std::uint64_t>(k), f.stamp, f.depth,
                              camera.depth_scale)
           << "\n";
     accel << fmt::format("{:.6f} {:.6f} {:.6f} {:.6f}\n", f.stamp, f.imu.accel[0], f.imu.accel[1],
                          f.imu.accel[2]);
     gyro << fmt::format("{:.6f} {:.6f} {:.6f} {:.6f}\n", f.stamp, f.imu.gyro[0], f.imu.gyro[1],
                         f.imu.gyro[2]);
-    truth << format_truth_line(static_cast<std::uint64_t>(i), f.stamp, f.truth) << "\n";
+    truth << format_truth_line(static_cast<std::uint64_t>(k), f.stamp, f.truth) << "\n";
   }
   for (std::ofstream* s : {&depth, &accel, &gyro, &truth, &cam}) {
     s->flush();
     if (!*s) throw std::runtime_error(o.out_dir + ": write failed");
   }
-  return sim.frames();
+  return written;
 }
 
 }  // namespace graspflow::sources

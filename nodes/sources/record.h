@@ -16,6 +16,7 @@ struct RecordOptions {
   std::uint64_t seed = 1;
   std::string camera;  ///< "" = the scene's
   bool noise = true;
+  int every = 1;  ///< keep every n-th frame: the same trajectory at rate / n
 };
 
 /// Returns the number of frames written; throws on any error.

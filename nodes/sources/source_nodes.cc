@@ -28,6 +28,8 @@ void SimSourceNode::Params::visit(ParamVisitor& v) {
   v.field("seed", seed, "noise, tremor and IMU seed");
   v.field("noise", noise, "add time-of-flight noise and invalid pixels");
   v.field("realtime", realtime, "pace frames to the camera rate, like a live camera");
+  v.field("every", every, "keep every n-th frame: the same trajectory at rate / n",
+          Limits::range(1, 1000));
 }
 
 NodeSpec SimSourceNode::spec() {
@@ -54,10 +56,12 @@ SimSourceNode::SimSourceNode(const Params& p) : params_(p) {
 }
 
 bool SimSourceNode::pull(Context& ctx) {
-  if (next_ >= static_cast<std::uint64_t>(sim_->frames())) return false;
+  const auto every = static_cast<std::uint64_t>(params_.every);
+  if (next_ * every >= static_cast<std::uint64_t>(sim_->frames())) return false;
   const std::uint64_t i = next_++;
-  if (params_.realtime) pacer_.wait(i, static_cast<double>(i) / sim_->camera().rate_hz);
-  SimFrame f = sim_->frame(static_cast<int>(i));
+  const int index = static_cast<int>(i * every);
+  if (params_.realtime) pacer_.wait(i, static_cast<double>(index) / sim_->camera().rate_hz);
+  SimFrame f = sim_->frame(index);
   ctx.set_stamp(f.stamp);
   ctx.put(kDepth, std::move(f.depth));
   ctx.put(kImu, std::move(f.imu));

@@ -47,6 +47,7 @@ class SimSourceNode final : public SourceNode, public SourcePorts {
     std::int64_t seed = 1;
     bool noise = true;
     bool realtime = false;
+    std::int64_t every = 1;  ///< keep every n-th frame (same trajectory, rate / n)
     void visit(ParamVisitor& v);
   };
   static NodeSpec spec();

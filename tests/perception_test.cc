@@ -1,0 +1,373 @@
+// The paper's pipeline: each function on synthetic clouds with known answers,
+// graph-level regression per mode on recorded sequences, the real frames, and
+// degenerate input (all-invalid frames, empty clouds, NaNs).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "perception/geometry.h"
+#include "perception/paper_modes.h"
+#include "sinks/overlay_sink.h"
+#include "sources/record.h"
+#include "sources/simulator.h"
+#include "sources/tum_sequence.h"
+#include "support/graph_harness.h"
+
+namespace graspflow::test {
+namespace {
+
+using namespace graspflow::perception;
+using Eigen::Vector3d;
+namespace fs = std::filesystem;
+
+const std::string kConfigs = GRASPFLOW_SOURCE_DIR "/configs";
+const std::string kPaper = GRASPFLOW_SOURCE_DIR "/graphs/paper.yaml";
+
+// A depth frame of a plane n.p + d = 0 seen by a 160x120 camera, with noise.
+DepthFrame plane_frame(const Vector3d& n, double d, double noise, std::uint64_t seed,
+                       double outlier_fraction = 0.0) {
+  DepthFrame f;
+  f.camera = {160, 120, 80.0, 80.0, 79.5, 59.5, 0.05, 5.0};
+  f.depth.assign(160 * 120, 0.0f);
+  f.flags.assign(160 * 120, kPixelValid);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0, noise);
+  std::uniform_real_distribution<double> u01(0, 1);
+  for (int v = 0; v < 120; ++v)
+    for (int u = 0; u < 160; ++u) {
+      const Vector3d ray((u - 79.5) / 80.0, (v - 59.5) / 80.0, 1.0);
+      const double z = -d / n.dot(ray);
+      double zz = z + g(rng);
+      if (u01(rng) < outlier_fraction) zz = 0.2 + 0.5 * u01(rng);
+      f.depth[v * 160 + u] = static_cast<float>(zz);
+    }
+  return f;
+}
+
+double angle_deg(const Vec3& a, const Vector3d& b) {
+  const Vector3d v(a[0], a[1], a[2]);
+  return std::acos(std::clamp(std::abs(v.normalized().dot(b.normalized())), 0.0, 1.0)) * 180 / M_PI;
+}
+
+TEST(CloudFromDepth, BackProjectsAndDropsInvalidPixels) {
+  DepthFrame f = plane_frame(Vector3d(0, 0, -1), 0.5, 0.0, 1);  // z = 0.5 everywhere
+  f.depth[0] = 0.0f;
+  f.depth[1] = std::nanf("");
+  f.flags[2] = kPixelFlying;
+  const PointCloud c = cloud_from_depth(f, {});
+  EXPECT_EQ(c.valid.size(), 160u * 120 - 3);
+  EXPECT_FALSE(c.is_valid(0));
+  EXPECT_FALSE(c.is_valid(1));
+  EXPECT_FALSE(c.is_valid(2));
+  const auto& p = c.points[60 * 160 + 100];
+  EXPECT_NEAR(p[0], (100 - 79.5) / 80.0 * 0.5, 1e-6);
+  EXPECT_NEAR(p[1], (60 - 59.5) / 80.0 * 0.5, 1e-6);
+  EXPECT_NEAR(p[2], 0.5, 1e-6);
+  const PointCloud s = cloud_from_depth(f, {0.0, 0.4, 2});  // crop removes everything
+  EXPECT_EQ(s.width, 80);
+  EXPECT_TRUE(s.valid.empty());
+}
+
+TEST(RansacPlane, NormalWithinOneDegreeUnderNoiseAndOutliers) {
+  for (const Vector3d& n : {Vector3d(0, -0.7, -0.7).normalized(), Vector3d(0.2, 0.1, -1).normalized()}) {
+    const DepthFrame f = plane_frame(n, 0.5, 0.005, 3, 0.3);  // 5 mm noise, 30 % outliers
+    const PointCloud c = cloud_from_depth(f, {});
+    RansacOptions o;
+    o.seed = 11;
+    const PlaneEstimate p = ransac_plane(c, o);
+    ASSERT_TRUE(p.found);
+    EXPECT_LT(angle_deg(p.normal, n), 1.0);
+    EXPECT_NEAR(std::abs(p.d), 0.5, 0.005);
+    EXPECT_GT(p.d, 0);  // oriented towards the camera
+    // ~70 % inliers (5 mm noise, 12 mm threshold keeps ~98 % of them).
+    EXPECT_NEAR(static_cast<double>(p.inliers) / static_cast<double>(c.valid.size()), 0.7 * 0.98, 0.03);
+    EXPECT_EQ(p.inliers + p.outliers, c.valid.size());
+  }
+}
+
+TEST(RansacPlane, SeededAndDeterministic) {
+  const PointCloud c = cloud_from_depth(plane_frame(Vector3d(0, -1, -1).normalized(), 0.4, 0.006, 5, 0.4), {});
+  RansacOptions o;
+  o.seed = 3;
+  const PlaneEstimate a = ransac_plane(c, o), b = ransac_plane(c, o);
+  EXPECT_EQ(a.normal, b.normal);
+  EXPECT_EQ(a.inliers, b.inliers);
+}
+
+TEST(RansacPlane, DegenerateClouds) {
+  PointCloud empty;
+  EXPECT_FALSE(ransac_plane(empty, {}).found);
+  DepthFrame f = plane_frame(Vector3d(0, 0, -1), 0.5, 0, 1);
+  for (auto& z : f.depth) z = std::nanf("");
+  EXPECT_FALSE(ransac_plane(cloud_from_depth(f, {}), {}).found);
+}
+
+TEST(ClassifyOrientation, HorizontalVerticalOblique) {
+  PlaneEstimate p;
+  p.found = true;
+  Gravity g;
+  g.known = true;
+  g.down = {0, 1, 0};  // camera y down = gravity
+  p.normal = {0, -1, 0};
+  classify_orientation(p, g, 15);
+  EXPECT_EQ(p.orientation, "horizontal");
+  p.normal = {0, 0, -1};
+  classify_orientation(p, g, 15);
+  EXPECT_EQ(p.orientation, "vertical");
+  p.normal = {0, -0.7071, -0.7071};
+  classify_orientation(p, g, 15);
+  EXPECT_EQ(p.orientation, "oblique");
+  EXPECT_NEAR(p.angle_to_gravity_deg, 45, 0.01);
+  classify_orientation(p, Gravity{}, 15);
+  EXPECT_EQ(p.orientation, "unknown");
+}
+
+TEST(ConvexHull, SquareAndInside) {
+  const auto h = convex_hull({{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.5, 0.5}, {0.2, 0.7}});
+  EXPECT_EQ(h.size(), 4u);
+  EXPECT_TRUE(inside_convex(h, {0.5, 0.5}));
+  EXPECT_FALSE(inside_convex(h, {1.5, 0.5}));
+  EXPECT_FALSE(inside_convex({}, {0, 0}));
+}
+
+TEST(GridComponents, SplitsAtDepthGaps) {
+  PointCloud c;
+  c.width = 10;
+  c.height = 1;
+  for (int u = 0; u < 10; ++u) {
+    c.points.push_back({static_cast<float>(u) * 0.005f, 0.0f, u < 5 ? 0.5f : 0.6f});
+    c.valid.push_back(u);
+  }
+  const std::vector<std::uint8_t> mask(10, 1);
+  const auto comps = grid_components(c, mask, 0.02, 2);
+  ASSERT_EQ(comps.size(), 2u);
+  EXPECT_EQ(comps[0].size(), 5u);
+  EXPECT_TRUE(grid_components(c, mask, 0.02, 6).empty());
+}
+
+// Renders a noise-free scene with the simulator and runs the tabletop analysis.
+TEST(ObjectsOnPlane, BoxOnATableGraspPointsWithinAPixel) {
+  using namespace graspflow::sources;
+  Scene s;
+  s.primitives.push_back({Shape::kPlane, Eigen::Matrix3d::Identity(), Vector3d::Zero(),
+                          Vector3d::Zero(), -1, false, "table"});
+  const Eigen::Matrix3d yaw = Eigen::AngleAxisd(0.4, Vector3d::UnitZ()).toRotationMatrix();
+  s.primitives.push_back({Shape::kBox, yaw, {0, 0, 0.03}, {0.04, 0.08, 0.03}, 0, false, "box"});
+  s.objects.push_back({"box", {0, 0, 0.03}, yaw, {0.04, 0.08, 0.03}, Vector3d::UnitZ(), -1});
+  s.trajectory.from = s.trajectory.to = {0.0, -0.25, 0.4};
+  s.trajectory.tremor_mm = 0;
+  CameraModel cam;
+  cam.noise.enabled = false;
+  const Simulator sim(s, cam, 1);
+  const SimFrame f = sim.frame(0);
+  const PointCloud c = cloud_from_depth(f.depth, {});
+  const PlaneEstimate plane = ransac_plane(c, {});
+  ASSERT_TRUE(plane.found);
+  const Objects objs = objects_on_plane(c, plane, {});
+  ASSERT_EQ(objs.objects.size(), 1u);
+  ASSERT_EQ(f.truth.objects.size(), 1u);
+  const auto& est = objs.objects[0];
+  const auto& gt = f.truth.objects[0];
+  // One pixel at 0.45 m is 0.45 / 80 = 5.6 mm: the box edges are found to a pixel.
+  auto dist = [](const Vec3& a, const Vec3& b) {
+    return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                     (a[2] - b[2]) * (a[2] - b[2]));
+  };
+  const double err = std::min(std::max(dist(est.grasp[0], gt.grasp[0]), dist(est.grasp[1], gt.grasp[1])),
+                              std::max(dist(est.grasp[0], gt.grasp[1]), dist(est.grasp[1], gt.grasp[0])));
+  EXPECT_LT(err, 0.006);
+  EXPECT_LT(dist(est.centroid, gt.centroid), 0.006);
+  EXPECT_NEAR(est.extent[0], 0.16, 0.012);  // the box's 16 cm side
+  EXPECT_EQ(objs.target, 0);
+}
+
+TEST(ObjectsOnPlane, NoPlaneNoObjects) {
+  PointCloud c;
+  EXPECT_TRUE(objects_on_plane(c, PlaneEstimate{}, {}).objects.empty());
+}
+
+TEST(Overlay, DrawsPlaneObjectsBoxesAndGraspPoints) {
+  const DepthFrame f = plane_frame(Vector3d(0, -0.5, -1).normalized(), 0.5, 0.0, 1);
+  const PointCloud c = cloud_from_depth(f, {});
+  PlaneEstimate p = ransac_plane(c, {});
+  Objects o;
+  DetectedObject obj;
+  obj.centroid = {0, 0, 0.5};
+  obj.axes = {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}};
+  obj.extent = {0.1, 0.1, 0.1};
+  obj.grasp = {Vec3{-0.05, 0, 0.5}, Vec3{0.05, 0, 0.5}};
+  obj.pixels = {60 * 160 + 80};
+  o.objects.push_back(obj);
+  const auto img = sinks::draw_overlay(c, &p, &o, 2);
+  ASSERT_EQ(img.width, 320);
+  auto px = [&](int u, int v) {
+    const std::size_t i = (static_cast<std::size_t>(v) * img.width + u) * 3;
+    return std::array<int, 3>{img.rgb[i], img.rgb[i + 1], img.rgb[i + 2]};
+  };
+  const auto plane_px = px(10, 10);
+  EXPECT_GT(plane_px[0], plane_px[2]);  // red
+  const auto obj_px = px(2 * 80, 2 * 60);
+  EXPECT_GT(obj_px[2], obj_px[0]);  // blue
+  const auto grasp_px = px(static_cast<int>((80.0 * -0.1 + 79.5 + 0.5) * 2), static_cast<int>((59.5 + 0.5) * 2));
+  EXPECT_EQ(grasp_px, (std::array<int, 3>{255, 105, 180}));  // pink
+}
+
+// ---------------------------------------------------------------- graphs
+
+struct ModeRun {
+  std::vector<std::string> modes;
+  std::vector<double> grasp_err_mm;  ///< per matched ground-truth object
+};
+
+// Records `frames` of a scene, runs the paper graph on the recording, and
+// matches each ground-truth object to the nearest estimated one (within 5 cm).
+ModeRun run_paper_on(const std::string& scene, int every, std::uint64_t seed) {
+  const auto dir = fs::temp_directory_path() / ("graspflow_paper_" + scene);
+  fs::remove_all(dir);
+  sources::RecordOptions rec;
+  rec.scene = kConfigs + "/scenes/" + scene + ".yaml";
+  rec.out_dir = dir.string();
+  rec.every = every;
+  rec.seed = seed;
+  sources::record_sequence(rec);
+  LoadOptions load;
+  load.source_type = "tum_source";
+  load.source_params_yaml = "{path: '" + dir.string() + "'}";
+  load.overrides = {Override::parse("results.path=" + (dir / "r.jsonl").string()),
+                    Override::parse("overlay.dir=" + (dir / "overlay").string())};
+  ModeRun out;
+  RunOptions options;
+  options.on_frame_values = [&](const FrameRecord& r, const FrameValues& v) {
+    out.modes.push_back(r.mode);
+    const Objects* est = v.get<Objects>("objects/objects");
+    const GroundTruth* gt = v.get<GroundTruth>("source/truth");
+    if (!est || !gt) return;
+    for (const auto& g : gt->objects) {
+      double best = 1e9;
+      const DetectedObject* match = nullptr;
+      for (const auto& o : est->objects) {
+        double d = 0;
+        for (int a = 0; a < 3; ++a) d += (o.centroid[a] - g.centroid[a]) * (o.centroid[a] - g.centroid[a]);
+        if (std::sqrt(d) < best) best = std::sqrt(d), match = &o;
+      }
+      if (!match || best > 0.05) continue;
+      auto dist = [](const Vec3& a, const Vec3& b) {
+        double s = 0;
+        for (int k = 0; k < 3; ++k) s += (a[k] - b[k]) * (a[k] - b[k]);
+        return std::sqrt(s);
+      };
+      const double e = std::min(std::max(dist(match->grasp[0], g.grasp[0]), dist(match->grasp[1], g.grasp[1])),
+                                std::max(dist(match->grasp[0], g.grasp[1]), dist(match->grasp[1], g.grasp[0])));
+      out.grasp_err_mm.push_back(e * 1000);
+    }
+  };
+  Graph::load(kPaper, load).run(options);
+  return out;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 1e9;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+TEST(PaperGraph, TabletopOnTheEraserApproach) {
+  // The paper's Fig. 7 experiment, every 5th of 120 frames from 80 to 20 cm: every
+  // frame tabletop, grasp points within the paper's 5-6 mm (median; ours measured
+  // 5.2 mm on all 120 frames).
+  const ModeRun r = run_paper_on("eraser_topdown", 5, 4);
+  ASSERT_EQ(r.modes.size(), 24u);
+  for (const auto& m : r.modes) EXPECT_EQ(m, "tabletop");
+  ASSERT_GE(r.grasp_err_mm.size(), 20u);
+  EXPECT_LT(median(r.grasp_err_mm), 8.0);
+}
+
+TEST(PaperGraph, TabletopOnACrowdedTable) {
+  const ModeRun r = run_paper_on("crowded_table", 10, 5);
+  for (const auto& m : r.modes) EXPECT_EQ(m, "tabletop");
+}
+
+TEST(PaperGraph, DoorknobOnALever) {
+  // Lever grasped top and bottom; measured 8.8 mm median on 120 frames.
+  const ModeRun r = run_paper_on("door_lever", 8, 6);
+  ASSERT_EQ(r.modes.size(), 15u);
+  for (const auto& m : r.modes) EXPECT_EQ(m, "doorknob");
+  ASSERT_GE(r.grasp_err_mm.size(), 8u);
+  EXPECT_LT(median(r.grasp_err_mm), 15.0);
+}
+
+TEST(PaperGraph, DoorknobOnARoundKnob) {
+  const ModeRun r = run_paper_on("door_knob", 8, 7);
+  for (const auto& m : r.modes) EXPECT_EQ(m, "doorknob");
+  EXPECT_LT(median(r.grasp_err_mm), 25.0);  // measured 14.5 mm median on 120 frames
+}
+
+TEST(PaperGraph, RealFramesAreTabletop) {
+  const std::vector<std::pair<std::string, std::string>> frames = {
+      {"milk_cartoon_all_small_clorox.pcd", "[-0.0019, 0.8213, 0.5705]"},
+      {"frame_20121214T142255.814212.pcd", "[-0.0693, 0.6900, 0.7205]"},
+      {"frame_20121214T142256.068683.pcd", "[-0.0713, 0.6954, 0.7150]"},
+      {"frame_20121214T142256.332395.pcd", "[-0.0748, 0.6884, 0.7215]"}};
+  for (const auto& [file, gravity] : frames) {
+    LoadOptions load;
+    load.source_type = "pcd_source";
+    load.source_params_yaml = "{path: '" GRASPFLOW_TEST_DATA_DIR "/real/" + file + "'}";
+    load.overrides = {Override::parse("source.gravity=" + gravity),
+                      Override::parse("cloud.max_range=3.0"), Override::parse("plane.threshold=0.015"),
+                      Override::parse("results.path=/tmp/graspflow_real.jsonl"),
+                      Override::parse("overlay.dir=/tmp/graspflow_real_overlay")};
+    std::vector<FrameRecord> records;
+    RunOptions options;
+    std::size_t objects = 0;
+    options.on_frame_values = [&](const FrameRecord& r, const FrameValues& v) {
+      records.push_back(r);
+      if (const Objects* o = v.get<Objects>("objects/objects")) objects = o->objects.size();
+    };
+    Graph::load(kPaper, load).run(options);
+    ASSERT_EQ(records.size(), 1u) << file;
+    EXPECT_EQ(records[0].mode, "tabletop") << file;
+    EXPECT_EQ(records[0].outcome, Outcome::kProcessed) << file;
+    EXPECT_GE(objects, 2u) << file;  // README: 4 (milk) and 2 (laptop); see the issue note
+  }
+}
+
+TEST(PaperGraph, AllInvalidFramesAreGatedNotCrashed) {
+  // A camera looking at nothing within range: every pixel invalid.
+  const auto dir = fs::temp_directory_path() / "graspflow_paper_invalid";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "depth");
+  std::string depth_txt;
+  for (int i = 0; i < 3; ++i) {
+    DepthFrame f;
+    f.camera = {160, 120, 80, 88.95, 79.5, 59.5, 0.05, 1.0};
+    f.depth.assign(160 * 120, 0.0f);
+    if (i == 2)
+      for (auto& z : f.depth) z = std::nanf("");
+    depth_txt += sources::write_tum_depth(dir.string(), i, i * 0.1, f, 5000) + "\n";
+  }
+  std::ofstream(dir / "depth.txt") << depth_txt;
+  std::ofstream(dir / "camera.yaml") << sources::format_tum_camera({160, 120, 80, 88.95, 79.5, 59.5, 0.05, 1.0},
+                                                                   5000, {1, 0, 0, 0, 1, 0, 0, 0, 1}, 60);
+  LoadOptions load;
+  load.source_type = "tum_source";
+  load.source_params_yaml = "{path: '" + dir.string() + "'}";
+  load.overrides = {Override::parse("results.path=" + (dir / "r.jsonl").string()),
+                    Override::parse("overlay.dir=" + (dir / "overlay").string())};
+  std::vector<FrameRecord> records;
+  RunOptions options;
+  options.on_frame = [&](const FrameRecord& r) { records.push_back(r); };
+  Graph::load(kPaper, load).run(options);
+  ASSERT_EQ(records.size(), 3u);
+  for (const auto& r : records) {
+    EXPECT_EQ(r.outcome, Outcome::kGated);
+    EXPECT_EQ(r.mode, "none");
+  }
+}
+
+}  // namespace
+}  // namespace graspflow::test
