@@ -86,7 +86,12 @@ PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o) {
   std::size_t best_score = 0;
   Vector3d best_n = Vector3d::UnitZ();
   double best_d = 0;
-  for (int it = 0; it < o.iterations; ++it) {
+  // Adaptive: after each better hypothesis with inlier share w, the trials
+  // needed to draw one all-inlier sample with probability `confidence` are
+  // log(1 - confidence) / log(1 - w^3).
+  const std::size_t scored = (n + score_stride - 1) / score_stride;
+  int needed = o.iterations;
+  for (int it = 0; it < std::min(o.iterations, needed); ++it) {
     const Vector3d a = at(c, pool[pick(rng)]), b = at(c, pool[pick(rng)]), e = at(c, pool[pick(rng)]);
     Vector3d nn = (b - a).cross(e - a);
     const double len = nn.norm();
@@ -102,6 +107,13 @@ PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o) {
       best_score = score;
       best_n = nn;
       best_d = dd;
+      const double w = static_cast<double>(score) / static_cast<double>(scored);
+      const double miss = 1.0 - w * w * w;
+      if (miss <= 1e-12) {
+        needed = it + 1;
+      } else if (o.confidence < 1.0) {
+        needed = static_cast<int>(std::ceil(std::log(1.0 - o.confidence) / std::log(miss)));
+      }
     }
   }
   // Refine by least squares on all inliers, then recount.

@@ -24,7 +24,8 @@ PointCloud cloud_from_depth(const DepthFrame& frame, const CloudOptions& options
 
 struct RansacOptions {
   double threshold = 0.012;   ///< inlier distance (m)
-  int iterations = 150;       ///< hypotheses tried
+  int iterations = 150;       ///< at most this many hypotheses
+  double confidence = 0.999;  ///< stop once a better plane is this unlikely (adaptive RANSAC)
   int sample_stride = 3;      ///< hypotheses drawn from every n-th valid point
   int score_stride = 4;       ///< hypotheses scored on every n-th valid point
   std::size_t min_inliers = 200;

@@ -74,7 +74,9 @@ GRASPFLOW_REGISTER_NODE(GravityNode);
 
 void RansacPlaneNode::Params::visit(ParamVisitor& v) {
   v.field("threshold", threshold, "inlier distance to the plane (m)", Limits::range(1e-4, 0.5));
-  v.field("iterations", iterations, "hypotheses tried", Limits::range(1, 100000));
+  v.field("iterations", iterations, "at most this many hypotheses", Limits::range(1, 100000));
+  v.field("confidence", confidence, "adaptive stop: probability of having drawn an all-inlier sample",
+          Limits::range(0.0, 1.0));
   v.field("sample_stride", sample_stride, "hypotheses from every n-th valid point",
           Limits::range(1, 64));
   v.field("score_stride", score_stride, "score on every n-th valid point", Limits::range(1, 64));
@@ -96,6 +98,7 @@ void RansacPlaneNode::process(Context& ctx) {
   RansacOptions o;
   o.threshold = p_.threshold;
   o.iterations = p_.iterations;
+  o.confidence = p_.confidence;
   o.sample_stride = p_.sample_stride;
   o.score_stride = p_.score_stride;
   o.min_inliers = static_cast<std::size_t>(p_.min_inliers);

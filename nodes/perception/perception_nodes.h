@@ -68,6 +68,7 @@ class RansacPlaneNode final : public Node {
   struct Params {
     double threshold = 0.012;
     int iterations = 150;
+    double confidence = 0.999;
     int sample_stride = 3;
     int score_stride = 4;
     std::int64_t min_inliers = 200;
