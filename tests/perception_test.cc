@@ -317,10 +317,10 @@ TEST(PaperGraph, RealFramesAreTabletop) {
     LoadOptions load;
     load.source_type = "pcd_source";
     load.source_params_yaml = "{path: '" GRASPFLOW_TEST_DATA_DIR "/real/" + file + "'}";
+    const auto out = fs::temp_directory_path() / "graspflow_real";
     load.overrides = {Override::parse("source.gravity=" + gravity),
-                      Override::parse("cloud.max_range=3.0"), Override::parse("plane.threshold=0.015"),
-                      Override::parse("results.path=/tmp/graspflow_real.jsonl"),
-                      Override::parse("overlay.dir=/tmp/graspflow_real_overlay")};
+                      Override::parse("results.path=" + (out / "r.jsonl").string()),
+                      Override::parse("overlay.dir=" + (out / "overlay").string())};
     std::vector<FrameRecord> records;
     RunOptions options;
     std::size_t objects = 0;
@@ -328,7 +328,7 @@ TEST(PaperGraph, RealFramesAreTabletop) {
       records.push_back(r);
       if (const Objects* o = v.get<Objects>("objects/objects")) objects = o->objects.size();
     };
-    Graph::load(kPaper, load).run(options);
+    Graph::load(GRASPFLOW_SOURCE_DIR "/graphs/paper_real.yaml", load).run(options);
     ASSERT_EQ(records.size(), 1u) << file;
     EXPECT_EQ(records[0].mode, "tabletop") << file;
     EXPECT_EQ(records[0].outcome, Outcome::kProcessed) << file;

@@ -1,0 +1,12 @@
+# Tabletop analyser for 640x480 frames 0.5-2 m away: objects are thousands of
+# points, and the floor noise needs a higher minimum height.
+inputs:
+  cloud: PointCloud
+  plane: PlaneEstimate
+outputs:
+  objects: segment/objects      # Objects
+nodes:
+  - id: segment
+    type: plane_objects
+    inputs: {cloud: $cloud, plane: $plane}
+    params: {mode: tabletop, min_height: 0.03, max_height: 0.6, max_gap: 0.03, min_points: 400}
