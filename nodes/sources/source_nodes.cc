@@ -103,7 +103,7 @@ NodeSpec TumSourceNode::spec() {
 TumSourceNode::TumSourceNode(const Params& p) : params_(p) {
   if (p.path.empty()) throw ConfigError("tum_source: 'path' is required");
   CameraIntrinsics fallback{p.width, p.height, p.fx, p.fy, p.cx, p.cy, p.min_range, p.max_range};
-  seq_ = open_tum(p.path, fallback, p.depth_scale);
+  seq_ = open_tum(resolve_data_path(p.path), fallback, p.depth_scale);
   if (seq_.accel.empty())
     spdlog::warn("{}: no accelerometer.txt: frames carry no gravity", p.path);
 }
@@ -171,7 +171,7 @@ bool PcdSourceNode::accepts_input(const std::string& path) {
 
 PcdSourceNode::PcdSourceNode(const Params& p) : params_(p) {
   if (p.path.empty()) throw ConfigError("pcd_source: 'path' is required");
-  files_ = list_pcd_files(p.path);
+  files_ = list_pcd_files(resolve_data_path(p.path));
   const double g = std::sqrt(p.gravity[0] * p.gravity[0] + p.gravity[1] * p.gravity[1] +
                              p.gravity[2] * p.gravity[2]);
   if (g > 0 && std::abs(g - 1.0) > 0.05)
