@@ -35,49 +35,23 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
   return best;
 }
 
-namespace {
-bool prominent(const PlaneEstimate& p, double max_ratio, double min_span) {
-  return p.found && p.ratio() < max_ratio && p.span[1] >= min_span;
-}
-void visit_prominence(ParamVisitor& v, double& max_ratio, double& min_span) {
+void ProminenceParams::visit(ParamVisitor& v) {
   v.field("max_ratio", max_ratio, "plane prominent when outliers/inliers is below this",
           Limits::at_least(0));
   v.field("min_span", min_span, "... and its inliers span at least this in-plane (m)",
           Limits::at_least(0));
 }
-}  // namespace
+bool ProminenceParams::prominent(const PlaneEstimate& p) const {
+  return p.found && p.ratio() < max_ratio && p.span[1] >= min_span;
+}
 
-void TabletopMode::Params::visit(ParamVisitor& v) { visit_prominence(v, max_ratio, min_span); }
-ModeSpec TabletopMode::spec() {
-  return ModeSpec("tabletop", "A prominent horizontal plane: objects rest on a table.").input(kPlane);
-}
-std::optional<double> TabletopMode::score(const Context& ctx) const {
-  const PlaneEstimate& p = ctx.get(kPlane);
-  if (!prominent(p, p_.max_ratio, p_.min_span) || p.orientation != "horizontal") return std::nullopt;
-  return 1.0 / (1.0 + p.ratio());
-}
-GRASPFLOW_REGISTER_MODE(TabletopMode);
-
-void DoorknobMode::Params::visit(ParamVisitor& v) { visit_prominence(v, max_ratio, min_span); }
-ModeSpec DoorknobMode::spec() {
-  return ModeSpec("doorknob", "A prominent vertical plane: a knob or handle protrudes from it.")
-      .input(kPlane);
-}
-std::optional<double> DoorknobMode::score(const Context& ctx) const {
-  const PlaneEstimate& p = ctx.get(kPlane);
-  if (!prominent(p, p_.max_ratio, p_.min_span) || p.orientation != "vertical") return std::nullopt;
-  return 1.0 / (1.0 + p.ratio());
-}
-GRASPFLOW_REGISTER_MODE(DoorknobMode);
-
-void PotHandleMode::Params::visit(ParamVisitor& v) {
-  visit_prominence(v, max_ratio, min_span);
+void HandleParams::visit(ParamVisitor& v) {
   v.field("min_height", min_height, "handle at least this far above the plane (m)", Limits::at_least(0));
   v.field("max_width", max_width, "handle's middle extent at most (m)", Limits::at_least(0));
   v.field("min_elongation", min_elongation, "major / middle extent at least", Limits::at_least(1));
   v.field("min_fraction", min_fraction, "handle's share of valid points at least", Limits::range(0, 1));
 }
-HandleOptions PotHandleMode::Params::handle() const {
+HandleOptions HandleParams::options() const {
   HandleOptions o;
   o.min_height = min_height;
   o.max_width = max_width;
@@ -85,6 +59,10 @@ HandleOptions PotHandleMode::Params::handle() const {
   o.min_fraction = min_fraction;
   return o;
 }
+
+GRASPFLOW_REGISTER_MODE(TabletopMode);
+GRASPFLOW_REGISTER_MODE(DoorknobMode);
+
 ModeSpec PotHandleMode::spec() {
   return ModeSpec("pot_handle",
                   "No prominent plane, and a prominent elongated cluster with a small minor "
@@ -95,20 +73,14 @@ ModeSpec PotHandleMode::spec() {
 }
 std::optional<double> PotHandleMode::score(const Context& ctx) const {
   const PlaneEstimate& p = ctx.get(kPlane);
-  if (prominent(p, p_.max_ratio, p_.min_span)) return std::nullopt;
+  if (p_.plane.prominent(p)) return std::nullopt;
   const Gravity* g = ctx.get_if(kGravity);
-  const auto h = find_handle(ctx.get(kCloud), p, g ? *g : Gravity{}, p_.handle());
+  const auto h = find_handle(ctx.get(kCloud), p, g ? *g : Gravity{}, p_.handle.options());
   if (!h) return std::nullopt;
-  return std::min(1.0, h->fraction / (4 * p_.min_fraction));
+  return std::min(1.0, h->fraction / (4 * p_.handle.min_fraction));
 }
 GRASPFLOW_REGISTER_MODE(PotHandleMode);
 
-void HandleObjectNode::Params::visit(ParamVisitor& v) {
-  v.field("min_height", min_height, "handle at least this far above the plane (m)", Limits::at_least(0));
-  v.field("max_width", max_width, "handle's middle extent at most (m)", Limits::at_least(0));
-  v.field("min_elongation", min_elongation, "major / middle extent at least", Limits::at_least(1));
-  v.field("min_fraction", min_fraction, "handle's share of valid points at least", Limits::range(0, 1));
-}
 NodeSpec HandleObjectNode::spec() {
   return NodeSpec("handle_object",
                   "Pot-handle analysis: the elongated cluster's PCA axes, box and grasp points "
@@ -120,11 +92,7 @@ NodeSpec HandleObjectNode::spec() {
       .concurrency(Concurrency::kUnlimited);
 }
 void HandleObjectNode::process(Context& ctx) {
-  HandleOptions o;
-  o.min_height = p_.min_height;
-  o.max_width = p_.max_width;
-  o.min_elongation = p_.min_elongation;
-  o.min_fraction = p_.min_fraction;
+  const HandleOptions o = p_.options();
   const Gravity* g = ctx.get_if(kGravity);
   Objects out;
   out.mode = "pot_handle";

@@ -37,37 +37,52 @@ struct HandleCandidate {
 std::optional<HandleCandidate> find_handle(const PointCloud& cloud, const PlaneEstimate& plane,
                                            const Gravity& gravity, const HandleOptions& options);
 
-class TabletopMode final : public ModeRule {
+/// Parameters of a plane's prominence, shared by the plane modes and pot_handle.
+struct ProminenceParams {
+  double max_ratio = 3.0;  ///< prominent when outliers / inliers is below this
+  double min_span = 0.12;  ///< ... and the inliers span at least this in-plane (m)
+  void visit(ParamVisitor& v);
+  bool prominent(const PlaneEstimate& p) const;
+};
+
+/// Parameters of the handle test, shared by the pot_handle rule and analyser.
+struct HandleParams {
+  double min_height = 0.05, max_width = 0.06, min_elongation = 2.5, min_fraction = 0.02;
+  void visit(ParamVisitor& v);
+  HandleOptions options() const;
+};
+
+/// A prominent plane of one orientation (tabletop: horizontal; doorknob: vertical).
+template <class Kind>
+class PlaneModeRule final : public ModeRule {
  public:
   static constexpr Input<PlaneEstimate> kPlane{"plane", "most prominent plane, classified"};
-  struct Params {
-    double max_ratio = 3.0;
-    double min_span = 0.12;
-    void visit(ParamVisitor& v);
-  };
-  static ModeSpec spec();
-  explicit TabletopMode(const Params& p) : p_(p) {}
-  std::optional<double> score(const Context& ctx) const override;
+  using Params = ProminenceParams;
+  static ModeSpec spec() { return ModeSpec(Kind::kName, Kind::kDoc).input(kPlane); }
+  explicit PlaneModeRule(const Params& p) : p_(p) {}
+  std::optional<double> score(const Context& ctx) const override {
+    const PlaneEstimate& p = ctx.get(kPlane);
+    if (!p_.prominent(p) || p.orientation != Kind::kOrientation) return std::nullopt;
+    return 1.0 / (1.0 + p.ratio());
+  }
 
  private:
   Params p_;
 };
 
-class DoorknobMode final : public ModeRule {
- public:
-  static constexpr Input<PlaneEstimate> kPlane{"plane", "most prominent plane, classified"};
-  struct Params {
-    double max_ratio = 3.0;
-    double min_span = 0.12;
-    void visit(ParamVisitor& v);
-  };
-  static ModeSpec spec();
-  explicit DoorknobMode(const Params& p) : p_(p) {}
-  std::optional<double> score(const Context& ctx) const override;
-
- private:
-  Params p_;
+struct TabletopKind {
+  static constexpr const char* kName = "tabletop";
+  static constexpr const char* kOrientation = "horizontal";
+  static constexpr const char* kDoc = "A prominent horizontal plane: objects rest on a table.";
 };
+struct DoorknobKind {
+  static constexpr const char* kName = "doorknob";
+  static constexpr const char* kOrientation = "vertical";
+  static constexpr const char* kDoc =
+      "A prominent vertical plane: a knob or handle protrudes from it.";
+};
+using TabletopMode = PlaneModeRule<TabletopKind>;
+using DoorknobMode = PlaneModeRule<DoorknobKind>;
 
 class PotHandleMode final : public ModeRule {
  public:
@@ -75,11 +90,12 @@ class PotHandleMode final : public ModeRule {
   static constexpr Input<PointCloud> kCloud{"cloud", "organized cloud"};
   static constexpr OptionalInput<Gravity> kGravity{"gravity", "gravity, if known"};
   struct Params {
-    double max_ratio = 3.0;  ///< a plane at least this prominent rules the pot test out
-    double min_span = 0.12;  ///< ... and at least this wide (m)
-    double min_height = 0.05, max_width = 0.06, min_elongation = 2.5, min_fraction = 0.02;
-    void visit(ParamVisitor& v);
-    HandleOptions handle() const;
+    ProminenceParams plane;  ///< a plane this prominent rules the pot test out
+    HandleParams handle;
+    void visit(ParamVisitor& v) {
+      plane.visit(v);
+      handle.visit(v);
+    }
   };
   static ModeSpec spec();
   explicit PotHandleMode(const Params& p) : p_(p) {}
@@ -96,10 +112,7 @@ class HandleObjectNode final : public Node {
   static constexpr Input<PlaneEstimate> kPlane{"plane", "most prominent plane"};
   static constexpr OptionalInput<Gravity> kGravity{"gravity", "gravity, if known"};
   static constexpr Output<Objects> kObjects{"objects", "the handle (0 or 1 object)"};
-  struct Params {
-    double min_height = 0.05, max_width = 0.06, min_elongation = 2.5, min_fraction = 0.02;
-    void visit(ParamVisitor& v);
-  };
+  using Params = HandleParams;
   static NodeSpec spec();
   explicit HandleObjectNode(const Params& p) : p_(p) {}
   void process(Context& ctx) override;
