@@ -127,6 +127,20 @@ TEST(ClassifyOrientation, HorizontalVerticalOblique) {
   EXPECT_EQ(p.orientation, "unknown");
 }
 
+TEST(Morphology, OpeningRemovesThinPartsAndKeepsBlobs) {
+  // A 12x12 blob with a 2-pixel-wide, 10-pixel-long bar sticking out.
+  const int w = 30, h = 20;
+  std::vector<std::uint8_t> m(w * h, 0);
+  for (int v = 4; v < 16; ++v)
+    for (int u = 2; u < 14; ++u) m[v * w + u] = 1;
+  for (int v = 9; v < 11; ++v)
+    for (int u = 14; u < 24; ++u) m[v * w + u] = 1;
+  const auto opened = dilate(erode(m, w, h, 2), w, h, 2);
+  for (int v = 4; v < 16; ++v)
+    for (int u = 2; u < 14; ++u) EXPECT_EQ(opened[v * w + u], 1) << u << "," << v;
+  for (int u = 14; u < 24; ++u) EXPECT_EQ(opened[10 * w + u], 0) << u;
+}
+
 TEST(ConvexHull, SquareAndInside) {
   const auto h = convex_hull({{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.5, 0.5}, {0.2, 0.7}});
   EXPECT_EQ(h.size(), 4u);

@@ -233,6 +233,38 @@ std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::ve
   return out;
 }
 
+namespace {
+// Separable min (erode) or max (dilate) filter over a square window.
+std::vector<std::uint8_t> morph(const std::vector<std::uint8_t>& in, int w, int h, int r, bool take_min) {
+  std::vector<std::uint8_t> tmp(in.size()), out(in.size());
+  auto pass = [&](const std::vector<std::uint8_t>& src, std::vector<std::uint8_t>& dst, bool rows) {
+    const int n = rows ? w : h, lines = rows ? h : w;
+    for (int l = 0; l < lines; ++l) {
+      for (int k = 0; k < n; ++k) {
+        std::uint8_t acc = take_min ? 1 : 0;
+        for (int j = std::max(0, k - r); j <= std::min(n - 1, k + r); ++j) {
+          const std::uint8_t v = src[rows ? l * w + j : j * w + l] ? 1 : 0;
+          acc = take_min ? std::min(acc, v) : std::max(acc, v);
+        }
+        // Outside the image counts as empty for erosion.
+        if (take_min && (k - r < 0 || k + r > n - 1)) acc = 0;
+        dst[rows ? l * w + k : k * w + l] = acc;
+      }
+    }
+  };
+  pass(in, tmp, true);
+  pass(tmp, out, false);
+  return out;
+}
+}  // namespace
+
+std::vector<std::uint8_t> erode(const std::vector<std::uint8_t>& m, int w, int h, int r) {
+  return r <= 0 ? m : morph(m, w, h, r, true);
+}
+std::vector<std::uint8_t> dilate(const std::vector<std::uint8_t>& m, int w, int h, int r) {
+  return r <= 0 ? m : morph(m, w, h, r, false);
+}
+
 std::vector<Vector2d> convex_hull(std::vector<Vector2d> p) {
   std::sort(p.begin(), p.end(), [](const Vector2d& a, const Vector2d& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());

@@ -50,6 +50,10 @@ std::vector<std::vector<int>> grid_components(const PointCloud& cloud,
                                               const std::vector<std::uint8_t>& mask,
                                               double max_gap, std::size_t min_points);
 
+/// Morphology on a grid mask (square structuring element of radius r).
+std::vector<std::uint8_t> erode(const std::vector<std::uint8_t>& mask, int width, int height, int r);
+std::vector<std::uint8_t> dilate(const std::vector<std::uint8_t>& mask, int width, int height, int r);
+
 /// Convex hull (counter-clockwise) of 2D points; monotone chain.
 std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points);
 bool inside_convex(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p);

@@ -13,15 +13,32 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
   if (c.valid.empty()) return std::nullopt;
   const Vector3d n(plane.normal[0], plane.normal[1], plane.normal[2]);
   std::vector<std::uint8_t> mask(c.points.size(), 0);
+  // "Above a plane": only a horizontal plane can support; heights above a
+  // vertical one (say the pot's own side) say nothing about support.
+  const bool support = plane.found && plane.orientation == "horizontal";
   for (int i : c.valid) {
     if (plane.found && plane.inlier_mask[i]) continue;
-    if (plane.found) {
+    if (support) {
       const auto& p = c.points[i];
       const double h = n.x() * p[0] + n.y() * p[1] + n.z() * p[2] + plane.d;
       if (h < o.min_height) continue;  // on or near the plane: supported
     }
     mask[i] = 1;
   }
+  // Thin parts: what an opening (erode, then dilate) by half the handle's
+  // width in pixels removes. A pot's body survives it; its handle does not.
+  // Single-pixel holes (saturated pixels) are closed first.
+  std::vector<float> depths;
+  for (int i : c.valid)
+    if (mask[i]) depths.push_back(c.points[i][2]);
+  if (depths.empty()) return std::nullopt;
+  std::nth_element(depths.begin(), depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 2), depths.end());
+  const double z = depths[depths.size() / 2];
+  const int r = std::max(1, static_cast<int>(std::ceil(0.5 * o.max_width * c.camera.fx / z)));
+  const int w = c.width, h = c.height;
+  const std::vector<std::uint8_t> closed = erode(dilate(mask, w, h, 1), w, h, 1);
+  const std::vector<std::uint8_t> body = dilate(erode(closed, w, h, r), w, h, r);
+  for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = mask[i] && !body[i];
   const Vector3d up = g.known ? -Vector3d(g.down[0], g.down[1], g.down[2]) : Vector3d(0, -1, 0);
   std::optional<HandleCandidate> best;
   for (const auto& comp : grid_components(c, mask, o.max_gap, o.min_points)) {
