@@ -6,3 +6,8 @@ add_executable(sim_bench sim_bench.cc)
 graspflow_target_options(sim_bench)
 target_link_libraries(sim_bench PRIVATE graspflow_nodes benchmark::benchmark)
 target_compile_definitions(sim_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(perception_bench perception_bench.cc)
+graspflow_target_options(perception_bench)
+target_link_libraries(perception_bench PRIVATE graspflow_nodes benchmark::benchmark)
+target_compile_definitions(perception_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -82,7 +82,11 @@ PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o) {
   for (std::size_t i = 0; i < n; i += std::max(1, o.sample_stride)) pool.push_back(c.valid[i]);
   std::mt19937_64 rng(o.seed);
   std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
-  const int score_stride = std::max(1, o.score_stride);
+  // Score on a bounded sample: the best hypothesis is as clear on 4k points as
+  // on 300k, and the final counts below use every point anyway.
+  const int score_stride = static_cast<int>(std::max<std::size_t>(
+      {1, static_cast<std::size_t>(std::max(1, o.score_stride)),
+       o.max_score_points > 0 ? n / o.max_score_points : 1}));
   std::size_t best_score = 0;
   Vector3d best_n = Vector3d::UnitZ();
   double best_d = 0;
@@ -116,25 +120,44 @@ PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o) {
       }
     }
   }
-  // Refine by least squares on all inliers, then recount.
-  auto collect = [&](const Vector3d& nn, double dd, std::vector<Vector3d>* pts) {
+  // Refine by least squares on all inliers (moments accumulated in one pass,
+  // about a reference point to keep the sums well conditioned), then recount.
+  auto refit = [&](const Vector3d& nn0, double dd0, Vector3d& nn1, double& dd1) {
+    Vector3d ref = Vector3d::Zero(), sum = Vector3d::Zero();
+    Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
     std::size_t count = 0;
     for (int i : c.valid) {
       const Vector3d p = at(c, i);
-      if (std::abs(nn.dot(p) + dd) < o.threshold) {
-        ++count;
-        if (pts) pts->push_back(p);
-      }
+      if (std::abs(nn0.dot(p) + dd0) >= o.threshold) continue;
+      if (count == 0) ref = p;
+      const Vector3d q = p - ref;
+      sum += q;
+      sq += q * q.transpose();
+      ++count;
     }
+    if (count < 3) return std::size_t{0};
+    const Vector3d mean = sum / static_cast<double>(count);
+    const Eigen::Matrix3d cov = sq / static_cast<double>(count) - mean * mean.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    if (es.info() != Eigen::Success) return std::size_t{0};
+    nn1 = es.eigenvectors().col(0).normalized();
+    dd1 = -nn1.dot(mean + ref);
     return count;
   };
-  std::vector<Vector3d> inliers;
-  collect(best_n, best_d, &inliers);
+  auto support = [&](const Vector3d& nn0, double dd0) {
+    std::size_t count = 0;
+    for (int i : c.valid) count += std::abs(nn0.dot(at(c, i)) + dd0) < o.threshold;
+    return count;
+  };
   Vector3d nn = best_n;
   double dd = best_d;
-  if (fit_plane(inliers, nn, dd) && collect(nn, dd, nullptr) < inliers.size()) {
-    nn = best_n;  // keep the refinement only when it does not lose support
-    dd = best_d;
+  Vector3d refined_n;
+  double refined_d = 0;
+  const std::size_t before = refit(best_n, best_d, refined_n, refined_d);
+  // Keep the refinement only when it does not lose support.
+  if (before > 0 && support(refined_n, refined_d) >= before) {
+    nn = refined_n;
+    dd = refined_d;
   }
   if (dd < 0) {  // orient the normal towards the camera (origin on the positive side)
     nn = -nn;
@@ -444,11 +467,14 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
   Vector3d e1, e2;
   plane_basis(n, e1, e2);
   // Convex hull of the plane's inliers, in plane coordinates.
+  // The hull needs few points: every hull_stride-th inlier, at most ~4000.
+  const std::size_t hull_stride =
+      std::max<std::size_t>(static_cast<std::size_t>(std::max(1, o.hull_stride)), plane.inliers / 4000);
   std::vector<Vector2d> in2;
   std::size_t seen = 0;
   for (int i : c.valid) {
     if (!plane.inlier_mask[i]) continue;
-    if (seen++ % static_cast<std::size_t>(std::max(1, o.hull_stride)) != 0) continue;
+    if (seen++ % hull_stride != 0) continue;
     const Vector3d p = at(c, i);
     in2.emplace_back(e1.dot(p), e2.dot(p));
   }

@@ -27,7 +27,8 @@ struct RansacOptions {
   int iterations = 150;       ///< at most this many hypotheses
   double confidence = 0.999;  ///< stop once a better plane is this unlikely (adaptive RANSAC)
   int sample_stride = 3;      ///< hypotheses drawn from every n-th valid point
-  int score_stride = 4;       ///< hypotheses scored on every n-th valid point
+  int score_stride = 4;       ///< hypotheses scored on every n-th valid point ...
+  std::size_t max_score_points = 4096;  ///< ... but on at most about this many (large images)
   std::size_t min_inliers = 200;
   std::uint64_t seed = 1;
 };
