@@ -114,8 +114,9 @@ class Builder {
 
   void build_gate(const NodeDecl& d, RtNode& n) {
     auto* gate = static_cast<GateNode*>(n.impl.get());
-    std::map<std::string, std::string> input_types;
-    std::set<std::string> required;
+    // The gate's inputs: the union of its rules' inputs, required when any rule requires it.
+    std::vector<PortSpec> inputs;
+    std::vector<PortSpec> outputs;
     for (const ModeDecl& m : d.modes) {
       const ModeType* type = Registry::instance().mode(m.rule);
       if (type == nullptr) {
@@ -141,31 +142,27 @@ class Builder {
         continue;
       }
       for (const PortSpec& p : type->spec.inputs()) {
-        auto [it, fresh] = input_types.emplace(p.name, p.type);
-        if (!fresh && it->second != p.type) {
+        auto known = std::find_if(inputs.begin(), inputs.end(),
+                                  [&](const PortSpec& q) { return q.name == p.name; });
+        if (known == inputs.end()) {
+          inputs.push_back(p);
+        } else if (known->type != p.type) {
           error(m.where, d.id,
                 fmt::format("mode '{}' reads gate input '{}' as {}, another mode as {}", m.name,
-                            p.name, p.type, it->second));
+                            p.name, p.type, known->type));
           n.valid = false;
+        } else {
+          known->required = known->required || p.required;
         }
-        if (fresh) n.spec->add_input(PortSpec{p.key, p.name, p.type, p.doc, false});
-        if (p.required) required.insert(p.name);
       }
       gate->add_mode(m.name, std::move(rule));
-      n.spec->add_output(PortSpec{nullptr, m.name, MessageTraits<GateDecision>::kName,
-                                  "the decision, when the gate chose " + m.name, true});
+      outputs.push_back(PortSpec{nullptr, m.name, MessageTraits<GateDecision>::kName,
+                                 "the decision, when the gate chose " + m.name, true});
     }
-    n.spec->add_output(PortSpec{nullptr, "none", MessageTraits<GateDecision>::kName,
-                                "the decision, when no mode applies", true});
-    // A gate input is required when any of its rules requires it.
-    NodeSpec rebuilt(n.spec->type(), n.spec->doc());
-    rebuilt.kind(NodeKind::kGate).concurrency(n.spec->concurrency());
-    for (PortSpec p : n.spec->inputs()) {
-      p.required = required.count(p.name) > 0;
-      rebuilt.add_input(p);
-    }
-    for (const PortSpec& p : n.spec->outputs()) rebuilt.add_output(p);
-    *n.spec = rebuilt;
+    outputs.push_back(PortSpec{nullptr, "none", MessageTraits<GateDecision>::kName,
+                               "the decision, when no mode applies", true});
+    for (auto& p : inputs) n.spec->add_input(std::move(p));
+    for (auto& p : outputs) n.spec->add_output(std::move(p));
   }
 
   void index_and_slots() {

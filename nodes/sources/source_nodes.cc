@@ -176,18 +176,16 @@ PcdSourceNode::PcdSourceNode(const Params& p) : params_(p) {
                              p.gravity[2] * p.gravity[2]);
   if (g > 0 && std::abs(g - 1.0) > 0.05)
     spdlog::warn("pcd_source: gravity {} is not a unit vector; it is normalised", g);
+  if (g > 0) down_ = Vec3{p.gravity[0] / g, p.gravity[1] / g, p.gravity[2] / g};
 }
 
 bool PcdSourceNode::pull(Context& ctx) {
   if (next_ >= files_.size()) return false;
   const std::size_t i = next_++;
   ctx.set_stamp(static_cast<double>(i) / params_.frame_hz);
-  const double g = std::sqrt(params_.gravity[0] * params_.gravity[0] +
-                             params_.gravity[1] * params_.gravity[1] +
-                             params_.gravity[2] * params_.gravity[2]);
-  if (g > 0) {
+  if (down_) {
     ImuSample s;  // at rest the accelerometer reads 9.81 m/s^2 opposite to gravity
-    for (int k = 0; k < 3; ++k) s.accel[k] = -9.81 * params_.gravity[k] / g;
+    for (int k = 0; k < 3; ++k) s.accel[k] = -9.81 * (*down_)[k];
     s.stamp = ctx.stamp();
     ctx.put(kImu, s);
   }

@@ -104,6 +104,7 @@ class PcdSourceNode final : public SourceNode, public SourcePorts {
  private:
   Params params_;
   std::vector<std::string> files_;
+  std::optional<Vec3> down_;  ///< normalised gravity, when given
   std::size_t next_ = 0;
 };
 
