@@ -99,10 +99,7 @@ class Builder {
       n.spec = std::make_unique<NodeSpec>(type->spec);
       YamlParamReader reader(d.params, d.id, diags_);
       try {
-        n.impl = type->create(reader, [&] {
-          reader.finish();
-          return reader.ok();
-        });
+        n.impl = create_from(*type, reader);
       } catch (const std::exception& e) {
         error(d.where, d.id, std::string("cannot construct: ") + e.what());
       }
@@ -130,10 +127,7 @@ class Builder {
       YamlParamReader reader(m.params, d.id + " mode " + m.name, diags_);
       std::unique_ptr<ModeRule> rule;
       try {
-        rule = type->create(reader, [&] {
-          reader.finish();
-          return reader.ok();
-        });
+        rule = create_from(*type, reader);
       } catch (const std::exception& e) {
         error(m.where, d.id, "mode '" + m.name + "': cannot construct rule: " + e.what());
       }

@@ -139,6 +139,20 @@ class ParamDocCollector final : public ParamVisitor {
 
 SourceLocation location_of(const YAML::Node& node, const std::string& file);
 
+/// A YAML mapping as parameter values, each with where it was written.
+std::map<std::string, YamlParamReader::Value> param_values(const YAML::Node& map,
+                                                           const std::string& file);
+
+/// Builds a registered node or mode rule from `reader`: visits its Params,
+/// reports unknown keys, and constructs only when every value was valid.
+template <class Type>
+auto create_from(const Type& type, YamlParamReader& reader) {
+  return type.create(reader, [&] {
+    reader.finish();
+    return reader.ok();
+  });
+}
+
 // ---------------------------------------------------------------- declarations
 
 struct Ref {

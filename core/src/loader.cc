@@ -125,21 +125,13 @@ class Reader {
         error(location_of(exec, file), "", "'execution' must be a mapping");
         return;
       }
-      YamlParamReader reader(values_of(exec, file), "", diags_);
+      YamlParamReader reader(param_values(exec, file), "", diags_);
       params.visit(reader);
       reader.finish();
     }
     out_.execution.max_in_flight = params.max_in_flight;
     out_.execution.policy = params.policy == "latest" ? Policy::kLatest : Policy::kBlock;
     out_.execution.threads = params.threads;
-  }
-
-  static std::map<std::string, YamlParamReader::Value> values_of(const YAML::Node& map,
-                                                                 const std::string& file) {
-    std::map<std::string, YamlParamReader::Value> values;
-    for (const auto& kv : map)
-      values[kv.first.as<std::string>("")] = {kv.second, location_of(kv.second, file)};
-    return values;
   }
 
   // "node/port" (relative to prefix) or "$input" (a module input).
@@ -253,7 +245,7 @@ class Reader {
     decl.branch = branch;
     if (const YAML::Node params = entry["params"]) {
       if (params.IsMap()) {
-        decl.params = values_of(params, file);
+        decl.params = param_values(params, file);
       } else if (!params.IsNull()) {
         error(location_of(params, file), id, "'params' must be a mapping");
       }
@@ -299,7 +291,7 @@ class Reader {
       if (body && body.IsMap()) {
         check_keys(body, file, gate_id, kModeKeys, "mode entry");
         if (body["rule"]) mode.rule = body["rule"].as<std::string>("");
-        if (body["params"] && body["params"].IsMap()) mode.params = values_of(body["params"], file);
+        if (body["params"] && body["params"].IsMap()) mode.params = param_values(body["params"], file);
         if (body["subgraph"]) {
           if (!seen_ids_.insert(prefix + mode.name).second) {
             error(mode.where, gate_id,

@@ -24,6 +24,14 @@ SourceLocation location_of(const YAML::Node& node, const std::string& file) {
   return SourceLocation{file, mark.line + 1, mark.column + 1};
 }
 
+std::map<std::string, YamlParamReader::Value> param_values(const YAML::Node& map,
+                                                           const std::string& file) {
+  std::map<std::string, YamlParamReader::Value> values;
+  for (const auto& kv : map)
+    values[kv.first.as<std::string>("")] = {kv.second, location_of(kv.second, file)};
+  return values;
+}
+
 namespace {
 
 bool in_limits(double v, const Limits& l) {

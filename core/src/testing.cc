@@ -23,18 +23,13 @@ NodeHarness::NodeHarness(const std::string& type, const std::string& params_yaml
   }
   std::map<std::string, detail::YamlParamReader::Value> values;
   try {
-    const YAML::Node params = YAML::Load(params_yaml);
-    for (const auto& kv : params)
-      values[kv.first.as<std::string>()] = {kv.second, detail::location_of(kv.second, where.file)};
+    values = detail::param_values(YAML::Load(params_yaml), where.file);
   } catch (const YAML::Exception& e) {
     diags.push_back({where, "", "bad YAML: " + e.msg});
     throw GraphError(diags);
   }
   detail::YamlParamReader reader(values, type, diags);
-  impl_->node = impl_->type->create(reader, [&] {
-    reader.finish();
-    return reader.ok();
-  });
+  impl_->node = detail::create_from(*impl_->type, reader);
   if (!impl_->node) throw GraphError(diags);
   int slot = 0;
   for (const auto& p : impl_->type->spec.inputs())

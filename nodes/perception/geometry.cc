@@ -23,6 +23,24 @@ Vector3d at(const PointCloud& c, int i) {
 
 Vec3 arr(const Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+// Principal axes of 2D points: (major, minor), unit.
+std::pair<Vector2d, Vector2d> principal_axes_2d(const std::vector<Vector2d>& q) {
+  Vector2d mean = Vector2d::Zero();
+  for (const auto& p : q) mean += p;
+  mean /= static_cast<double>(q.size());
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+  for (const auto& p : q) cov += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+  return {es.eigenvectors().col(1), es.eigenvectors().col(0)};
+}
+
+// The q-quantile of v (reorders v).
+double quantile(std::vector<double>& v, double q) {
+  auto it = v.begin() + static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));
+  std::nth_element(v.begin(), it, v.end());
+  return *it;
+}
+
 }  // namespace
 
 PointCloud cloud_from_depth(const DepthFrame& f, const CloudOptions& o) {
@@ -54,20 +72,6 @@ PointCloud cloud_from_depth(const DepthFrame& f, const CloudOptions& o) {
     }
   }
   return c;
-}
-
-bool fit_plane(const std::vector<Vector3d>& pts, Vector3d& normal, double& d) {
-  if (pts.size() < 3) return false;
-  Vector3d mean = Vector3d::Zero();
-  for (const auto& p : pts) mean += p;
-  mean /= static_cast<double>(pts.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-  if (es.info() != Eigen::Success) return false;
-  normal = es.eigenvectors().col(0).normalized();
-  d = -normal.dot(mean);
-  return std::isfinite(d);
 }
 
 PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o) {
@@ -180,14 +184,9 @@ PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o) {
     for (int i : c.valid)
       if (out.inlier_mask[i] && (k++ % 4) == 0) q.emplace_back(e1.dot(at(c, i)), e2.dot(at(c, i)));
     if (q.size() >= 3) {
-      Vector2d mean = Vector2d::Zero();
-      for (const auto& p : q) mean += p;
-      mean /= static_cast<double>(q.size());
-      Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-      for (const auto& p : q) cov += (p - mean) * (p - mean).transpose();
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+      const auto [major, minor] = principal_axes_2d(q);
       for (int a = 0; a < 2; ++a) {
-        const Vector2d axis = es.eigenvectors().col(1 - a);
+        const Vector2d axis = a == 0 ? major : minor;
         double lo = 1e30, hi = -1e30;
         for (const auto& p : q) {
           lo = std::min(lo, axis.dot(p));
@@ -335,18 +334,12 @@ DetectedObject object_on_plane(const PointCloud& c, const std::vector<int>& pixe
   std::vector<double> heights;
   uv.reserve(pixels.size());
   heights.reserve(pixels.size());
-  Vector2d mean = Vector2d::Zero();
   for (int i : pixels) {
     const Vector3d p = at(c, i);
     uv.emplace_back(e1.dot(p), e2.dot(p));
     heights.push_back(n.dot(p) + d);
-    mean += uv.back();
   }
-  mean /= static_cast<double>(uv.size());
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-  for (const auto& q : uv) cov += (q - mean) * (q - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
-  const Vector2d a_major = es.eigenvectors().col(1), a_minor = es.eigenvectors().col(0);
+  const auto [a_major, a_minor] = principal_axes_2d(uv);
   // Extents from the 1st and 99th percentiles: robust to flying pixels at the rim.
   std::vector<double> s1, s2;
   s1.reserve(uv.size());
@@ -355,17 +348,9 @@ DetectedObject object_on_plane(const PointCloud& c, const std::vector<int>& pixe
     s1.push_back(a_major.dot(q));
     s2.push_back(a_minor.dot(q));
   }
-  auto quantile = [](std::vector<double>& v, double q) {
-    auto it = v.begin() + static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));
-    std::nth_element(v.begin(), it, v.end());
-    return *it;
-  };
   const double lo1 = quantile(s1, 0.01), hi1 = quantile(s1, 0.99);
   const double lo2 = quantile(s2, 0.01), hi2 = quantile(s2, 0.99);
-  auto mid = heights.begin() +
-             static_cast<std::ptrdiff_t>(top_q * static_cast<double>(heights.size() - 1));
-  std::nth_element(heights.begin(), mid, heights.end());
-  const double top = std::max(*mid, 1e-3);
+  const double top = std::max(quantile(heights, top_q), 1e-3);
   const Vector2d centre2 = a_major * (lo1 + hi1) / 2 + a_minor * (lo2 + hi2) / 2;
   const double len_major = hi1 - lo1, len_minor = hi2 - lo2;
   // Standing on the plane: the centre is half its height up. Protruding (a knob

@@ -38,9 +38,6 @@ struct RansacOptions {
 /// cloud is too small or no plane reaches min_inliers.
 PlaneEstimate ransac_plane(const PointCloud& cloud, const RansacOptions& options);
 
-/// Least-squares plane (normal = smallest principal axis) through points.
-bool fit_plane(const std::vector<Eigen::Vector3d>& points, Eigen::Vector3d& normal, double& d);
-
 /// Fills orientation and angle_to_gravity_deg: horizontal when the normal is
 /// within tolerance of "up", vertical when within tolerance of 90 degrees.
 void classify_orientation(PlaneEstimate& plane, const Gravity& gravity, double tolerance_deg);
