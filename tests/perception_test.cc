@@ -49,6 +49,18 @@ DepthFrame plane_frame(const Vector3d& n, double d, double noise, std::uint64_t 
   return f;
 }
 
+double dist(const Vec3& a, const Vec3& b) {
+  double s = 0;
+  for (int k = 0; k < 3; ++k) s += (a[k] - b[k]) * (a[k] - b[k]);
+  return std::sqrt(s);
+}
+
+// The larger of the two point errors, for the better of the two pairings.
+double grasp_error(const std::array<Vec3, 2>& est, const std::array<Vec3, 2>& gt) {
+  return std::min(std::max(dist(est[0], gt[0]), dist(est[1], gt[1])),
+                  std::max(dist(est[0], gt[1]), dist(est[1], gt[0])));
+}
+
 double angle_deg(const Vec3& a, const Vector3d& b) {
   const Vector3d v(a[0], a[1], a[2]);
   return std::acos(std::clamp(std::abs(v.normalized().dot(b.normalized())), 0.0, 1.0)) * 180 / M_PI;
@@ -188,12 +200,7 @@ TEST(ObjectsOnPlane, BoxOnATableGraspPointsWithinAPixel) {
   const auto& est = objs.objects[0];
   const auto& gt = f.truth.objects[0];
   // One pixel at 0.45 m is 0.45 / 80 = 5.6 mm: the box edges are found to a pixel.
-  auto dist = [](const Vec3& a, const Vec3& b) {
-    return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                     (a[2] - b[2]) * (a[2] - b[2]));
-  };
-  const double err = std::min(std::max(dist(est.grasp[0], gt.grasp[0]), dist(est.grasp[1], gt.grasp[1])),
-                              std::max(dist(est.grasp[0], gt.grasp[1]), dist(est.grasp[1], gt.grasp[0])));
+  const double err = grasp_error(est.grasp, gt.grasp);
   EXPECT_LT(err, 0.006);
   EXPECT_LT(dist(est.centroid, gt.centroid), 0.006);
   EXPECT_NEAR(est.extent[0], 0.16, 0.012);  // the box's 16 cm side
@@ -264,19 +271,10 @@ ModeRun run_paper_on(const std::string& scene, int every, std::uint64_t seed) {
     for (const auto& g : gt->objects) {
       double best = 1e9;
       const DetectedObject* match = nullptr;
-      for (const auto& o : est->objects) {
-        double d = 0;
-        for (int a = 0; a < 3; ++a) d += (o.centroid[a] - g.centroid[a]) * (o.centroid[a] - g.centroid[a]);
-        if (std::sqrt(d) < best) best = std::sqrt(d), match = &o;
-      }
+      for (const auto& o : est->objects)
+        if (dist(o.centroid, g.centroid) < best) best = dist(o.centroid, g.centroid), match = &o;
       if (!match || best > 0.05) continue;
-      auto dist = [](const Vec3& a, const Vec3& b) {
-        double s = 0;
-        for (int k = 0; k < 3; ++k) s += (a[k] - b[k]) * (a[k] - b[k]);
-        return std::sqrt(s);
-      };
-      const double e = std::min(std::max(dist(match->grasp[0], g.grasp[0]), dist(match->grasp[1], g.grasp[1])),
-                                std::max(dist(match->grasp[0], g.grasp[1]), dist(match->grasp[1], g.grasp[0])));
+      const double e = grasp_error(match->grasp, g.grasp);
       out.grasp_err_mm.push_back(e * 1000);
     }
   };

@@ -270,8 +270,7 @@ class Executor {
   void drop(const Token& t) {
     t->dropped = true;
     t->error = "graph full (policy latest): a newer frame replaced it";
-    t->done_ns = now_ns();
-    sequencer_->try_put(t);
+    complete(t);
   }
 
   void release() {
