@@ -119,6 +119,65 @@ TEST(RansacPlane, DegenerateClouds) {
   EXPECT_FALSE(ransac_plane(cloud_from_depth(f, {}), {}).found);
 }
 
+// A vertical cylinder (axis along camera y) of radius r, its nearest point
+// at depth z0, seen by the 160x120 test camera; pixels that miss it stay 0.
+DepthFrame cylinder_frame(double r, double z0, double noise, std::uint64_t seed) {
+  DepthFrame f;
+  f.camera = {160, 120, 80.0, 80.0, 79.5, 59.5, 0.05, 5.0};
+  f.depth.assign(160 * 120, 0.0f);
+  f.flags.assign(160 * 120, kPixelValid);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0, noise);
+  const double zc = z0 + r;  // axis at x = 0, z = zc
+  for (int v = 0; v < 120; ++v)
+    for (int u = 0; u < 160; ++u) {
+      const double a = (u - 79.5) / 80.0;  // x = a z on the ray; (a z)^2 + (z - zc)^2 = r^2
+      const double qa = a * a + 1, qb = -2 * zc, qc = zc * zc - r * r;
+      const double disc = qb * qb - 4 * qa * qc;
+      if (disc < 0) continue;
+      f.depth[v * 160 + u] = static_cast<float>((-qb - std::sqrt(disc)) / (2 * qa) + g(rng));
+    }
+  return f;
+}
+
+TEST(RansacPlane, CurvatureTellsAFlatPlaneFromAPotSide) {
+  // Flat under 5 mm noise: well below 1/m. A radius-10 cm cylinder (a pot's
+  // side) holds a RANSAC "plane" band whose curvature is ~1/r = 10 /m.
+  const PointCloud flat = cloud_from_depth(plane_frame(Vector3d(0, -0.3, -1).normalized(), 0.5, 0.005, 2), {});
+  const PlaneEstimate p = ransac_plane(flat, {});
+  ASSERT_TRUE(p.found);
+  EXPECT_LT(p.curvature, 1.0);
+  const PointCloud pot = cloud_from_depth(cylinder_frame(0.1, 0.25, 0.003, 3), {});
+  const PlaneEstimate q = ransac_plane(pot, {});
+  ASSERT_TRUE(q.found);
+  EXPECT_GT(q.curvature, 6.5);
+  EXPECT_LT(q.curvature, 15.0);
+  // Span: the band of the pot is narrow across the axis.
+  EXPECT_LT(q.span[1], 0.16);
+}
+
+TEST(RansacPlane, AxisConstrainedFindsTheSmallerHorizontalPlane) {
+  // 70 % of the view a wall (normal -z), the lower rows a floor (normal -y):
+  // unconstrained RANSAC takes the wall, constrained to "up" (-y) the floor.
+  DepthFrame f = plane_frame(Vector3d(0, 0, -1), 0.6, 0.002, 4);
+  const DepthFrame floor = plane_frame(Vector3d(0, -1, 0), 0.2, 0.002, 5);
+  for (int v = 84; v < 120; ++v)
+    for (int u = 0; u < 160; ++u) f.depth[v * 160 + u] = floor.depth[v * 160 + u];
+  const PointCloud c = cloud_from_depth(f, {});
+  RansacOptions o;
+  EXPECT_LT(angle_deg(ransac_plane(c, o).normal, Vector3d(0, 0, 1)), 2.0);
+  o.axis = Vector3d(0, -1, 0);
+  const PlaneEstimate p = ransac_plane(c, o);
+  ASSERT_TRUE(p.found);
+  EXPECT_LT(angle_deg(p.normal, Vector3d(0, 1, 0)), 2.0);
+  EXPECT_NEAR(std::abs(p.d), 0.2, 0.005);
+  // Over a subset: the wall's points only -> no horizontal plane.
+  std::vector<int> wall;
+  for (int i : c.valid)
+    if (i / 160 < 80) wall.push_back(i);
+  EXPECT_FALSE(ransac_plane(c, wall, o).found);
+}
+
 TEST(ClassifyOrientation, HorizontalVerticalOblique) {
   PlaneEstimate p;
   p.found = true;
@@ -317,6 +376,24 @@ TEST(PaperGraph, DoorknobOnARoundKnob) {
   const ModeRun r = run_paper_on("door_knob", 8, 7);
   for (const auto& m : r.modes) EXPECT_EQ(m, "doorknob");
   EXPECT_LT(median(r.grasp_err_mm), 25.0);  // measured 14.5 mm median on 120 frames
+}
+
+TEST(PaperGraph, PotHandleOnTheFinalReach) {
+  // The last 30 cm of a reach for a pot handle over a counter's edge. Measured
+  // on all 120 frames (seed 2): 80 % pot_handle, the rest none (the handle's
+  // cluster not elongated enough); grasp error median 17.6 mm. Every 6th frame
+  // here; the counter is never the prominent plane and the pot's side never
+  // passes for a door.
+  const ModeRun r = run_paper_on("pot_handle", 6, 8);
+  ASSERT_EQ(r.modes.size(), 20u);
+  int pot = 0;
+  for (const auto& m : r.modes) {
+    EXPECT_TRUE(m == "pot_handle" || m == "none") << m;
+    pot += m == "pot_handle";
+  }
+  EXPECT_GE(pot, 14);
+  ASSERT_GE(r.grasp_err_mm.size(), 10u);
+  EXPECT_LT(median(r.grasp_err_mm), 25.0);
 }
 
 TEST(PaperGraph, RealFramesAreTabletop) {

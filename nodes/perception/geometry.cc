@@ -2,6 +2,8 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
+#include <optional>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -74,16 +76,97 @@ PointCloud cloud_from_depth(const DepthFrame& f, const CloudOptions& o) {
   return c;
 }
 
+namespace {
+
+// Largest principal curvature (1/m) of points on a plane: the residuals
+// h = n.p + d fitted by a quadric h = a u^2 + b uv + c v^2 + e u + f v + g over
+// the in-plane coordinates. Flat gives ~0 whatever the noise; the band of a
+// cylinder of radius r inside the threshold gives ~1/r. nullopt when the
+// points do not span two dimensions.
+std::optional<double> quadric_curvature(const std::vector<Vector3d>& pts, const Vector3d& n,
+                                        double d, const Vector3d& e1, const Vector3d& e2) {
+  using Vector6d = Eigen::Matrix<double, 6, 1>;
+  if (pts.size() < 12) return std::nullopt;
+  Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
+  Vector6d atb = Vector6d::Zero();
+  const Vector2d ref(e1.dot(pts[0]), e2.dot(pts[0]));
+  std::vector<Vector2d> q;
+  q.reserve(pts.size());
+  for (const Vector3d& p : pts) {
+    q.emplace_back(Vector2d(e1.dot(p), e2.dot(p)) - ref);  // well-conditioned sums
+    const Vector2d& x = q.back();
+    const Vector6d row(x.x() * x.x(), x.x() * x.y(), x.y() * x.y(), x.x(), x.y(), 1.0);
+    ata += row * row.transpose();
+    atb += row * (n.dot(p) + d);
+  }
+  // A line of points (a thin strip) says nothing about the bend across it.
+  const auto [major, minor] = principal_axes_2d(q);
+  double lo = 1e30, hi = -1e30, lo2 = 1e30, hi2 = -1e30;
+  for (const auto& x : q) {
+    lo = std::min(lo, major.dot(x)), hi = std::max(hi, major.dot(x));
+    lo2 = std::min(lo2, minor.dot(x)), hi2 = std::max(hi2, minor.dot(x));
+  }
+  if (hi2 - lo2 < 0.25 * (hi - lo)) return std::nullopt;
+  const Vector6d x = ata.ldlt().solve(atb);
+  if (!x.allFinite()) return std::nullopt;
+  Eigen::Matrix2d hess;
+  hess << 2 * x[0], x[1], x[1], 2 * x[2];
+  const Eigen::Vector2d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(hess).eigenvalues();
+  return std::max(std::abs(ev[0]), std::abs(ev[1]));
+}
+
+// Curvature of a plane's inliers, measured locally: one quadric per image tile
+// (a 5 x 4 grid of tiles, at most ~256 points each), combined as the median
+// weighted by the tiles' inlier counts. Local, so that a curved patch is seen
+// even when flat coplanar scraps (a counter's front edge in line with the side
+// of a pot) share the plane. Flat planes measure 0.1-2 /m (up to ~6 seen at a
+// grazing angle, where the ToF wiggling error ripples them); a pot of radius
+// 10 cm measures 7-20.
+double plane_curvature(const PointCloud& c, const std::vector<std::uint8_t>& mask, const Vector3d& n,
+                       double d, const Vector3d& e1, const Vector3d& e2) {
+  constexpr int kCols = 5, kRows = 4;
+  std::array<std::vector<int>, kCols * kRows> tiles;
+  for (int i : c.valid) {
+    if (!mask[i]) continue;
+    const int u = i % c.width, v = i / c.width;
+    tiles[static_cast<std::size_t>((v * kRows / c.height) * kCols + u * kCols / c.width)].push_back(i);
+  }
+  std::vector<std::pair<double, std::size_t>> found;  // curvature, weight
+  std::vector<Vector3d> pts;
+  for (const auto& tile : tiles) {
+    if (tile.size() < 30) continue;
+    const std::size_t stride = std::max<std::size_t>(1, tile.size() / 256);
+    pts.clear();
+    for (std::size_t k = 0; k < tile.size(); k += stride) pts.push_back(at(c, tile[k]));
+    if (auto k = quadric_curvature(pts, n, d, e1, e2)) found.emplace_back(std::abs(*k), tile.size());
+  }
+  if (found.empty()) return 0.0;
+  std::sort(found.begin(), found.end());
+  std::size_t total = 0, acc = 0;
+  for (const auto& f : found) total += f.second;
+  for (const auto& f : found) {
+    acc += f.second;
+    if (2 * acc >= total) return f.first;
+  }
+  return found.back().first;
+}
+
+}  // namespace
+
 PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o) {
+  return ransac_plane(c, c.valid, o);
+}
+
+PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, const RansacOptions& o) {
   PlaneEstimate out;
   out.inlier_mask.assign(c.points.size(), 0);
-  const std::size_t n = c.valid.size();
+  const std::size_t n = points.size();
   if (n < std::max<std::size_t>(3, o.min_inliers)) {
     out.outliers = n;
     return out;
   }
   std::vector<int> pool;
-  for (std::size_t i = 0; i < n; i += std::max(1, o.sample_stride)) pool.push_back(c.valid[i]);
+  for (std::size_t i = 0; i < n; i += std::max(1, o.sample_stride)) pool.push_back(points[i]);
   std::mt19937_64 rng(o.seed);
   std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
   // Score on a bounded sample: the best hypothesis is as clear on 4k points as
@@ -99,16 +182,18 @@ PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o) {
   // log(1 - confidence) / log(1 - w^3).
   const std::size_t scored = (n + score_stride - 1) / score_stride;
   int needed = o.iterations;
+  const double axis_cos = std::cos(o.axis_tolerance_deg * std::numbers::pi / 180.0);
   for (int it = 0; it < std::min(o.iterations, needed); ++it) {
     const Vector3d a = at(c, pool[pick(rng)]), b = at(c, pool[pick(rng)]), e = at(c, pool[pick(rng)]);
     Vector3d nn = (b - a).cross(e - a);
     const double len = nn.norm();
     if (len < 1e-9) continue;
     nn /= len;
+    if (o.axis && std::abs(nn.dot(*o.axis)) < axis_cos) continue;
     const double dd = -nn.dot(a);
     std::size_t score = 0;
     for (std::size_t k = 0; k < n; k += score_stride) {
-      const auto& p = c.points[c.valid[k]];
+      const auto& p = c.points[points[k]];
       score += std::abs(nn.x() * p[0] + nn.y() * p[1] + nn.z() * p[2] + dd) < o.threshold;
     }
     if (score > best_score) {
@@ -130,7 +215,7 @@ PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o) {
     Vector3d ref = Vector3d::Zero(), sum = Vector3d::Zero();
     Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
     std::size_t count = 0;
-    for (int i : c.valid) {
+    for (int i : points) {
       const Vector3d p = at(c, i);
       if (std::abs(nn0.dot(p) + dd0) >= o.threshold) continue;
       if (count == 0) ref = p;
@@ -150,7 +235,7 @@ PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o) {
   };
   auto support = [&](const Vector3d& nn0, double dd0) {
     std::size_t count = 0;
-    for (int i : c.valid) count += std::abs(nn0.dot(at(c, i)) + dd0) < o.threshold;
+    for (int i : points) count += std::abs(nn0.dot(at(c, i)) + dd0) < o.threshold;
     return count;
   };
   Vector3d nn = best_n;
@@ -167,23 +252,31 @@ PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o) {
     nn = -nn;
     dd = -dd;
   }
-  for (int i : c.valid) {
+  for (int i : points) {
     if (std::abs(nn.dot(at(c, i)) + dd) < o.threshold) {
       out.inlier_mask[i] = 1;
       ++out.inliers;
     }
   }
   out.outliers = n - out.inliers;
-  // In-plane extent of the inliers (2D PCA), so that a small flat patch (the
-  // side of a pot) is not taken for a table or a door.
-  {
+  // Shape of the plane: in-plane extent (2D PCA) and curvature of its largest
+  // connected patch on the image grid, so that a small or curved patch (the
+  // side of a pot) and coplanar scraps elsewhere in the view (a counter's
+  // front edge in line with it) are not taken together for a table or a door.
+  // The patch is found on a grid thinned to a few thousand inliers.
+  if (out.inliers >= 3) {
     Vector3d e1, e2;
     plane_basis(nn, e1, e2);
-    std::vector<Vector2d> q;
-    std::size_t k = 0;
-    for (int i : c.valid)
-      if (out.inlier_mask[i] && (k++ % 4) == 0) q.emplace_back(e1.dot(at(c, i)), e2.dot(at(c, i)));
-    if (q.size() >= 3) {
+    out.curvature = plane_curvature(c, out.inlier_mask, nn, dd, e1, e2);
+    const int step = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(out.inliers) / 4096.0)));
+    const auto patches = grid_components(c, out.inlier_mask, o.patch_gap * step, 3, step);
+    const std::vector<int>* patch = nullptr;
+    for (const auto& p : patches)
+      if (patch == nullptr || p.size() > patch->size()) patch = &p;
+    if (patch != nullptr) {
+      std::vector<Vector2d> q;
+      q.reserve(patch->size());
+      for (int i : *patch) q.emplace_back(e1.dot(at(c, i)), e2.dot(at(c, i)));
       const auto [major, minor] = principal_axes_2d(q);
       for (int a = 0; a < 2; ++a) {
         const Vector2d axis = a == 0 ? major : minor;
@@ -216,13 +309,15 @@ void classify_orientation(PlaneEstimate& plane, const Gravity& g, double tol) {
 }
 
 std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::vector<std::uint8_t>& mask,
-                                              double max_gap, std::size_t min_points) {
+                                              double max_gap, std::size_t min_points, int step) {
+  step = std::max(1, step);
   std::vector<int> label(c.points.size(), -1);
   std::vector<std::vector<int>> out;
   std::vector<int> stack;
   const float gap2 = static_cast<float>(max_gap * max_gap);
   for (int seed : c.valid) {
     if (!mask[seed] || label[seed] >= 0) continue;
+    if (step > 1 && ((seed % c.width) % step != 0 || (seed / c.width) % step != 0)) continue;
     std::vector<int> comp;
     stack.assign(1, seed);
     label[seed] = static_cast<int>(out.size());
@@ -234,7 +329,7 @@ std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::ve
       const auto& p = c.points[i];
       for (int dv = -1; dv <= 1; ++dv) {
         for (int du = -1; du <= 1; ++du) {
-          const int uu = u + du, vv = v + dv;
+          const int uu = u + du * step, vv = v + dv * step;
           if ((du == 0 && dv == 0) || uu < 0 || vv < 0 || uu >= c.width || vv >= c.height) continue;
           const int j = vv * c.width + uu;
           if (!mask[j] || label[j] >= 0) continue;

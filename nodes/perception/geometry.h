@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "perception/messages.h"
@@ -30,23 +31,32 @@ struct RansacOptions {
   int score_stride = 4;       ///< hypotheses scored on every n-th valid point ...
   std::size_t max_score_points = 4096;  ///< ... but on at most about this many (large images)
   std::size_t min_inliers = 200;
+  double patch_gap = 0.05;    ///< grid neighbours on the plane farther apart split patches (m)
   std::uint64_t seed = 1;
+  /// When set (unit), only planes whose normal is within axis_tolerance_deg of
+  /// it are hypothesised (a horizontal support: axis = up).
+  std::optional<Eigen::Vector3d> axis;
+  double axis_tolerance_deg = 10.0;
 };
 
 /// Most prominent plane by RANSAC, refined by least squares over its inliers;
 /// inliers/outliers counted over all valid points. `found` is false when the
 /// cloud is too small or no plane reaches min_inliers.
 PlaneEstimate ransac_plane(const PointCloud& cloud, const RansacOptions& options);
+/// The same over a subset of the cloud's valid points (indices into points).
+PlaneEstimate ransac_plane(const PointCloud& cloud, const std::vector<int>& points,
+                           const RansacOptions& options);
 
 /// Fills orientation and angle_to_gravity_deg: horizontal when the normal is
 /// within tolerance of "up", vertical when within tolerance of 90 degrees.
 void classify_orientation(PlaneEstimate& plane, const Gravity& gravity, double tolerance_deg);
 
 /// 8-connected components over the grid among pixels with mask != 0; two
-/// neighbours join when their 3D distance is below max_gap.
+/// neighbours join when their 3D distance is below max_gap. With step > 1 only
+/// the pixels on every step-th row and column take part (neighbours step apart).
 std::vector<std::vector<int>> grid_components(const PointCloud& cloud,
                                               const std::vector<std::uint8_t>& mask,
-                                              double max_gap, std::size_t min_points);
+                                              double max_gap, std::size_t min_points, int step = 1);
 
 /// Morphology on a grid mask (square structuring element of radius r).
 std::vector<std::uint8_t> erode(const std::vector<std::uint8_t>& mask, int width, int height, int r);

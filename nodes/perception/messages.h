@@ -97,6 +97,7 @@ struct PlaneEstimate {
   std::string orientation = "unknown";     ///< horizontal | vertical | oblique | unknown
   double angle_to_gravity_deg = -1;        ///< between the normal and "up"; -1 unknown
   std::array<double, 2> span{0, 0};        ///< in-plane extent of the inliers (m): major, minor
+  double curvature = 0.0;                  ///< largest principal curvature of the inliers (1/m)
   std::vector<std::uint8_t> inlier_mask;   ///< per pixel of the cloud: 1 = on the plane
   /// outliers / inliers, the paper's prominence measure (infinite when no plane).
   double ratio() const { return inliers == 0 ? 1e30 : double(outliers) / double(inliers); }

@@ -11,19 +11,41 @@ using Eigen::Vector3d;
 std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstimate& plane,
                                            const Gravity& g, const HandleOptions& o) {
   if (c.valid.empty()) return std::nullopt;
-  const Vector3d n(plane.normal[0], plane.normal[1], plane.normal[2]);
+  // "Above a plane": only a horizontal plane can support. When the most
+  // prominent plane is not horizontal (say the pot's own side), the support is
+  // the best horizontal plane among the other points (the counter), if any.
+  const PlaneEstimate* base = plane.found && plane.orientation == "horizontal" ? &plane : nullptr;
+  PlaneEstimate counter;
+  if (base == nullptr && g.known) {
+    std::vector<int> rest;
+    rest.reserve(c.valid.size());
+    for (int i : c.valid)
+      if (!plane.found || !plane.inlier_mask[i]) rest.push_back(i);
+    RansacOptions ro;
+    ro.axis = -Vector3d(g.down[0], g.down[1], g.down[2]).normalized();
+    ro.axis_tolerance_deg = o.support_tolerance_deg;
+    ro.min_inliers = o.min_points;
+    ro.seed = o.seed;
+    counter = ransac_plane(c, rest, ro);
+    if (counter.found) base = &counter;
+  }
+  const Vector3d n = base ? Vector3d(base->normal[0], base->normal[1], base->normal[2]) : Vector3d::Zero();
+  // Heights are taken upwards: the normal of a support points to the camera,
+  // which is above it.
   std::vector<std::uint8_t> mask(c.points.size(), 0);
-  // "Above a plane": only a horizontal plane can support; heights above a
-  // vertical one (say the pot's own side) say nothing about support.
-  const bool support = plane.found && plane.orientation == "horizontal";
+  // `above`: everything above the support; the handle is searched for in it
+  // without the most prominent plane's inliers, and grown back over them (a
+  // curved pot side's band holds the root of the handle).
+  std::vector<std::uint8_t> above(c.points.size(), 0);
   for (int i : c.valid) {
-    if (plane.found && plane.inlier_mask[i]) continue;
-    if (support) {
+    if (base != nullptr) {
+      if (base->inlier_mask[i]) continue;
       const auto& p = c.points[i];
-      const double h = n.x() * p[0] + n.y() * p[1] + n.z() * p[2] + plane.d;
-      if (h < o.min_height) continue;  // on or near the plane: supported
+      const double h = n.x() * p[0] + n.y() * p[1] + n.z() * p[2] + base->d;
+      if (h < o.min_height) continue;  // on, near or below the support
     }
-    mask[i] = 1;
+    above[i] = 1;
+    mask[i] = !(plane.found && plane.inlier_mask[i]);
   }
   // Thin parts: what an opening (erode, then dilate) by half the handle's
   // width in pixels removes. A pot's body survives it; its handle does not.
@@ -49,6 +71,23 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
     if (fraction < o.min_fraction) continue;
     if (!best || fraction > best->fraction) best = HandleCandidate{std::move(obj), fraction};
   }
+  if (!best) return best;
+  // The opening also ate the handle's root (the body grew back over it): take
+  // back the points of the above-support mask inside the handle's tube, up to
+  // the opening's reach beyond its ends, and fit again.
+  const DetectedObject& f = best->object;
+  const Vector3d centre(f.centroid[0], f.centroid[1], f.centroid[2]);
+  const Vector3d major(f.axes[0][0], f.axes[0][1], f.axes[0][2]);
+  const double tube = 0.5 * std::max(f.extent[1], f.extent[2]) + o.max_gap / 2;
+  const double reach = 0.5 * f.extent[0] + 0.5 * o.max_width;
+  std::vector<int> grown;
+  for (int i : c.valid) {
+    if (!above[i]) continue;
+    const Vector3d q = Vector3d(c.points[i][0], c.points[i][1], c.points[i][2]) - centre;
+    const double along = q.dot(major);
+    if (std::abs(along) <= reach && (q - along * major).norm() <= tube) grown.push_back(i);
+  }
+  if (grown.size() > f.points) best->object = object_by_pca(c, grown, up);
   return best;
 }
 
@@ -57,9 +96,13 @@ void ProminenceParams::visit(ParamVisitor& v) {
           Limits::at_least(0));
   v.field("min_span", min_span, "... and its inliers span at least this in-plane (m)",
           Limits::at_least(0));
+  v.field("max_curvature", max_curvature,
+          "... and its inliers bend by at most this (1/m): a pot's side is not a door",
+          Limits::at_least(0));
 }
 bool ProminenceParams::prominent(const PlaneEstimate& p) const {
-  return p.found && p.ratio() < max_ratio && p.span[1] >= min_span;
+  return p.found && p.ratio() < max_ratio && p.span[1] >= min_span &&
+         p.curvature <= max_curvature;
 }
 
 void HandleParams::visit(ParamVisitor& v) {

@@ -6,8 +6,9 @@
 //               small minor axis, more than min_height above the plane and not
 //               supported by it
 // A plane is prominent when outliers/inliers < max_ratio (the paper's rule) and its
-// inliers span at least min_span in both in-plane directions (ours: a pot's side
-// is locally flat but small).
+// inliers span at least min_span in both in-plane directions and bend by at most
+// max_curvature (ours: the side of a pot is locally flat enough for RANSAC but
+// small and curved).
 // Confidence: inliers / (inliers + outliers) for the plane modes; the
 // handle's share of the valid points (scaled) for pot_handle.
 #pragma once
@@ -26,6 +27,8 @@ struct HandleOptions {
   double min_elongation = 2.5;    ///< major / middle extent
   double max_width = 0.06;        ///< middle extent (m): "a small minor axis"
   double min_fraction = 0.02;     ///< of the valid points: "prominent"
+  double support_tolerance_deg = 10.0;  ///< a support plane's normal within this of "up"
+  std::uint64_t seed = 1;         ///< of the support-plane RANSAC
 };
 
 struct HandleCandidate {
@@ -41,6 +44,7 @@ std::optional<HandleCandidate> find_handle(const PointCloud& cloud, const PlaneE
 struct ProminenceParams {
   double max_ratio = 3.0;  ///< prominent when outliers / inliers is below this
   double min_span = 0.12;  ///< ... and the inliers span at least this in-plane (m)
+  double max_curvature = 6.5;  ///< ... and bend by at most this (1/m; 6.5 = radius 15 cm)
   void visit(ParamVisitor& v);
   bool prominent(const PlaneEstimate& p) const;
 };

@@ -34,7 +34,8 @@ std::string format_result_line(const FrameRecord& r, const Scalar* value,
     j["plane"] = {{"normal", vec(plane->normal)}, {"d", finite_or_null(plane->d)},
                   {"inliers", plane->inliers}, {"outliers", plane->outliers},
                   {"orientation", plane->orientation},
-                  {"span", {finite_or_null(plane->span[0]), finite_or_null(plane->span[1])}}};
+                  {"span", {finite_or_null(plane->span[0]), finite_or_null(plane->span[1])}},
+                  {"curvature", finite_or_null(plane->curvature)}};
   } else {
     j["plane"] = nullptr;
   }
