@@ -1,4 +1,4 @@
-add_executable(graspflow graspflow.cc)
+add_executable(graspflow graspflow.cc eval_command.cc)
 graspflow_target_options(graspflow)
 target_link_libraries(graspflow PRIVATE graspflow_core graspflow_nodes CLI11::CLI11 spdlog::spdlog
                       fmt::fmt)

@@ -6,6 +6,7 @@
 //   graspflow nodes [TYPE]
 //   graspflow dot GRAPH
 //   graspflow record SCENE.yaml --out DIR [--frames N] [--seed S] [--camera CAM.yaml]
+//   graspflow eval [GRAPH] (--input SEQ... | --suite SUITE.yaml) [--report DIR] [--check]
 //
 // Exit codes: 0 ok, 2 bad usage or invalid graph, 1 runtime failure.
 #include <CLI/CLI.hpp>
@@ -19,6 +20,7 @@
 
 #include "builtin.h"
 #include "graspflow/graph.h"
+#include "eval_command.h"
 #include "sources/record.h"
 
 namespace {
@@ -194,6 +196,24 @@ int main(int argc, char** argv) {
   record->add_option("--every", rec.every, "keep every n-th frame (same trajectory, rate / n)")
       ->check(CLI::Range(1, 1000));
 
+  graspflow::apps::EvalArgs eval_args;
+  auto* eval = app.add_subcommand(
+      "eval", "run a graph over sequences with ground truth; mode confusion, recall, grasp errors");
+  eval->add_option("graph", eval_args.graph, "graph YAML file (default: the suite's)");
+  eval->add_option("--input", eval_args.inputs, "a recorded sequence with groundtruth.jsonl (repeatable)");
+  eval->add_option("--suite", eval_args.suite, "an evaluation suite (configs/eval/*.yaml): records and evaluates");
+  eval->add_option("--report", eval_args.report_dir, "write report.json and report.md here");
+  eval->add_option("--work", eval_args.work_dir, "where a suite's sequences are recorded")
+      ->capture_default_str();
+  eval->add_option("--set", eval_args.sets, "override a parameter: NODE.PARAM=VALUE (every sequence)");
+  eval->add_option("--objects", eval_args.objects_ref, "node/port of the Objects result")
+      ->capture_default_str();
+  eval->add_option("--truth", eval_args.truth_ref, "node/port of the GroundTruth")->capture_default_str();
+  eval->add_option("--match-radius", eval_args.match_radius, "object match radius (m)")
+      ->capture_default_str();
+  eval->add_flag("--check", eval_args.check, "exit 1 when a suite's 'expect' figures are not reached");
+  eval->add_option("--plugin", eval_args.plugins, "load a plug-in library before the graph");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -204,6 +224,7 @@ int main(int argc, char** argv) {
 
   if (*run) return cmd_run(run_args);
   if (*validate) return cmd_validate(validate_path, validate_plugins);
+  if (*eval) return graspflow::apps::cmd_eval(eval_args);
   if (*nodes) {
     try {
       for (const auto& p : nodes_plugins) graspflow::load_plugin(p);

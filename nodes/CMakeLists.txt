@@ -2,6 +2,8 @@
 # static registrars run when the library is loaded.
 add_library(graspflow_nodes SHARED
   builtin.cc
+  eval/evaluation.cc
+  eval/suite.cc
   demo/scalar_band_mode.cc
   demo/scalar_nodes.cc
   perception/depth_stats.cc

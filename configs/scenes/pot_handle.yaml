@@ -1,6 +1,8 @@
-# A pot at the front edge of a counter, its handle sticking out over the edge
-# (below it: the floor, out of range). The hand comes from the front left at
-# handle height, so the handle and the pot fill the view and no large plane does.
+# A pot near the front edge of a counter, its handle sticking out over the edge
+# (below it: the floor, out of range). The last 30 cm of the reach: the hand
+# comes from the front left, a little below handle height, so the pot and its
+# handle fill the view and the counter is seen at a grazing angle. (From farther
+# away the counter is the prominent plane and the paper's rule says tabletop.)
 name: pot_handle
 mode: pot_handle
 camera: ../cameras/camboard_nano.yaml

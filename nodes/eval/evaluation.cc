@@ -1,0 +1,268 @@
+#include "evaluation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+namespace graspflow::eval {
+namespace {
+
+double dist(const Vec3& a, const Vec3& b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                   (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+// The worse of the two point errors, for the better of the two pairings.
+double grasp_error(const std::array<Vec3, 2>& est, const std::array<Vec3, 2>& gt) {
+  return std::min(std::max(dist(est[0], gt[0]), dist(est[1], gt[1])),
+                  std::max(dist(est[0], gt[1]), dist(est[1], gt[0])));
+}
+
+std::string fmt(double v, int digits = 1) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string pct(double v) { return v < 0 ? "–" : fmt(100 * v, 1) + " %"; }
+
+}  // namespace
+
+Stats Stats::of(std::vector<double> v) {
+  Stats s;
+  s.n = v.size();
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  auto q = [&](double f) {  // linear interpolation between order statistics
+    const double pos = f * static_cast<double>(v.size() - 1);
+    const auto lo = static_cast<std::size_t>(std::floor(pos));
+    const std::size_t hi = std::min(lo + 1, v.size() - 1);
+    return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+  };
+  s.median = q(0.5);
+  s.p95 = q(0.95);
+  s.max = v.back();
+  return s;
+}
+
+double EvalReport::accuracy(const std::string& mode) const {
+  const auto it = confusion.find(mode);
+  if (it == confusion.end()) return -1;
+  std::size_t all = 0, right = 0;
+  for (const auto& [est, n] : it->second) {
+    all += n;
+    if (est == mode) right += n;
+  }
+  return all == 0 ? -1 : static_cast<double>(right) / static_cast<double>(all);
+}
+
+double EvalReport::overall_accuracy() const {
+  std::size_t all = 0, right = 0;
+  for (const auto& [truth, row] : confusion)
+    for (const auto& [est, n] : row) {
+      all += n;
+      if (est == truth) right += n;
+    }
+  return all == 0 ? -1 : static_cast<double>(right) / static_cast<double>(all);
+}
+
+double EvalReport::recall() const {
+  return truth_objects == 0 ? -1 : static_cast<double>(found_objects) / static_cast<double>(truth_objects);
+}
+
+void EvalReport::merge(const EvalReport& o) {
+  frames += o.frames;
+  for (const auto& [t, row] : o.confusion)
+    for (const auto& [e, n] : row) confusion[t][e] += n;
+  for (const auto& [k, n] : o.outcomes) outcomes[k] += n;
+  truth_objects += o.truth_objects;
+  found_objects += o.found_objects;
+  auto append = [](std::vector<double>& a, const std::vector<double>& b) { a.insert(a.end(), b.begin(), b.end()); };
+  append(grasp_error_mm, o.grasp_error_mm);
+  append(width_error_mm, o.width_error_mm);
+  append(distance_m, o.distance_m);
+  append(delay_frames, o.delay_frames);
+  append(delay_ms, o.delay_ms);
+  append(latency_ms, o.latency_ms);
+  never_decided += o.never_decided;
+}
+
+Evaluator::Evaluator(std::string name, EvalOptions options) : options_(options) {
+  report_.name = std::move(name);
+}
+
+void Evaluator::add(const FrameRecord& f, const Objects* objects,
+                    const GroundTruth* truth) {
+  ++report_.frames;
+  ++report_.outcomes[to_string(f.outcome)];
+  report_.latency_ms.push_back(f.latency_ms);
+  if (truth == nullptr) return;
+  report_.confusion[truth->mode][f.mode] += 1;
+  // Decision delay: from a change of the true mode (the first frame counts as
+  // one) to the first frame with the right estimate.
+  if (truth->mode != last_truth_) {
+    if (waiting_) ++report_.never_decided;
+    last_truth_ = truth->mode;
+    waiting_ = true;
+    change_frame_ = f.frame;
+    change_stamp_ = f.stamp;
+  }
+  if (waiting_ && f.mode == truth->mode) {
+    report_.delay_frames.push_back(static_cast<double>(f.frame - change_frame_));
+    report_.delay_ms.push_back(1000.0 * (f.stamp - change_stamp_));
+    waiting_ = false;
+  }
+  // Objects: each true object matched to the nearest estimate within the radius.
+  for (const auto& g : truth->objects) {
+    ++report_.truth_objects;
+    if (objects == nullptr) continue;
+    const DetectedObject* best = nullptr;
+    double best_d = options_.match_radius;
+    for (const auto& o : objects->objects) {
+      const double d = dist(o.centroid, g.centroid);
+      if (d <= best_d) best_d = d, best = &o;
+    }
+    if (best == nullptr) continue;
+    ++report_.found_objects;
+    report_.grasp_error_mm.push_back(1000.0 * grasp_error(best->grasp, g.grasp));
+    report_.width_error_mm.push_back(
+        1000.0 * std::abs(dist(best->grasp[0], best->grasp[1]) - dist(g.grasp[0], g.grasp[1])));
+    report_.distance_m.push_back(dist(g.centroid, Vec3{0, 0, 0}));
+  }
+}
+
+EvalReport Evaluator::finish() {
+  if (waiting_) ++report_.never_decided;
+  waiting_ = false;
+  return report_;
+}
+
+namespace {
+
+nlohmann::ordered_json stats_json(const std::vector<double>& v) {
+  const Stats s = Stats::of(v);
+  return {{"n", s.n}, {"median", s.median}, {"p95", s.p95}, {"max", s.max}};
+}
+
+// Grasp error against distance: bins of `width` metres.
+struct DistanceBin {
+  double lo = 0;
+  std::vector<double> errors;
+};
+std::vector<DistanceBin> by_distance(const EvalReport& r, double width) {
+  std::map<long, DistanceBin> bins;
+  for (std::size_t i = 0; i < r.distance_m.size(); ++i) {
+    const long k = static_cast<long>(std::floor(r.distance_m[i] / width));
+    bins[k].lo = static_cast<double>(k) * width;
+    bins[k].errors.push_back(r.grasp_error_mm[i]);
+  }
+  std::vector<DistanceBin> out;
+  for (auto& [k, b] : bins) out.push_back(std::move(b));
+  return out;
+}
+
+nlohmann::ordered_json report_json(const EvalReport& r, const EvalOptions& o) {
+  nlohmann::ordered_json j;
+  j["name"] = r.name;
+  if (!r.paper.empty()) j["paper"] = r.paper;
+  j["frames"] = r.frames;
+  j["outcomes"] = r.outcomes;
+  j["confusion"] = r.confusion;
+  nlohmann::ordered_json acc = nlohmann::ordered_json::object();
+  for (const auto& [mode, row] : r.confusion) acc[mode] = r.accuracy(mode);
+  j["accuracy"] = acc;
+  j["overall_accuracy"] = r.overall_accuracy();
+  j["objects"] = {{"truth", r.truth_objects}, {"found", r.found_objects}, {"recall", r.recall()}};
+  j["grasp_error_mm"] = stats_json(r.grasp_error_mm);
+  j["width_error_mm"] = stats_json(r.width_error_mm);
+  nlohmann::ordered_json bins = nlohmann::ordered_json::array();
+  for (const auto& b : by_distance(r, o.distance_bin)) {
+    auto s = stats_json(b.errors);
+    s["from_m"] = b.lo;
+    s["to_m"] = b.lo + o.distance_bin;
+    bins.push_back(s);
+  }
+  j["grasp_error_by_distance"] = bins;
+  j["decision_delay_frames"] = stats_json(r.delay_frames);
+  j["decision_delay_ms"] = stats_json(r.delay_ms);
+  j["never_decided"] = r.never_decided;
+  j["latency_ms"] = stats_json(r.latency_ms);
+  return j;
+}
+
+}  // namespace
+
+std::string to_json(const std::vector<EvalReport>& sequences, const EvalReport& total,
+                    const EvalOptions& options) {
+  nlohmann::ordered_json j;
+  j["match_radius_m"] = options.match_radius;
+  j["total"] = report_json(total, options);
+  j["sequences"] = nlohmann::ordered_json::array();
+  for (const auto& s : sequences) j["sequences"].push_back(report_json(s, options));
+  return j.dump(2) + "\n";
+}
+
+std::string to_markdown(const std::vector<EvalReport>& sequences, const EvalReport& total,
+                        const EvalOptions& options) {
+  std::ostringstream md;
+  md << "### Per sequence\n\n"
+     << "| sequence | frames | true mode | accuracy | recall | grasp error median / p95 (mm) | "
+        "width error median / p95 (mm) | decision delay (frames) | paper |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& s : sequences) {
+    std::string modes;
+    for (const auto& [m, row] : s.confusion) modes += (modes.empty() ? "" : ", ") + m;
+    const Stats g = Stats::of(s.grasp_error_mm), w = Stats::of(s.width_error_mm);
+    const Stats d = Stats::of(s.delay_frames);
+    md << "| " << s.name << " | " << s.frames << " | " << modes << " | " << pct(s.overall_accuracy())
+       << " | " << pct(s.recall()) << " | "
+       << (g.n ? fmt(g.median) + " / " + fmt(g.p95) : "–") << " | "
+       << (w.n ? fmt(w.median) + " / " + fmt(w.p95) : "–") << " | "
+       << (d.n ? fmt(d.max, 0) : "–") << (s.never_decided ? " (never: " + std::to_string(s.never_decided) + ")" : "")
+       << " | " << (s.paper.empty() ? "–" : s.paper) << " |\n";
+  }
+  // Confusion matrix over every mode seen, true in rows.
+  std::set<std::string> cols;
+  for (const auto& [t, row] : total.confusion)
+    for (const auto& [e, n] : row) cols.insert(e), cols.insert(t);
+  md << "\n### Mode confusion (all sequences; rows: true mode, columns: estimated)\n\n| true \\ estimated |";
+  for (const auto& c : cols) md << " " << c << " |";
+  md << " accuracy |\n|---|";
+  for (std::size_t i = 0; i <= cols.size(); ++i) md << "---|";
+  md << "\n";
+  for (const auto& [t, row] : total.confusion) {
+    md << "| " << t << " |";
+    for (const auto& c : cols) {
+      const auto it = row.find(c);
+      md << " " << (it == row.end() ? 0 : it->second) << " |";
+    }
+    md << " " << pct(total.accuracy(t)) << " |\n";
+  }
+  md << "\n### Grasp error against distance (objects found, per sequence)\n\n"
+     << "| sequence | distance (m) | objects | median (mm) | p95 (mm) |\n|---|---|---|---|---|\n";
+  for (const auto& seq : sequences) {
+    for (const auto& b : by_distance(seq, options.distance_bin)) {
+      const Stats s = Stats::of(b.errors);
+      md << "| " << seq.name << " | " << fmt(b.lo, 1) << "–" << fmt(b.lo + options.distance_bin, 1) << " | "
+         << s.n << " | " << fmt(s.median) << " | " << fmt(s.p95) << " |\n";
+    }
+  }
+  return md.str();
+}
+
+std::string summary(const EvalReport& r) {
+  std::ostringstream out;
+  const Stats g = Stats::of(r.grasp_error_mm), w = Stats::of(r.width_error_mm);
+  out << r.name << ": " << r.frames << " frames, accuracy " << pct(r.overall_accuracy());
+  for (const auto& [m, row] : r.confusion) out << " [" << m << " " << pct(r.accuracy(m)) << "]";
+  out << ", recall " << pct(r.recall());
+  if (g.n) out << ", grasp error " << fmt(g.median) << " / " << fmt(g.p95) << " mm (median / p95)";
+  if (w.n) out << ", width error " << fmt(w.median) << " / " << fmt(w.p95) << " mm";
+  out << "\n";
+  return out.str();
+}
+
+}  // namespace graspflow::eval

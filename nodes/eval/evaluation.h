@@ -1,0 +1,81 @@
+// Evaluation of a graph's results against ground truth (DESIGN 4.3): the mode
+// confusion matrix and per-mode accuracy, object recall, grasp position and
+// width errors (median, p95; the width is the paper's caliper measure), the
+// grasp error against distance (the paper's Fig. 7), and the decision delay
+// after the true mode changes. Used by `graspflow eval` and the regression
+// tests; plain data in, plain data out.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "graspflow/node.h"
+#include "perception/messages.h"
+
+namespace graspflow::eval {
+
+struct EvalOptions {
+  double match_radius = 0.05;      ///< a ground-truth object is found when an estimate's centre is this near (m)
+  double distance_bin = 0.1;       ///< width of the distance bins of the error table (m)
+};
+
+/// Median and 95th percentile of a sample (both 0, n = 0 when empty).
+struct Stats {
+  std::size_t n = 0;
+  double median = 0.0, p95 = 0.0, max = 0.0;
+  static Stats of(std::vector<double> values);
+};
+
+/// One sequence's (or the whole suite's) figures.
+struct EvalReport {
+  std::string name;
+  std::string paper;  ///< the paper's figure for this experiment, for the report ("" = none)
+  std::size_t frames = 0;
+  /// confusion[true mode][estimated mode] = frames.
+  std::map<std::string, std::map<std::string, std::size_t>> confusion;
+  std::map<std::string, std::size_t> outcomes;  ///< processed / gated / dropped / failed
+  std::size_t truth_objects = 0, found_objects = 0;  ///< for recall
+  std::vector<double> grasp_error_mm;   ///< per found object: the worse of the two points
+  std::vector<double> width_error_mm;   ///< per found object: |est width - true width|
+  std::vector<double> distance_m;       ///< per found object: its distance from the camera
+  std::vector<double> delay_frames, delay_ms;  ///< per true-mode change: until the first right frame
+  std::size_t never_decided = 0;        ///< true-mode changes never followed by a right frame
+  std::vector<double> latency_ms;       ///< per frame
+
+  double accuracy(const std::string& mode) const;  ///< right / frames of that true mode; -1 when none
+  double overall_accuracy() const;
+  double recall() const;
+  void merge(const EvalReport& other);  ///< pools the samples (the suite's total)
+};
+
+/// Accumulates frames of one sequence, in frame order.
+class Evaluator {
+ public:
+  explicit Evaluator(std::string name, EvalOptions options = {});
+  /// `objects` / `truth` may be null (the branch did not run; no ground truth).
+  void add(const FrameRecord& frame, const Objects* objects,
+           const GroundTruth* truth);
+  const EvalReport& report() const { return report_; }
+  EvalReport finish();
+
+ private:
+  EvalReport report_;
+  EvalOptions options_;
+  std::string last_truth_;
+  bool waiting_ = false;
+  std::uint64_t change_frame_ = 0;
+  double change_stamp_ = 0.0;
+};
+
+/// Machine-readable report: every figure plus the raw per-object samples' stats.
+std::string to_json(const std::vector<EvalReport>& sequences, const EvalReport& total,
+                    const EvalOptions& options);
+/// Human-readable report (GitHub Markdown tables).
+std::string to_markdown(const std::vector<EvalReport>& sequences, const EvalReport& total,
+                        const EvalOptions& options);
+/// A few lines for the console.
+std::string summary(const EvalReport& r);
+
+}  // namespace graspflow::eval

@@ -1,0 +1,68 @@
+// Evaluation suites (configs/eval/*.yaml): which simulated sequences to record
+// and evaluate a graph on, and the figures a regression run must reach.
+//
+//   name: paper
+//   graph: ../../graphs/paper.yaml          # relative to the suite file
+//   seed: 2                                 # default for every sequence
+//   sequences:
+//     - {name: kitchen, scene: ../scenes/crowded_table.yaml, frames: 120, every: 1,
+//        seed: 3, set: ["cloud.max_range=1.2"],
+//        expect: {accuracy: 0.99, grasp_median_mm: 35}, paper: "100 %"}
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "eval/evaluation.h"
+
+namespace graspflow::eval {
+
+struct Expectation {
+  std::optional<double> accuracy;         ///< overall mode accuracy at least
+  std::optional<double> recall;           ///< object recall at least
+  std::optional<double> grasp_median_mm;  ///< grasp error median at most
+};
+
+struct SuiteSequence {
+  std::string name;
+  std::string scene;          ///< absolute after loading
+  std::uint64_t seed = 1;
+  int frames = 0;             ///< 0: the scene's
+  int every = 1;
+  std::vector<std::string> sets;  ///< NODE.PARAM=VALUE for this sequence's run
+  Expectation expect;
+  std::string paper;          ///< the paper's figure, shown beside ours in the report
+};
+
+struct Suite {
+  std::string name;
+  std::string graph;          ///< absolute after loading
+  std::vector<SuiteSequence> sequences;
+};
+
+/// Reads a suite file; errors name file:line:column (ConfigError).
+Suite load_suite(const std::string& path);
+
+struct SequenceRun {
+  std::string graph;
+  std::string input;                 ///< a folder or file a registered reader accepts
+  std::string name;
+  std::vector<std::string> sets;
+  std::string objects_ref = "objects/objects";  ///< node/port of the Objects result
+  std::string truth_ref = "source/truth";      ///< node/port of the GroundTruth
+  std::string output_jsonl;          ///< "" = the graph's own (or none)
+  EvalOptions options;
+  /// Called every frame (progress display).
+  std::function<void(const FrameRecord&)> on_frame;
+};
+
+/// Runs the graph over one sequence and evaluates every frame.
+EvalReport evaluate_sequence(const SequenceRun& run);
+
+/// Failed expectations of a sequence, one line each ("" when all hold).
+std::vector<std::string> check(const EvalReport& report, const Expectation& expect);
+
+}  // namespace graspflow::eval
