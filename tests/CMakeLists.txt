@@ -2,6 +2,7 @@ include(GoogleTest)
 
 add_executable(graspflow_tests
   cli_test.cc
+  eval_test.cc
   executor_test.cc
   nodes_test.cc
   params_test.cc

@@ -10,9 +10,13 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "support/command.h"
+
 namespace {
 
 using ::testing::HasSubstr;
+using graspflow::test::CommandResult;
+using graspflow::test::run_command;
 namespace fs = std::filesystem;
 
 struct Result {
@@ -21,15 +25,8 @@ struct Result {
 };
 
 Result cli(const std::string& args) {
-  const std::string cmd = std::string(GRASPFLOW_CLI) + " " + args + " 2>&1";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), pipe) != nullptr) r.out += buf.data();
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  const CommandResult c = run_command(std::string(GRASPFLOW_CLI) + " " + args);
+  return {c.exit_code, c.output};
 }
 
 fs::path temp_dir(const std::string& name) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "graspflow/registry.h"
+#include "support/command.h"
 #include "support/graph_harness.h"
 
 namespace graspflow::test {
@@ -56,14 +57,10 @@ nodes:
 }
 
 TEST(ExamplePlugin, CliListsPluginTypes) {
-  const std::string cmd = std::string(GRASPFLOW_CLI) + " nodes clamp --plugin " +
-                          GRASPFLOW_EXAMPLE_PLUGIN + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string out;
-  char buf[512];
-  while (fgets(buf, sizeof buf, pipe)) out += buf;
-  EXPECT_EQ(pclose(pipe), 0) << out;
+  const CommandResult r =
+      run_command(std::string(GRASPFLOW_CLI) + " nodes clamp --plugin " + GRASPFLOW_EXAMPLE_PLUGIN);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  const std::string& out = r.output;
   EXPECT_THAT(out, HasSubstr("clamp  [process, unlimited, from "));
 }
 

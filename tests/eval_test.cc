@@ -1,0 +1,210 @@
+// The evaluation: statistics, the evaluator on frames with known answers, suite
+// files and their errors, `graspflow eval`, and the graph-level regression
+// suite (configs/eval/regression.yaml) against its floors and golden figures.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "eval/evaluation.h"
+#include "eval/suite.h"
+#include "sources/record.h"
+#include "sources/yaml_util.h"
+#include "support/command.h"
+
+namespace graspflow::test {
+namespace {
+
+namespace fs = std::filesystem;
+using eval::EvalReport;
+using eval::Evaluator;
+using eval::Stats;
+
+TEST(EvalStats, MedianP95MaxOfKnownSamples) {
+  std::vector<double> v;
+  for (int i = 1; i <= 101; ++i) v.push_back(i);  // 1..101
+  const Stats s = Stats::of(v);
+  EXPECT_EQ(s.n, 101u);
+  EXPECT_DOUBLE_EQ(s.median, 51);
+  EXPECT_DOUBLE_EQ(s.p95, 96);
+  EXPECT_DOUBLE_EQ(s.max, 101);
+  EXPECT_EQ(Stats::of({}).n, 0u);
+  EXPECT_DOUBLE_EQ(Stats::of({4, 2}).median, 3);
+}
+
+FrameRecord frame(std::uint64_t i, const std::string& mode) {
+  FrameRecord f;
+  f.frame = i;
+  f.stamp = 0.1 * static_cast<double>(i);
+  f.mode = mode;
+  f.latency_ms = 1.0;
+  return f;
+}
+
+TEST(Evaluator, ConfusionRecallGraspAndWidthErrorsAndDelay) {
+  Evaluator ev("synthetic");
+  GroundTruth truth;
+  truth.mode = "tabletop";
+  GroundTruthObject g;
+  g.centroid = {0, 0, 0.5};
+  g.grasp = {Vec3{-0.02, 0, 0.5}, Vec3{0.02, 0, 0.5}};  // 4 cm wide
+  truth.objects = {g};
+  Objects est;
+  DetectedObject o;
+  o.centroid = {0.003, 0, 0.5};
+  o.grasp = {Vec3{0.025, 0, 0.5}, Vec3{-0.018, 0, 0.5}};  // pairs swapped; 4.3 cm wide
+  est.objects = {o};
+  // Frames 0, 1: wrong mode (delay 2 frames = 0.2 s), then 3 right frames, the
+  // last one without the object found (an estimate 10 cm off).
+  ev.add(frame(0, "none"), nullptr, &truth);
+  ev.add(frame(1, "doorknob"), nullptr, &truth);
+  ev.add(frame(2, "tabletop"), &est, &truth);
+  ev.add(frame(3, "tabletop"), &est, &truth);
+  Objects far = est;
+  far.objects[0].centroid = {0.1, 0, 0.5};
+  ev.add(frame(4, "tabletop"), &far, &truth);
+  // The true mode changes to doorknob and is never estimated.
+  GroundTruth door;
+  door.mode = "doorknob";
+  ev.add(frame(5, "tabletop"), nullptr, &door);
+  const EvalReport r = ev.finish();
+  EXPECT_EQ(r.frames, 6u);
+  EXPECT_EQ(r.confusion.at("tabletop").at("tabletop"), 3u);
+  EXPECT_EQ(r.confusion.at("tabletop").at("none"), 1u);
+  EXPECT_EQ(r.confusion.at("doorknob").at("tabletop"), 1u);
+  EXPECT_DOUBLE_EQ(r.accuracy("tabletop"), 0.6);
+  EXPECT_DOUBLE_EQ(r.accuracy("doorknob"), 0.0);
+  EXPECT_DOUBLE_EQ(r.accuracy("pot_handle"), -1);
+  EXPECT_DOUBLE_EQ(r.overall_accuracy(), 0.5);
+  EXPECT_EQ(r.truth_objects, 5u);
+  EXPECT_EQ(r.found_objects, 2u);
+  ASSERT_EQ(r.grasp_error_mm.size(), 2u);
+  EXPECT_NEAR(r.grasp_error_mm[0], 5.0, 1e-9);  // worse point of the better pairing: 25 vs 20 mm
+  EXPECT_NEAR(r.width_error_mm[0], 3.0, 1e-9);
+  EXPECT_NEAR(r.distance_m[0], 0.5, 1e-12);
+  ASSERT_EQ(r.delay_frames.size(), 1u);
+  EXPECT_DOUBLE_EQ(r.delay_frames[0], 2);
+  EXPECT_NEAR(r.delay_ms[0], 200, 1e-9);
+  EXPECT_EQ(r.never_decided, 1u);
+  // Reports carry the same figures.
+  const auto j = nlohmann::json::parse(eval::to_json({r}, r, {}));
+  EXPECT_DOUBLE_EQ(j["total"]["accuracy"]["tabletop"].get<double>(), 0.6);
+  EXPECT_EQ(j["sequences"][0]["objects"]["found"].get<int>(), 2);
+  const std::string md = eval::to_markdown({r}, r, {});
+  EXPECT_NE(md.find("| tabletop | 1 | 1 | 3 | 60.0 % |"), std::string::npos) << md;
+}
+
+fs::path write_suite(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / ("graspflow_suite_" + name + ".yaml");
+  std::ofstream(p) << text;
+  return p;
+}
+
+std::string load_error(const std::string& text) {
+  try {
+    eval::load_suite(write_suite("bad", text).string());
+  } catch (const sources::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(EvalSuite, ReadsSequencesAndRejectsBadFilesByPlace) {
+  const std::string scenes = GRASPFLOW_SOURCE_DIR "/configs/scenes/";
+  const auto ok = write_suite("ok", "graph: g.yaml\nseed: 4\nsequences:\n"
+                                    "  - {scene: " + scenes + "door_knob.yaml, every: 3, "
+                                    "expect: {accuracy: 0.9}, set: [a.b=1]}\n");
+  const eval::Suite s = eval::load_suite(ok.string());
+  ASSERT_EQ(s.sequences.size(), 1u);
+  EXPECT_EQ(s.sequences[0].name, "door_knob");
+  EXPECT_EQ(s.sequences[0].seed, 4u);
+  EXPECT_EQ(s.sequences[0].every, 3);
+  EXPECT_EQ(s.sequences[0].sets, std::vector<std::string>{"a.b=1"});
+  EXPECT_DOUBLE_EQ(*s.sequences[0].expect.accuracy, 0.9);
+  EXPECT_EQ(s.graph, (ok.parent_path() / "g.yaml").string());
+
+  EXPECT_NE(load_error("graph: g.yaml\nsequences:\n  - {scene: nowhere.yaml}\n").find(":3:13: no scene file"),
+            std::string::npos);
+  EXPECT_NE(load_error("graph: g.yaml\nsequencs: []\n").find(":2:1: unknown key 'sequencs'"),
+            std::string::npos);
+  EXPECT_NE(load_error("graph: g.yaml\nsequences:\n  - {scene: " + scenes +
+                       "door_knob.yaml, every: many}\n").find("'every' has the wrong type"),
+            std::string::npos);
+  EXPECT_NE(load_error("graph: g.yaml\nsequences: [\n").find("YAML syntax error"), std::string::npos);
+  EXPECT_NE(load_error("sequences: []\n").find("'graph' is required"), std::string::npos);
+}
+
+TEST(EvalCli, RejectsBadUsageAndWritesReports) {
+  const std::string cli = GRASPFLOW_CLI;
+  EXPECT_EQ(run_command(cli + " eval graphs/paper.yaml").exit_code, 2);  // neither --input nor --suite
+  const auto no_truth = run_command(cli + " eval " GRASPFLOW_SOURCE_DIR "/graphs/paper.yaml --input /tmp");
+  EXPECT_EQ(no_truth.exit_code, 2);
+  EXPECT_NE(no_truth.output.find("no groundtruth.jsonl"), std::string::npos) << no_truth.output;
+  // A short recording, evaluated from the command line.
+  const fs::path dir = fs::temp_directory_path() / "graspflow_eval_cli";
+  fs::remove_all(dir);
+  sources::RecordOptions rec;
+  rec.scene = GRASPFLOW_SOURCE_DIR "/configs/scenes/door_lever.yaml";
+  rec.out_dir = (dir / "lever").string();
+  rec.every = 12;
+  sources::record_sequence(rec);
+  const auto r = run_command(cli + " eval " GRASPFLOW_SOURCE_DIR "/graphs/paper.yaml --input " +
+                             rec.out_dir + " --report " + (dir / "report").string() +
+                             " --set overlay.every=1000 --set results.path=" + (dir / "r.jsonl").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(dir / "report" / "report.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["total"]["frames"].get<int>(), 10);
+  EXPECT_DOUBLE_EQ(j["total"]["accuracy"]["doorknob"].get<double>(), 1.0);
+  EXPECT_TRUE(fs::exists(dir / "report" / "report.md"));
+}
+
+// The regression suite: floors (`expect`) and drift from the golden figures.
+TEST(RegressionSuite, PaperGraphHoldsItsFiguresOnEveryMode) {
+  const eval::Suite suite = eval::load_suite(GRASPFLOW_SOURCE_DIR "/configs/eval/regression.yaml");
+  std::ifstream golden_in(GRASPFLOW_TEST_DATA_DIR "/golden/regression.json");
+  ASSERT_TRUE(golden_in) << "golden file missing";
+  const auto golden = nlohmann::json::parse(golden_in);
+  std::set<std::string> modes;
+  for (const auto& q : suite.sequences) {
+    const fs::path dir = fs::temp_directory_path() / ("graspflow_regression_" + q.name);
+    fs::remove_all(dir);
+    sources::RecordOptions rec;
+    rec.scene = q.scene;
+    rec.out_dir = dir.string();
+    rec.seed = q.seed;
+    rec.every = q.every;
+    sources::record_sequence(rec);
+    eval::SequenceRun run;
+    run.graph = suite.graph;
+    run.input = dir.string();
+    run.name = q.name;
+    run.sets = {"overlay.every=1000", "results.path=" + (dir / "r.jsonl").string()};
+    const EvalReport r = eval::evaluate_sequence(run);
+    for (const auto& [truth, row] : r.confusion)
+      for (const auto& [est, n] : row) modes.insert(est);
+    for (const auto& failure : eval::check(r, q.expect)) ADD_FAILURE() << failure;
+    // Golden: same figures within stated tolerances.
+    const nlohmann::json* g = nullptr;
+    for (const auto& s : golden["sequences"])
+      if (s["name"] == q.name) g = &s;
+    ASSERT_NE(g, nullptr) << q.name << " not in the golden file";
+    EXPECT_EQ((*g)["frames"].get<std::size_t>(), r.frames) << q.name;
+    EXPECT_NEAR((*g)["overall_accuracy"].get<double>(), r.overall_accuracy(), 0.05) << q.name;
+    EXPECT_NEAR((*g)["objects"]["recall"].get<double>(), r.recall(), 0.10) << q.name;
+    const Stats grasp = Stats::of(r.grasp_error_mm);
+    EXPECT_NEAR((*g)["grasp_error_mm"]["median"].get<double>(), grasp.median, 2.0) << q.name;
+    EXPECT_NEAR((*g)["width_error_mm"]["median"].get<double>(), Stats::of(r.width_error_mm).median, 2.0)
+        << q.name;
+    std::cout << "[ regression ] " << eval::summary(r);
+  }
+  std::string list;
+  for (const auto& m : modes) list += m + " ";
+  std::cout << "[ regression ] modes exercised: " << list << "\n";
+  for (const char* m : {"tabletop", "doorknob", "pot_handle"}) EXPECT_TRUE(modes.count(m)) << m;
+}
+
+}  // namespace
+}  // namespace graspflow::test
