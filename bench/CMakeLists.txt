@@ -11,3 +11,12 @@ add_executable(perception_bench perception_bench.cc)
 graspflow_target_options(perception_bench)
 target_link_libraries(perception_bench PRIVATE graspflow_nodes benchmark::benchmark)
 target_compile_definitions(perception_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The plain PCL tutorial pipeline on the same frames, for the comparison.
+find_package(PCL 1.13 REQUIRED COMPONENTS common segmentation surface sample_consensus search kdtree
+             filters)
+add_executable(pcl_pipeline_bench pcl_pipeline_bench.cc)
+graspflow_target_options(pcl_pipeline_bench)
+target_include_directories(pcl_pipeline_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(pcl_pipeline_bench PRIVATE graspflow_nodes benchmark::benchmark ${PCL_LIBRARIES})
+target_compile_definitions(pcl_pipeline_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -192,7 +192,10 @@ TEST(RegressionSuite, PaperGraphHoldsItsFiguresOnEveryMode) {
       if (s["name"] == q.name) g = &s;
     ASSERT_NE(g, nullptr) << q.name << " not in the golden file";
     EXPECT_EQ((*g)["frames"].get<std::size_t>(), r.frames) << q.name;
-    EXPECT_NEAR((*g)["overall_accuracy"].get<double>(), r.overall_accuracy(), 0.05) << q.name;
+    // Mode decisions: at most one frame differs.
+    EXPECT_NEAR((*g)["overall_accuracy"].get<double>(), r.overall_accuracy(),
+                1.0 / static_cast<double>(r.frames) + 1e-9)
+        << q.name;
     EXPECT_NEAR((*g)["objects"]["recall"].get<double>(), r.recall(), 0.10) << q.name;
     const Stats grasp = Stats::of(r.grasp_error_mm);
     EXPECT_NEAR((*g)["grasp_error_mm"]["median"].get<double>(), grasp.median, 2.0) << q.name;

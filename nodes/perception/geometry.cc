@@ -116,7 +116,7 @@ std::optional<double> quadric_curvature(const std::vector<Vector3d>& pts, const 
 }
 
 // Curvature of a plane's inliers, measured locally: one quadric per image tile
-// (a 5 x 4 grid of tiles, at most ~256 points each), combined as the median
+// (a 5 x 4 grid of tiles, at most ~128 points each), combined as the median
 // weighted by the tiles' inlier counts. Local, so that a curved patch is seen
 // even when flat coplanar scraps (a counter's front edge in line with the side
 // of a pot) share the plane. Flat planes measure 0.1-2 /m (up to ~6 seen at a
@@ -135,7 +135,7 @@ double plane_curvature(const PointCloud& c, const std::vector<std::uint8_t>& mas
   std::vector<Vector3d> pts;
   for (const auto& tile : tiles) {
     if (tile.size() < 30) continue;
-    const std::size_t stride = std::max<std::size_t>(1, tile.size() / 256);
+    const std::size_t stride = std::max<std::size_t>(1, tile.size() / 128);
     pts.clear();
     for (std::size_t k = 0; k < tile.size(); k += stride) pts.push_back(at(c, tile[k]));
     if (auto k = quadric_curvature(pts, n, d, e1, e2)) found.emplace_back(std::abs(*k), tile.size());
@@ -263,12 +263,13 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
   // connected patch on the image grid, so that a small or curved patch (the
   // side of a pot) and coplanar scraps elsewhere in the view (a counter's
   // front edge in line with it) are not taken together for a table or a door.
-  // The patch is found on a grid thinned to a few thousand inliers.
+  // The patch is found on a grid thinned to about a thousand inliers.
   if (out.inliers >= 3) {
     Vector3d e1, e2;
     plane_basis(nn, e1, e2);
     out.curvature = plane_curvature(c, out.inlier_mask, nn, dd, e1, e2);
-    const int step = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(out.inliers) / 4096.0)));
+    // About a thousand grid points are plenty for a patch's extent.
+    const int step = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(out.inliers) / 1024.0))));
     const auto patches = grid_components(c, out.inlier_mask, o.patch_gap * step, 3, step);
     const std::vector<int>* patch = nullptr;
     for (const auto& p : patches)
@@ -311,16 +312,19 @@ void classify_orientation(PlaneEstimate& plane, const Gravity& g, double tol) {
 std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::vector<std::uint8_t>& mask,
                                               double max_gap, std::size_t min_points, int step) {
   step = std::max(1, step);
-  std::vector<int> label(c.points.size(), -1);
+  // Labels on the (thinned) grid only: small enough to stay in cache.
+  const int lw = (c.width + step - 1) / step;
+  std::vector<int> label(static_cast<std::size_t>(lw) * ((c.height + step - 1) / step), -1);
+  auto slot = [&](int i) -> int& { return label[static_cast<std::size_t>((i / c.width) / step) * lw + (i % c.width) / step]; };
   std::vector<std::vector<int>> out;
   std::vector<int> stack;
   const float gap2 = static_cast<float>(max_gap * max_gap);
   for (int seed : c.valid) {
-    if (!mask[seed] || label[seed] >= 0) continue;
+    if (!mask[seed] || slot(seed) >= 0) continue;
     if (step > 1 && ((seed % c.width) % step != 0 || (seed / c.width) % step != 0)) continue;
     std::vector<int> comp;
     stack.assign(1, seed);
-    label[seed] = static_cast<int>(out.size());
+    slot(seed) = static_cast<int>(out.size());
     while (!stack.empty()) {
       const int i = stack.back();
       stack.pop_back();
@@ -332,11 +336,11 @@ std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::ve
           const int uu = u + du * step, vv = v + dv * step;
           if ((du == 0 && dv == 0) || uu < 0 || vv < 0 || uu >= c.width || vv >= c.height) continue;
           const int j = vv * c.width + uu;
-          if (!mask[j] || label[j] >= 0) continue;
+          if (!mask[j] || slot(j) >= 0) continue;
           const auto& q = c.points[j];
           const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
           if (dx * dx + dy * dy + dz * dz > gap2) continue;
-          label[j] = label[seed];
+          slot(j) = slot(seed);
           stack.push_back(j);
         }
       }
@@ -344,7 +348,7 @@ std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::ve
     if (comp.size() >= min_points) {
       out.push_back(std::move(comp));
     } else {
-      for (int i : comp) label[i] = -2;  // too small; keep it out of later components
+      for (int i : comp) slot(i) = -2;  // too small; keep it out of later components
     }
   }
   return out;
