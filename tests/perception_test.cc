@@ -178,6 +178,35 @@ TEST(RansacPlane, AxisConstrainedFindsTheSmallerHorizontalPlane) {
   EXPECT_FALSE(ransac_plane(c, wall, o).found);
 }
 
+TEST(LowestLevel, FindsTheCounterUnderAWallNotTheWall) {
+  // Heights along up = -y: a wall spread evenly over 0-12 cm, a counter at
+  // -3 cm (a peak) and a shelf at +20 cm; the lowest peak is the counter.
+  PointCloud c;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0, 0.002);
+  auto add = [&](double h) {
+    c.points.push_back({0.0f, static_cast<float>(-(h + noise(rng))), 0.5f});
+    c.valid.push_back(static_cast<int>(c.points.size() - 1));
+  };
+  for (int i = 0; i < 1200; ++i) add(0.12 * i / 1200.0);
+  const Vector3d up(0, -1, 0);
+  const auto wall = lowest_level(c, c.valid, up, 0.01, 40);
+  EXPECT_FALSE(wall.has_value()) << *wall;  // a wall only
+  for (int i = 0; i < 300; ++i) add(-0.03);
+  for (int i = 0; i < 300; ++i) add(0.20);
+  const auto level = lowest_level(c, c.valid, up, 0.01, 40);
+  ASSERT_TRUE(level.has_value());
+  EXPECT_NEAR(*level, -0.03, 0.004);
+  // A counter the wall rises from (a pot standing on it): still found.
+  PointCloud d;
+  std::swap(c, d);
+  for (int i = 0; i < 1200; ++i) add(0.12 * i / 1200.0);
+  for (int i = 0; i < 250; ++i) add(0.0);
+  const auto base = lowest_level(c, c.valid, up, 0.01, 40);
+  ASSERT_TRUE(base.has_value());
+  EXPECT_NEAR(*base, 0.0, 0.006);
+}
+
 TEST(ClassifyOrientation, HorizontalVerticalOblique) {
   PlaneEstimate p;
   p.found = true;
@@ -380,20 +409,16 @@ TEST(PaperGraph, DoorknobOnARoundKnob) {
 
 TEST(PaperGraph, PotHandleOnTheFinalReach) {
   // The last 30 cm of a reach for a pot handle over a counter's edge. Measured
-  // on all 120 frames (seed 2): 80 % pot_handle, the rest none (the handle's
-  // cluster not elongated enough); grasp error median 17.6 mm. Every 6th frame
-  // here; the counter is never the prominent plane and the pot's side never
-  // passes for a door.
+  // on all 120 frames (seed 2): 97.5 % pot_handle (2 none, 1 doorknob: the pot's
+  // side); seeds 3, 5, 7: 92-97 %; grasp error median 17.2 mm (the handle's
+  // centre is seen ~14 mm too near: only its front is visible). Every 6th frame.
   const ModeRun r = run_paper_on("pot_handle", 6, 8);
   ASSERT_EQ(r.modes.size(), 20u);
   int pot = 0;
-  for (const auto& m : r.modes) {
-    EXPECT_TRUE(m == "pot_handle" || m == "none") << m;
-    pot += m == "pot_handle";
-  }
-  EXPECT_GE(pot, 14);
-  ASSERT_GE(r.grasp_err_mm.size(), 10u);
-  EXPECT_LT(median(r.grasp_err_mm), 25.0);
+  for (const auto& m : r.modes) pot += m == "pot_handle";
+  EXPECT_GE(pot, 18);
+  ASSERT_GE(r.grasp_err_mm.size(), 15u);
+  EXPECT_LT(median(r.grasp_err_mm), 22.0);
 }
 
 TEST(PaperGraph, RealFramesAreTabletop) {

@@ -47,6 +47,16 @@ PlaneEstimate ransac_plane(const PointCloud& cloud, const RansacOptions& options
 PlaneEstimate ransac_plane(const PointCloud& cloud, const std::vector<int>& points,
                            const RansacOptions& options);
 
+/// The lowest horizontal surface among `points`: their heights h = up . p in
+/// bins of `bin` metres; a level is a local-maximum bin that, with its two
+/// neighbours, holds at least min_points, and holds `contrast` times as many
+/// as each bin two away (a wall spreads evenly over heights, a surface peaks,
+/// also where a wall rises from it). Returns the mean height of the level's
+/// points (its bin and neighbours); nullopt when there is none.
+std::optional<double> lowest_level(const PointCloud& cloud, const std::vector<int>& points,
+                                   const Eigen::Vector3d& up, double bin, std::size_t min_points,
+                                   double contrast = 2.0);
+
 /// Fills orientation and angle_to_gravity_deg: horizontal when the normal is
 /// within tolerance of "up", vertical when within tolerance of 90 degrees.
 void classify_orientation(PlaneEstimate& plane, const Gravity& gravity, double tolerance_deg);

@@ -12,43 +12,36 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
                                            const Gravity& g, const HandleOptions& o) {
   if (c.valid.empty()) return std::nullopt;
   // "Above a plane": only a horizontal plane can support. When the most
-  // prominent plane is not horizontal (say the pot's own side), the support is
-  // the best horizontal plane among the other points (the counter), if any.
-  const PlaneEstimate* base = plane.found && plane.orientation == "horizontal" ? &plane : nullptr;
-  PlaneEstimate counter;
-  if (base == nullptr && g.known) {
+  // prominent plane is horizontal it is the support; otherwise (say it is the
+  // pot's own side) the support is the lowest horizontal level among the other
+  // points (the counter), found from their heights. The side of a pot gives
+  // points at every height; a horizontal surface gives a peak.
+  std::optional<std::pair<Vector3d, double>> support;  // n . p + d = height above it
+  if (plane.found && plane.orientation == "horizontal") {
+    support.emplace(Vector3d(plane.normal[0], plane.normal[1], plane.normal[2]), plane.d);
+  } else if (g.known) {
+    const Vector3d up = -Vector3d(g.down[0], g.down[1], g.down[2]).normalized();
     std::vector<int> rest;
     rest.reserve(c.valid.size());
     for (int i : c.valid)
       if (!plane.found || !plane.inlier_mask[i]) rest.push_back(i);
-    RansacOptions ro;
-    ro.axis = -Vector3d(g.down[0], g.down[1], g.down[2]).normalized();
-    ro.axis_tolerance_deg = o.support_tolerance_deg;
-    ro.min_inliers = o.min_points;
-    ro.seed = o.seed;
-    counter = ransac_plane(c, rest, ro);
-    if (counter.found) base = &counter;
+    if (const auto level = lowest_level(c, rest, up, o.level_bin, o.min_points))
+      support.emplace(up, -*level);
   }
-  const Vector3d n = base ? Vector3d(base->normal[0], base->normal[1], base->normal[2]) : Vector3d::Zero();
-  // Heights are taken upwards: the normal of a support points to the camera,
-  // which is above it.
-  std::vector<std::uint8_t> mask(c.points.size(), 0);
-  // `above`: everything above the support; the handle is searched for in it
-  // without the most prominent plane's inliers, and grown back over them (a
-  // curved pot side's band holds the root of the handle).
+  // Everything at least min_height above the support (the most prominent
+  // plane's inliers included: a pot's curved side holds the handle's root).
   std::vector<std::uint8_t> above(c.points.size(), 0);
   for (int i : c.valid) {
-    if (base != nullptr) {
-      if (base->inlier_mask[i]) continue;
-      const auto& p = c.points[i];
-      const double h = n.x() * p[0] + n.y() * p[1] + n.z() * p[2] + base->d;
-      if (h < o.min_height) continue;  // on, near or below the support
+    if (support) {
+      const Vector3d p = Vector3d(c.points[i][0], c.points[i][1], c.points[i][2]);
+      if (support->first.dot(p) + support->second < o.min_height) continue;  // on, near or below it
     }
     above[i] = 1;
-    mask[i] = !(plane.found && plane.inlier_mask[i]);
   }
-  // Thin parts: what an opening (erode, then dilate) by half the handle's
-  // width in pixels removes. A pot's body survives it; its handle does not.
+  std::vector<std::uint8_t> mask = above;
+  // Thin parts: what an opening (erode, then dilate) removes that is thinner
+  // than `thin` (in pixels at the median depth). A pot's body survives it; its
+  // handle (1.4 cm thick seen from the side, 2.8 cm wide from above) does not.
   // Single-pixel holes (saturated pixels) are closed first.
   std::vector<float> depths;
   for (int i : c.valid)
@@ -56,7 +49,7 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
   if (depths.empty()) return std::nullopt;
   std::nth_element(depths.begin(), depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 2), depths.end());
   const double z = depths[depths.size() / 2];
-  const int r = std::max(1, static_cast<int>(std::ceil(0.5 * o.max_width * c.camera.fx / z)));
+  const int r = std::max(1, static_cast<int>(std::ceil(0.5 * o.thin * c.camera.fx / z)));
   const int w = c.width, h = c.height;
   const std::vector<std::uint8_t> closed = erode(dilate(mask, w, h, 1), w, h, 1);
   const std::vector<std::uint8_t> body = dilate(erode(closed, w, h, r), w, h, r);
@@ -79,7 +72,7 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
   const Vector3d centre(f.centroid[0], f.centroid[1], f.centroid[2]);
   const Vector3d major(f.axes[0][0], f.axes[0][1], f.axes[0][2]);
   const double tube = 0.5 * std::max(f.extent[1], f.extent[2]) + o.max_gap / 2;
-  const double reach = 0.5 * f.extent[0] + 0.5 * o.max_width;
+  const double reach = 0.5 * f.extent[0] + o.thin;
   std::vector<int> grown;
   for (int i : c.valid) {
     if (!above[i]) continue;
@@ -108,6 +101,8 @@ bool ProminenceParams::prominent(const PlaneEstimate& p) const {
 void HandleParams::visit(ParamVisitor& v) {
   v.field("min_height", min_height, "handle at least this far above the plane (m)", Limits::at_least(0));
   v.field("max_width", max_width, "handle's middle extent at most (m)", Limits::at_least(0));
+  v.field("thin", thin, "parts thinner than this in the image (m) are handle candidates",
+          Limits::at_least(0.001));
   v.field("min_elongation", min_elongation, "major / middle extent at least", Limits::at_least(1));
   v.field("min_fraction", min_fraction, "handle's share of valid points at least", Limits::range(0, 1));
 }
@@ -115,6 +110,7 @@ HandleOptions HandleParams::options() const {
   HandleOptions o;
   o.min_height = min_height;
   o.max_width = max_width;
+  o.thin = thin;
   o.min_elongation = min_elongation;
   o.min_fraction = min_fraction;
   return o;

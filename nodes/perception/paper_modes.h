@@ -26,9 +26,9 @@ struct HandleOptions {
   std::size_t min_points = 40;
   double min_elongation = 2.5;    ///< major / middle extent
   double max_width = 0.06;        ///< middle extent (m): "a small minor axis"
+  double thin = 0.035;            ///< parts thinner than this (m) in the image are candidates
   double min_fraction = 0.02;     ///< of the valid points: "prominent"
-  double support_tolerance_deg = 10.0;  ///< a support plane's normal within this of "up"
-  std::uint64_t seed = 1;         ///< of the support-plane RANSAC
+  double level_bin = 0.01;        ///< height bins (m) when looking for the support's level
 };
 
 struct HandleCandidate {
@@ -51,7 +51,7 @@ struct ProminenceParams {
 
 /// Parameters of the handle test, shared by the pot_handle rule and analyser.
 struct HandleParams {
-  double min_height = 0.05, max_width = 0.06, min_elongation = 2.5, min_fraction = 0.02;
+  double min_height = 0.05, max_width = 0.06, thin = 0.035, min_elongation = 2.5, min_fraction = 0.02;
   void visit(ParamVisitor& v);
   HandleOptions options() const;
 };
