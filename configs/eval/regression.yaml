@@ -13,4 +13,4 @@ sequences:
   - {name: crowded, scene: ../scenes/crowded_table.yaml, every: 6, expect: {accuracy: 1.0}}
   - {name: lever, scene: ../scenes/door_lever.yaml, every: 6, expect: {accuracy: 1.0, grasp_median_mm: 15}}
   - {name: knob, scene: ../scenes/door_knob.yaml, every: 6, expect: {accuracy: 1.0, grasp_median_mm: 25}}
-  - {name: pot, scene: ../scenes/pot_handle.yaml, every: 6, expect: {accuracy: 0.9, grasp_median_mm: 22}}
+  - {name: pot, scene: ../scenes/pot_handle.yaml, every: 6, expect: {accuracy: 0.9, grasp_median_mm: 20}}

@@ -529,7 +529,40 @@ DetectedObject object_on_plane(const PointCloud& c, const std::vector<int>& pixe
   return o;
 }
 
-DetectedObject object_by_pca(const PointCloud& c, const std::vector<int>& pixels, const Vector3d& up) {
+namespace {
+
+// Fills a box's axes, extent, centre and grasp points: the minor axis taken
+// perpendicular to "up" (of the two axes most horizontal, the shorter one).
+void set_box(DetectedObject& o, const Vector3d& centre, const Eigen::Matrix3d& axes, const Vector3d& extent,
+             const Vector3d& up) {
+  o.centroid = arr(centre);
+  for (int k = 0; k < 3; ++k) {
+    o.axes[k] = arr(axes.col(k));
+    o.extent[k] = extent[k];
+  }
+  std::array<int, 3> order = {0, 1, 2};
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return std::abs(axes.col(a).dot(up)) < std::abs(axes.col(b).dot(up));
+  });
+  const int minor = extent[order[0]] <= extent[order[1]] ? order[0] : order[1];
+  Vector3d dir = axes.col(minor) - up * axes.col(minor).dot(up);
+  if (dir.norm() < 1e-6) dir = axes.col(minor);
+  dir.normalize();
+  const double half = extent[minor] / 2;
+  o.grasp = {arr(centre - dir * half), arr(centre + dir * half)};
+}
+
+}  // namespace
+
+void stretch_major(DetectedObject& o, double lo, double hi, const Vector3d& up) {
+  Eigen::Matrix3d axes;
+  for (int k = 0; k < 3; ++k) axes.col(k) = Vector3d(o.axes[k][0], o.axes[k][1], o.axes[k][2]);
+  const Vector3d centre = Vector3d(o.centroid[0], o.centroid[1], o.centroid[2]) + axes.col(0) * ((lo + hi) / 2);
+  set_box(o, centre, axes, Vector3d(hi - lo, o.extent[1], o.extent[2]), up);
+}
+
+DetectedObject object_by_pca(const PointCloud& c, const std::vector<int>& pixels, const Vector3d& up,
+                             bool hidden_depth) {
   Vector3d mean = Vector3d::Zero();
   for (int i : pixels) mean += at(c, i);
   mean /= static_cast<double>(pixels.size());
@@ -539,35 +572,31 @@ DetectedObject object_by_pca(const PointCloud& c, const std::vector<int>& pixels
   DetectedObject o;
   o.points = pixels.size();
   o.pixels = pixels;
-  Vector3d lo = Vector3d::Constant(1e30), hi = Vector3d::Constant(-1e30);
   Eigen::Matrix3d axes;
   for (int k = 0; k < 3; ++k) axes.col(k) = es.eigenvectors().col(2 - k);  // major first
+  if (hidden_depth) {
+    // Only the front of a bar is seen: its cross-section is taken across the
+    // view (s) and along it (v), both perpendicular to the major axis.
+    const Vector3d major = axes.col(0);
+    Vector3d v = mean.normalized() - major * mean.normalized().dot(major);
+    if (v.norm() > 1e-6) {
+      v.normalize();
+      axes.col(1) = major.cross(v).normalized();
+      axes.col(2) = v;
+    }
+  }
+  Vector3d lo = Vector3d::Constant(1e30), hi = Vector3d::Constant(-1e30);
   for (int i : pixels) {
     const Vector3d q = axes.transpose() * (at(c, i) - mean);
     lo = lo.cwiseMin(q);
     hi = hi.cwiseMax(q);
   }
-  const Vector3d centre = mean + axes * ((lo + hi) / 2);
-  o.centroid = arr(centre);
-  for (int k = 0; k < 3; ++k) {
-    o.axes[k] = arr(axes.col(k));
-    o.extent[k] = hi[k] - lo[k];
+  if (hidden_depth && hi[2] - lo[2] < hi[1] - lo[1]) {
+    // The unseen back: as deep as the bar is thick across the view.
+    hi[2] = lo[2] + (hi[1] - lo[1]);
   }
-  // The minor axis taken perpendicular to "up": of the two axes most
-  // horizontal, the shorter one.
-  int best[2] = {0, 1};
-  std::array<int, 3> order = {0, 1, 2};
-  std::sort(order.begin(), order.end(), [&](int a, int b) {
-    return std::abs(axes.col(a).dot(up)) < std::abs(axes.col(b).dot(up));
-  });
-  best[0] = order[0];
-  best[1] = order[1];
-  const int minor = o.extent[best[0]] <= o.extent[best[1]] ? best[0] : best[1];
-  Vector3d dir = axes.col(minor) - up * axes.col(minor).dot(up);
-  if (dir.norm() < 1e-6) dir = axes.col(minor);
-  dir.normalize();
-  const double half = o.extent[minor] / 2;
-  o.grasp = {arr(centre - dir * half), arr(centre + dir * half)};
+  const Vector3d extent = hi - lo;
+  set_box(o, mean + axes * ((lo + hi) / 2), axes, extent, up);
   return o;
 }
 

@@ -91,9 +91,17 @@ DetectedObject object_on_plane(const PointCloud& cloud, const std::vector<int>& 
                                double isotropy = 0.75, bool outer = false);
 
 /// Box of a free object by 3D PCA; grasp points along its minor axis taken
-/// perpendicular to `up` (parallel to a horizontal support).
+/// perpendicular to `up` (parallel to a horizontal support). `hidden_depth`:
+/// the object is a bar seen from one side (a handle): its box axes are the
+/// major axis, across the view and along the view, and the unseen depth along
+/// the view is taken equal to the thickness seen across it (a square
+/// cross-section), so that the centre is not pulled onto the visible face.
 DetectedObject object_by_pca(const PointCloud& cloud, const std::vector<int>& pixels,
-                             const Eigen::Vector3d& up);
+                             const Eigen::Vector3d& up, bool hidden_depth = false);
+
+/// Moves the box's ends along its major axis to lo..hi (offsets from its
+/// centre, metres), keeping its cross-section; centre and grasp points follow.
+void stretch_major(DetectedObject& object, double lo, double hi, const Eigen::Vector3d& up);
 
 struct PlaneObjectsOptions {
   double min_height = 0.012;   ///< above the plane (m): lower points are plane noise

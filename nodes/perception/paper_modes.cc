@@ -65,22 +65,30 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
     if (!best || fraction > best->fraction) best = HandleCandidate{std::move(obj), fraction};
   }
   if (!best) return best;
-  // The opening also ate the handle's root (the body grew back over it): take
-  // back the points of the above-support mask inside the handle's tube, up to
-  // the opening's reach beyond its ends, and fit again.
+  // The cross-section from the thin part alone (a square one: only the front
+  // is seen). The opening also ate the handle's root (the body grew back over
+  // it): its length runs over the above-support points inside the handle's
+  // tube, up to the opening's reach beyond its ends.
+  best->object = object_by_pca(c, best->object.pixels, up, true);
   const DetectedObject& f = best->object;
   const Vector3d centre(f.centroid[0], f.centroid[1], f.centroid[2]);
   const Vector3d major(f.axes[0][0], f.axes[0][1], f.axes[0][2]);
   const double tube = 0.5 * std::max(f.extent[1], f.extent[2]) + o.max_gap / 2;
   const double reach = 0.5 * f.extent[0] + o.thin;
+  double lo = -0.5 * f.extent[0], hi = 0.5 * f.extent[0];
   std::vector<int> grown;
   for (int i : c.valid) {
     if (!above[i]) continue;
     const Vector3d q = Vector3d(c.points[i][0], c.points[i][1], c.points[i][2]) - centre;
     const double along = q.dot(major);
-    if (std::abs(along) <= reach && (q - along * major).norm() <= tube) grown.push_back(i);
+    if (std::abs(along) > reach || (q - along * major).norm() > tube) continue;
+    grown.push_back(i);
+    lo = std::min(lo, along);
+    hi = std::max(hi, along);
   }
-  if (grown.size() > f.points) best->object = object_by_pca(c, grown, up);
+  stretch_major(best->object, lo, hi, up);
+  if (grown.size() > best->object.pixels.size()) best->object.pixels = std::move(grown);
+  best->object.points = best->object.pixels.size();
   return best;
 }
 
