@@ -293,6 +293,23 @@ TEST(ObjectsOnPlane, BoxOnATableGraspPointsWithinAPixel) {
   EXPECT_LT(dist(est.centroid, gt.centroid), 0.006);
   EXPECT_NEAR(est.extent[0], 0.16, 0.012);  // the box's 16 cm side
   EXPECT_EQ(objs.target, 0);
+  // Graspable-candidate filters: each drops the box only past its limit.
+  PlaneObjectsOptions o;
+  o.max_extent = 0.18;
+  EXPECT_EQ(objects_on_plane(c, plane, o).objects.size(), 1u);
+  o.max_extent = 0.14;
+  EXPECT_EQ(objects_on_plane(c, plane, o).objects.size(), 0u);
+  o = {};
+  const double range = Vector3d(est.centroid[0], est.centroid[1], est.centroid[2]).norm();
+  o.max_distance = range + 0.01;
+  EXPECT_EQ(objects_on_plane(c, plane, o).objects.size(), 1u);
+  o.max_distance = range - 0.01;
+  EXPECT_EQ(objects_on_plane(c, plane, o).objects.size(), 0u);
+  o = {};
+  o.border_margin = 5;  // the box is in the middle of the view
+  EXPECT_EQ(objects_on_plane(c, plane, o).objects.size(), 1u);
+  o.border_margin = 60;  // every pixel is within 60 px of a 160x120 border
+  EXPECT_EQ(objects_on_plane(c, plane, o).objects.size(), 0u);
 }
 
 TEST(ObjectsOnPlane, NoPlaneNoObjects) {
@@ -421,13 +438,23 @@ TEST(PaperGraph, PotHandleOnTheFinalReach) {
   EXPECT_LT(median(r.grasp_err_mm), 22.0);
 }
 
-TEST(PaperGraph, RealFramesAreTabletop) {
-  const std::vector<std::pair<std::string, std::string>> frames = {
-      {"milk_cartoon_all_small_clorox.pcd", "[-0.0019, 0.8213, 0.5705]"},
-      {"frame_20121214T142255.814212.pcd", "[-0.0693, 0.6900, 0.7205]"},
-      {"frame_20121214T142256.068683.pcd", "[-0.0713, 0.6954, 0.7150]"},
-      {"frame_20121214T142256.332395.pcd", "[-0.0748, 0.6884, 0.7215]"}};
-  for (const auto& [file, gravity] : frames) {
+TEST(PaperGraph, RealFramesAreTabletopWithTheirObjects) {
+  // README of the data: four objects in the milk scene, one cut by the image
+  // border, and two in the laptop frames. The cut one (a bottle 0.4 m away, under
+  // the Kinect's minimum range) has no depth: 86 % of its image region is NaN, so
+  // three can be seen. Chair casters, a cart and a big carton in the background
+  // are dropped as not graspable (graphs/modes/tabletop_far.yaml: <= 40 cm,
+  // within 1.3 m, not cut by the depth's border).
+  struct Frame {
+    std::string file, gravity;
+    std::size_t objects;
+  };
+  const std::vector<Frame> frames = {
+      {"milk_cartoon_all_small_clorox.pcd", "[-0.0019, 0.8213, 0.5705]", 3},
+      {"frame_20121214T142255.814212.pcd", "[-0.0693, 0.6900, 0.7205]", 2},
+      {"frame_20121214T142256.068683.pcd", "[-0.0713, 0.6954, 0.7150]", 2},
+      {"frame_20121214T142256.332395.pcd", "[-0.0748, 0.6884, 0.7215]", 2}};
+  for (const auto& [file, gravity, expected] : frames) {
     LoadOptions load;
     load.source_type = "pcd_source";
     load.source_params_yaml = "{path: '" GRASPFLOW_TEST_DATA_DIR "/real/" + file + "'}";
@@ -446,7 +473,7 @@ TEST(PaperGraph, RealFramesAreTabletop) {
     ASSERT_EQ(records.size(), 1u) << file;
     EXPECT_EQ(records[0].mode, "tabletop") << file;
     EXPECT_EQ(records[0].outcome, Outcome::kProcessed) << file;
-    EXPECT_GE(objects, 2u) << file;  // README: 4 (milk) and 2 (laptop); see the issue note
+    EXPECT_EQ(objects, expected) << file;
   }
 }
 

@@ -645,8 +645,31 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
     if (!inside_convex(hull, {e1.dot(p), e2.dot(p)})) continue;
     mask[i] = 1;
   }
-  for (const auto& comp : grid_components(c, mask, o.max_gap, o.min_points))
-    out.objects.push_back(object_on_plane(c, comp, n, plane.d, o.top_quantile, o.isotropy, o.outer));
+  // The border is that of the depth data's field of view: the bounding box of
+  // the valid pixels (registered Kinect-class frames have empty margins).
+  int u0 = c.width, u1 = -1, v0 = c.height, v1 = -1;
+  if (o.border_margin > 0) {
+    for (int i : c.valid) {
+      const int u = i % c.width, v = i / c.width;
+      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+    }
+  }
+  auto cut = [&](const std::vector<int>& comp) {
+    const int m = o.border_margin;
+    for (int i : comp) {
+      const int u = i % c.width, v = i / c.width;
+      if (u < u0 + m || v < v0 + m || u > u1 - m || v > v1 - m) return true;
+    }
+    return false;
+  };
+  for (const auto& comp : grid_components(c, mask, o.max_gap, o.min_points)) {
+    if (o.border_margin > 0 && cut(comp)) continue;
+    DetectedObject obj = object_on_plane(c, comp, n, plane.d, o.top_quantile, o.isotropy, o.outer);
+    if (o.max_extent > 0 && obj.extent[0] > o.max_extent) continue;
+    if (o.max_distance > 0 && Vector3d(obj.centroid[0], obj.centroid[1], obj.centroid[2]).norm() > o.max_distance)
+      continue;
+    out.objects.push_back(std::move(obj));
+  }
   out.target = target_nearest_axis(out.objects);
   return out;
 }

@@ -112,6 +112,10 @@ struct PlaneObjectsOptions {
   int hull_stride = 7;         ///< hull from every n-th inlier
   double isotropy = 0.75;      ///< footprint minor/major above this: a round object
   bool outer = false;          ///< grasp the outer part (protruding objects)
+  // Graspable candidates only (0 = no limit):
+  double max_extent = 0.0;     ///< footprint longer than this (m): not hand-sized
+  double max_distance = 0.0;   ///< centre farther from the camera (m): out of reach
+  int border_margin = 0;       ///< a pixel this close to the border of the valid depth (px): cut
 };
 
 /// The paper's tabletop analysis: the plane's inlier hull extruded along the

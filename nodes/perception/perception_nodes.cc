@@ -123,6 +123,13 @@ void PlaneObjectsNode::Params::visit(ParamVisitor& v) {
   v.field("isotropy", isotropy, "footprint minor/major above this: round, grasped across the view",
           Limits::range(0.0, 1.0));
   v.field("outer", outer, "grasp the outer end of protruding objects (knobs), not their middle");
+  v.field("max_extent", max_extent, "drop objects whose footprint is longer than this: not hand-sized (m; 0 = keep)",
+          Limits::at_least(0));
+  v.field("max_distance", max_distance, "drop objects farther from the camera than this: out of reach (m; 0 = keep)",
+          Limits::at_least(0));
+  v.field("border_margin", border_margin,
+          "drop objects with a pixel this close to the image border: cut, box unreliable (px; 0 = keep)",
+          Limits::at_least(0));
 }
 NodeSpec PlaneObjectsNode::spec() {
   return NodeSpec("plane_objects",
@@ -142,6 +149,9 @@ void PlaneObjectsNode::process(Context& ctx) {
   o.top_quantile = p_.top_quantile;
   o.isotropy = p_.isotropy;
   o.outer = p_.outer;
+  o.max_extent = p_.max_extent;
+  o.max_distance = p_.max_distance;
+  o.border_margin = p_.border_margin;
   Objects out = objects_on_plane(ctx.get(kCloud), ctx.get(kPlane), o);
   out.mode = p_.mode;
   ctx.put(kObjects, std::move(out));

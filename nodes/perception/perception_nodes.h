@@ -97,6 +97,9 @@ class PlaneObjectsNode final : public Node {
     std::int64_t min_points = 25;
     double top_quantile = 0.95;
     double isotropy = 0.75;
+    double max_extent = 0.0;    // 0: no limit
+    double max_distance = 0.0;  // 0: no limit
+    int border_margin = 0;      // 0: keep objects cut by the image border
     bool outer = false;
     void visit(ParamVisitor& v);
   };
