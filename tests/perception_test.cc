@@ -312,6 +312,42 @@ TEST(ObjectsOnPlane, BoxOnATableGraspPointsWithinAPixel) {
   EXPECT_EQ(objects_on_plane(c, plane, o).objects.size(), 0u);
 }
 
+// An eraser (15 x 5 x 2.5 cm) on a book (24 x 17 cm) of the given thickness on
+// a table, seen from 40 cm, no noise: the objects found and the eraser's truth.
+std::pair<Objects, GroundTruth> eraser_on_book(double book) {
+  using namespace graspflow::sources;
+  Scene s;
+  s.primitives.push_back({Shape::kPlane, Eigen::Matrix3d::Identity(), Vector3d::Zero(),
+                          Vector3d::Zero(), -1, false, "table"});
+  const Eigen::Matrix3d yaw8 = Eigen::AngleAxisd(0.14, Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d yaw30 = Eigen::AngleAxisd(0.52, Vector3d::UnitZ()).toRotationMatrix();
+  s.primitives.push_back({Shape::kBox, yaw8, {0, 0, book / 2}, {0.12, 0.085, book / 2}, -1, false, "book"});
+  const Vector3d c(0, 0, book + 0.0125), half(0.075, 0.025, 0.0125);
+  s.primitives.push_back({Shape::kBox, yaw30, c, half, 0, false, "eraser"});
+  s.objects.push_back({"eraser", c, yaw30, half, Vector3d::UnitZ(), -1});
+  s.trajectory.from = s.trajectory.to = {0.0, -0.2, 0.35};
+  s.trajectory.tremor_mm = 0;
+  CameraModel cam;
+  cam.noise.enabled = false;
+  const SimFrame f = Simulator(s, cam, 1).frame(0);
+  const PointCloud cloud = cloud_from_depth(f.depth, {});
+  return {objects_on_plane(cloud, ransac_plane(cloud, {}), {}), f.truth};
+}
+
+TEST(ObjectsOnPlane, ABookFrom19mmIsAPlaneOfItsOwn) {
+  // 2.5 cm: the book is a support and the eraser on it the one object, its
+  // grasp points within 6 mm. 1.5 cm: above the table's noise band (1.2 cm)
+  // but below the paper's 1.9 cm, book and eraser are one object.
+  const auto [thick, truth] = eraser_on_book(0.025);
+  ASSERT_EQ(thick.objects.size(), 1u);
+  ASSERT_EQ(truth.objects.size(), 1u);
+  EXPECT_LT(grasp_error(thick.objects[0].grasp, truth.objects[0].grasp), 0.006);
+  EXPECT_NEAR(thick.objects[0].extent[0], 0.15, 0.012);
+  const auto [thin, unused] = eraser_on_book(0.015);
+  ASSERT_EQ(thin.objects.size(), 1u);
+  EXPECT_GT(thin.objects[0].extent[0], 0.2);  // the book's footprint
+}
+
 TEST(ObjectsOnPlane, NoPlaneNoObjects) {
   PointCloud c;
   EXPECT_TRUE(objects_on_plane(c, PlaneEstimate{}, {}).objects.empty());

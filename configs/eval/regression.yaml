@@ -10,7 +10,7 @@ seed: 9
 sequences:
   - {name: eraser, scene: ../scenes/eraser_topdown.yaml, every: 6,
      expect: {accuracy: 1.0, recall: 0.95, grasp_median_mm: 8}}
-  - {name: crowded, scene: ../scenes/crowded_table.yaml, every: 6, expect: {accuracy: 1.0}}
+  - {name: crowded, scene: ../scenes/crowded_table.yaml, every: 6, expect: {accuracy: 1.0, recall: 0.9}}
   - {name: lever, scene: ../scenes/door_lever.yaml, every: 6, expect: {accuracy: 1.0, grasp_median_mm: 15}}
   - {name: knob, scene: ../scenes/door_knob.yaml, every: 6, expect: {accuracy: 1.0, grasp_median_mm: 25}}
   - {name: pot, scene: ../scenes/pot_handle.yaml, every: 6, expect: {accuracy: 0.9, grasp_median_mm: 20}}

@@ -662,9 +662,50 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
     }
     return false;
   };
-  for (const auto& comp : grid_components(c, mask, o.max_gap, o.min_points)) {
+  // Stacked planes (the paper: a book on a table is a plane of its own from
+  // 1.9 cm up): a cluster whose top is a wide horizontal plane at least
+  // stack_min_height above is a support; what stands on it are the objects.
+  struct Found {
+    std::vector<int> pixels;
+    Vector3d n;
+    double d;
+  };
+  std::vector<Found> found;
+  for (auto& comp : grid_components(c, mask, o.max_gap, o.min_points)) {
+    if (o.stack_min_height > 0 && comp.size() >= 2 * o.min_points) {
+      RansacOptions ro;
+      ro.axis = n;
+      ro.threshold = o.stack_threshold;
+      ro.min_inliers = o.min_points;
+      ro.seed = comp.size();
+      const PlaneEstimate top = ransac_plane(c, comp, ro);
+      const Vector3d tn(top.normal[0], top.normal[1], top.normal[2]);
+      // Its height above the main plane, at the support's centre of mass.
+      if (top.found && top.span[1] >= o.stack_min_span) {
+        Vector3d mean = Vector3d::Zero();
+        std::size_t k = 0;
+        for (int i : comp)
+          if (top.inlier_mask[i]) mean += at(c, i), ++k;
+        mean /= static_cast<double>(std::max<std::size_t>(k, 1));
+        if (n.dot(mean) + plane.d >= o.stack_min_height) {
+          std::vector<std::uint8_t> on(c.points.size(), 0);
+          for (int i : comp) {
+            const double h = tn.dot(at(c, i)) + top.d;
+            on[i] = !top.inlier_mask[i] && h >= o.min_height && h <= o.max_height;
+          }
+          auto parts = grid_components(c, on, o.max_gap, o.min_points);
+          if (!parts.empty()) {
+            for (auto& part : parts) found.push_back({std::move(part), tn, top.d});
+            continue;
+          }
+        }
+      }
+    }
+    found.push_back({std::move(comp), n, plane.d});
+  }
+  for (const auto& [comp, fn, fd] : found) {
     if (o.border_margin > 0 && cut(comp)) continue;
-    DetectedObject obj = object_on_plane(c, comp, n, plane.d, o.top_quantile, o.isotropy, o.outer);
+    DetectedObject obj = object_on_plane(c, comp, fn, fd, o.top_quantile, o.isotropy, o.outer);
     if (o.max_extent > 0 && obj.extent[0] > o.max_extent) continue;
     if (o.max_distance > 0 && Vector3d(obj.centroid[0], obj.centroid[1], obj.centroid[2]).norm() > o.max_distance)
       continue;

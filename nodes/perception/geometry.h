@@ -112,6 +112,13 @@ struct PlaneObjectsOptions {
   int hull_stride = 7;         ///< hull from every n-th inlier
   double isotropy = 0.75;      ///< footprint minor/major above this: a round object
   bool outer = false;          ///< grasp the outer part (protruding objects)
+  // Stacked planes: a cluster topped by a horizontal plane (within 10 degrees
+  // of the main one) at least stack_min_height above it, its largest patch
+  // spanning stack_min_span, with clusters standing on it, is a support (a
+  // book, a tray) and those clusters are the objects. 0 = off.
+  double stack_min_height = 0.019;  ///< the paper separates stacked planes from 1.9 cm
+  double stack_min_span = 0.08;
+  double stack_threshold = 0.006;   ///< inlier distance of the support's plane (m)
   // Graspable candidates only (0 = no limit):
   double max_extent = 0.0;     ///< footprint longer than this (m): not hand-sized
   double max_distance = 0.0;   ///< centre farther from the camera (m): out of reach

@@ -123,6 +123,12 @@ void PlaneObjectsNode::Params::visit(ParamVisitor& v) {
   v.field("isotropy", isotropy, "footprint minor/major above this: round, grasped across the view",
           Limits::range(0.0, 1.0));
   v.field("outer", outer, "grasp the outer end of protruding objects (knobs), not their middle");
+  v.field("stack_min_height", stack_min_height,
+          "a cluster topped by a horizontal plane this far above is a support (book, tray) for "
+          "what stands on it (m; 0 = off; the paper: 1.9 cm)",
+          Limits::at_least(0));
+  v.field("stack_min_span", stack_min_span, "... when that plane's largest patch spans this (m)",
+          Limits::at_least(0));
   v.field("max_extent", max_extent, "drop objects whose footprint is longer than this: not hand-sized (m; 0 = keep)",
           Limits::at_least(0));
   v.field("max_distance", max_distance, "drop objects farther from the camera than this: out of reach (m; 0 = keep)",
@@ -149,6 +155,8 @@ void PlaneObjectsNode::process(Context& ctx) {
   o.top_quantile = p_.top_quantile;
   o.isotropy = p_.isotropy;
   o.outer = p_.outer;
+  o.stack_min_height = p_.stack_min_height;
+  o.stack_min_span = p_.stack_min_span;
   o.max_extent = p_.max_extent;
   o.max_distance = p_.max_distance;
   o.border_margin = p_.border_margin;

@@ -97,6 +97,8 @@ class PlaneObjectsNode final : public Node {
     std::int64_t min_points = 25;
     double top_quantile = 0.95;
     double isotropy = 0.75;
+    double stack_min_height = 0.019;  // 0: no stacked planes
+    double stack_min_span = 0.08;
     double max_extent = 0.0;    // 0: no limit
     double max_distance = 0.0;  // 0: no limit
     int border_margin = 0;      // 0: keep objects cut by the image border
