@@ -122,11 +122,12 @@ std::optional<double> quadric_curvature(const std::vector<Vector3d>& pts, const 
 // of a pot) share the plane. Flat planes measure 0.1-2 /m (up to ~6 seen at a
 // grazing angle, where the ToF wiggling error ripples them); a pot of radius
 // 10 cm measures 7-20.
-double plane_curvature(const PointCloud& c, const std::vector<std::uint8_t>& mask, const Vector3d& n,
+double plane_curvature(const PointCloud& c, const std::vector<int>& points, const std::vector<std::uint8_t>& mask,
+                       const Vector3d& n,
                        double d, const Vector3d& e1, const Vector3d& e2) {
   constexpr int kCols = 5, kRows = 4;
   std::array<std::vector<int>, kCols * kRows> tiles;
-  for (int i : c.valid) {
+  for (int i : points) {
     if (!mask[i]) continue;
     const int u = i % c.width, v = i / c.width;
     tiles[static_cast<std::size_t>((v * kRows / c.height) * kCols + u * kCols / c.width)].push_back(i);
@@ -267,10 +268,10 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
   if (out.inliers >= 3) {
     Vector3d e1, e2;
     plane_basis(nn, e1, e2);
-    out.curvature = plane_curvature(c, out.inlier_mask, nn, dd, e1, e2);
+    out.curvature = plane_curvature(c, points, out.inlier_mask, nn, dd, e1, e2);
     // About a thousand grid points are plenty for a patch's extent.
     const int step = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(out.inliers) / 1024.0))));
-    const auto patches = grid_components(c, out.inlier_mask, o.patch_gap * step, 3, step);
+    const auto patches = grid_components(c, out.inlier_mask, o.patch_gap * step, 3, step, &points);
     const std::vector<int>* patch = nullptr;
     for (const auto& p : patches)
       if (patch == nullptr || p.size() > patch->size()) patch = &p;
@@ -353,7 +354,8 @@ void classify_orientation(PlaneEstimate& plane, const Gravity& g, double tol) {
 }
 
 std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::vector<std::uint8_t>& mask,
-                                              double max_gap, std::size_t min_points, int step) {
+                                              double max_gap, std::size_t min_points, int step,
+                                              const std::vector<int>* seeds) {
   step = std::max(1, step);
   // Labels on the (thinned) grid only: small enough to stay in cache.
   const int lw = (c.width + step - 1) / step;
@@ -362,7 +364,7 @@ std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::ve
   std::vector<std::vector<int>> out;
   std::vector<int> stack;
   const float gap2 = static_cast<float>(max_gap * max_gap);
-  for (int seed : c.valid) {
+  for (int seed : seeds != nullptr ? *seeds : c.valid) {
     if (!mask[seed] || slot(seed) >= 0) continue;
     if (step > 1 && ((seed % c.width) % step != 0 || (seed / c.width) % step != 0)) continue;
     std::vector<int> comp;
@@ -693,7 +695,7 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
             const double h = tn.dot(at(c, i)) + top.d;
             on[i] = !top.inlier_mask[i] && h >= o.min_height && h <= o.max_height;
           }
-          auto parts = grid_components(c, on, o.max_gap, o.min_points);
+          auto parts = grid_components(c, on, o.max_gap, o.min_points, 1, &comp);
           if (!parts.empty()) {
             for (auto& part : parts) found.push_back({std::move(part), tn, top.d});
             continue;

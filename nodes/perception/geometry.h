@@ -64,9 +64,12 @@ void classify_orientation(PlaneEstimate& plane, const Gravity& gravity, double t
 /// 8-connected components over the grid among pixels with mask != 0; two
 /// neighbours join when their 3D distance is below max_gap. With step > 1 only
 /// the pixels on every step-th row and column take part (neighbours step apart).
+/// `seeds`: where to look for components (default: every valid pixel); a
+/// short list makes a sparse mask cheap on a large grid.
 std::vector<std::vector<int>> grid_components(const PointCloud& cloud,
                                               const std::vector<std::uint8_t>& mask,
-                                              double max_gap, std::size_t min_points, int step = 1);
+                                              double max_gap, std::size_t min_points, int step = 1,
+                                              const std::vector<int>* seeds = nullptr);
 
 /// Morphology on a grid mask (square structuring element of radius r).
 std::vector<std::uint8_t> erode(const std::vector<std::uint8_t>& mask, int width, int height, int r);
