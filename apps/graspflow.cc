@@ -7,16 +7,22 @@
 //   graspflow dot GRAPH
 //   graspflow record SCENE.yaml --out DIR [--frames N] [--seed S] [--camera CAM.yaml]
 //   graspflow eval [GRAPH] (--input SEQ... | --suite SUITE.yaml) [--report DIR] [--check]
+//   graspflow bench GRAPH [--input PATH] [--frames N] [--threads 1,2] [--repeat R] [--json F]
 //
 // Exit codes: 0 ok, 2 bad usage or invalid graph, 1 runtime failure.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <sys/resource.h>
+
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+
+#include <nlohmann/json.hpp>
 
 #include "builtin.h"
 #include "graspflow/graph.h"
@@ -119,6 +125,80 @@ int cmd_run(const RunArgs& a) {
   return ok ? kOk : kRuntimeFailure;
 }
 
+struct BenchArgs {
+  RunArgs run;
+  std::vector<int> threads{1, 2};
+  int repeat = 5;
+  std::string json;
+};
+
+// Runs the graph `repeat` times per thread count and reports the median
+// frames/s (wall clock, frames / run time), the per-node profile of the median
+// run with one thread, and the process's peak memory.
+int cmd_bench(const BenchArgs& a) {
+  graspflow::LoadOptions options;
+  try {
+    for (const auto& p : a.run.plugins) graspflow::load_plugin(p);
+    options = load_options(a.run);
+    graspflow::Graph::load(a.run.graph, options);  // validate once, up front
+  } catch (const graspflow::GraphError& e) {
+    print_diagnostics(e.diagnostics());
+    return kUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kUsage;
+  }
+  nlohmann::ordered_json out;
+  out["graph"] = a.run.graph;
+  out["input"] = a.run.input;
+  out["repeat"] = a.repeat;
+  out["runs"] = nlohmann::ordered_json::array();
+  std::cout << "threads  frames  frames/s median  min      max      frame latency p50 / p99 (ms)\n";
+  std::string profile_table;
+  for (int t : a.threads) {
+    std::vector<graspflow::RunReport> reports;
+    for (int r = 0; r < a.repeat; ++r) {
+      try {
+        graspflow::Graph g = graspflow::Graph::load(a.run.graph, options);
+        graspflow::RunOptions run;
+        if (a.run.frames >= 0) run.max_frames = static_cast<std::uint64_t>(a.run.frames);
+        graspflow::ExecutionSettings exec = g.execution();
+        exec.threads = t;
+        run.execution = exec;
+        run.stop = &g_stop_requested;
+        reports.push_back(g.run(run));
+      } catch (const std::exception& e) {
+        spdlog::error("run failed: {}", e.what());
+        return kRuntimeFailure;
+      }
+      if (g_stop_requested.load()) return kRuntimeFailure;
+    }
+    std::sort(reports.begin(), reports.end(), [](const auto& x, const auto& y) { return x.fps < y.fps; });
+    const graspflow::RunReport& median = reports[reports.size() / 2];
+    std::printf("%7d  %6llu  %15.1f  %7.1f  %7.1f  %.3f / %.3f\n", t,
+                static_cast<unsigned long long>(median.frames), median.fps, reports.front().fps,
+                reports.back().fps, median.frame_latency.p50_ms, median.frame_latency.p99_ms);
+    nlohmann::ordered_json row;
+    row["threads"] = t;
+    row["frames"] = median.frames;
+    row["fps_median"] = median.fps;
+    row["fps_min"] = reports.front().fps;
+    row["fps_max"] = reports.back().fps;
+    row["profile"] = nlohmann::json::parse(median.json());
+    out["runs"].push_back(row);
+    if (profile_table.empty()) profile_table = median.table();
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const double peak_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;  // Linux: kilobytes
+  out["peak_rss_mb"] = peak_mb;
+  std::printf("peak memory (max RSS of the process): %.1f MB\n\nper node, median run with %d thread(s):\n",
+              peak_mb, a.threads.front());
+  std::cout << profile_table;
+  if (!a.json.empty() && !write_file(a.json, out.dump(2) + "\n")) return kRuntimeFailure;
+  return kOk;
+}
+
 int cmd_validate(const std::string& path, const std::vector<std::string>& plugins) {
   try {
     for (const auto& p : plugins) graspflow::load_plugin(p);
@@ -196,6 +276,22 @@ int main(int argc, char** argv) {
   record->add_option("--every", rec.every, "keep every n-th frame (same trajectory, rate / n)")
       ->check(CLI::Range(1, 1000));
 
+  BenchArgs bench_args;
+  auto* bench = app.add_subcommand("bench", "frames/s of a graph with 1 and 2 threads, per-node latency, peak memory");
+  bench->add_option("graph", bench_args.run.graph, "graph YAML file")->required();
+  bench->add_option("--set", bench_args.run.sets, "override a parameter: NODE.PARAM=VALUE");
+  bench->add_option("--input", bench_args.run.input, "read frames from PATH with a matching reader");
+  bench->add_option("--frames", bench_args.run.frames, "frames per run")->check(CLI::NonNegativeNumber);
+  bench->add_option("--threads", bench_args.threads, "thread counts to compare")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  bench->add_option("--repeat", bench_args.repeat, "runs per thread count (median reported)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  bench->add_option("--json", bench_args.json, "write every figure as JSON");
+  bench->add_option("--plugin", bench_args.run.plugins, "load a plug-in library before the graph");
+
   graspflow::apps::EvalArgs eval_args;
   auto* eval = app.add_subcommand(
       "eval", "run a graph over sequences with ground truth; mode confusion, recall, grasp errors");
@@ -225,6 +321,7 @@ int main(int argc, char** argv) {
   if (*run) return cmd_run(run_args);
   if (*validate) return cmd_validate(validate_path, validate_plugins);
   if (*eval) return graspflow::apps::cmd_eval(eval_args);
+  if (*bench) return cmd_bench(bench_args);
   if (*nodes) {
     try {
       for (const auto& p : nodes_plugins) graspflow::load_plugin(p);

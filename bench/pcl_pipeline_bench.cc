@@ -18,21 +18,15 @@
 #include <string>
 
 #include "perception/geometry.h"
-#include "sources/simulator.h"
+#include "bench_frames.h"
 
 namespace {
 
 using namespace graspflow;
 using namespace graspflow::perception;
 
-const char* kCameras[] = {"camboard_nano", "pmd_224x172", "vga_640x480"};
-
-DepthFrame frame_for(int camera) {
-  const std::string root = GRASPFLOW_SOURCE_DIR "/configs/";
-  const sources::Scene scene = sources::load_scene(root + "scenes/table_objects.yaml");
-  const sources::Simulator sim(scene, sources::load_camera(root + "cameras/" + kCameras[camera] + ".yaml"), 1);
-  return sim.frame(90).depth;
-}
+using graspflow::bench::kCameras;
+DepthFrame frame_for(int camera) { return graspflow::bench::table_frame(camera); }
 
 void rate(benchmark::State& state) {
   state.SetLabel(kCameras[state.range(0)]);
@@ -53,7 +47,7 @@ void BM_Graspflow(benchmark::State& state) {
   state.counters["objects"] = static_cast<double>(objects);
   rate(state);
 }
-BENCHMARK(BM_Graspflow)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Graspflow)->DenseRange(0, graspflow::bench::kCameraCount - 1)->Unit(benchmark::kMillisecond);
 
 // The PCL tutorial way, with the same thresholds (12 mm plane, 150 iterations,
 // objects 1.2-35 cm above the plane, 2 cm cluster tolerance, >= 25 points).
@@ -122,7 +116,7 @@ void BM_PclTutorial(benchmark::State& state) {
   state.counters["objects"] = static_cast<double>(objects);
   rate(state);
 }
-BENCHMARK(BM_PclTutorial)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PclTutorial)->DenseRange(0, graspflow::bench::kCameraCount - 1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -8,28 +8,22 @@
 
 #include "perception/geometry.h"
 #include "perception/paper_modes.h"
-#include "sources/simulator.h"
+#include "bench_frames.h"
 
 namespace {
 
 using namespace graspflow;
 using namespace graspflow::perception;
 
-const char* kCameras[] = {"camboard_nano", "pmd_224x172", "vga_640x480"};
-
-DepthFrame frame_for(int camera) {
-  const std::string root = GRASPFLOW_SOURCE_DIR "/configs/";
-  const sources::Scene scene = sources::load_scene(root + "scenes/table_objects.yaml");
-  const sources::Simulator sim(scene, sources::load_camera(root + "cameras/" + kCameras[camera] + ".yaml"), 1);
-  return sim.frame(90).depth;
-}
+using graspflow::bench::kCameras;
+DepthFrame frame_for(int camera) { return graspflow::bench::table_frame(camera); }
 
 void BM_RangeToCloud(benchmark::State& state) {
   const DepthFrame f = frame_for(static_cast<int>(state.range(0)));
   for (auto _ : state) benchmark::DoNotOptimize(cloud_from_depth(f, {0.05, 1.0, 1}).valid.size());
   state.SetLabel(kCameras[state.range(0)]);
 }
-BENCHMARK(BM_RangeToCloud)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RangeToCloud)->DenseRange(0, graspflow::bench::kCameraCount - 1)->Unit(benchmark::kMicrosecond);
 
 void BM_RansacPlane(benchmark::State& state) {
   const PointCloud c = cloud_from_depth(frame_for(static_cast<int>(state.range(0))), {0.05, 1.0, 1});
@@ -41,7 +35,7 @@ void BM_RansacPlane(benchmark::State& state) {
   }
   state.SetLabel(kCameras[state.range(0)]);
 }
-BENCHMARK(BM_RansacPlane)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RansacPlane)->DenseRange(0, graspflow::bench::kCameraCount - 1)->Unit(benchmark::kMicrosecond);
 
 void BM_PlaneObjects(benchmark::State& state) {
   const PointCloud c = cloud_from_depth(frame_for(static_cast<int>(state.range(0))), {0.05, 1.0, 1});
@@ -49,7 +43,7 @@ void BM_PlaneObjects(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(objects_on_plane(c, p, {}).objects.size());
   state.SetLabel(kCameras[state.range(0)]);
 }
-BENCHMARK(BM_PlaneObjects)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PlaneObjects)->DenseRange(0, graspflow::bench::kCameraCount - 1)->Unit(benchmark::kMicrosecond);
 
 // cloud -> plane -> orientation -> tabletop analysis, as the paper graph does per frame.
 void BM_TabletopFrame(benchmark::State& state) {
@@ -70,7 +64,26 @@ void BM_TabletopFrame(benchmark::State& state) {
   state.counters["frames_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_TabletopFrame)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TabletopFrame)->DenseRange(0, graspflow::bench::kCameraCount - 1)->Unit(benchmark::kMicrosecond);
+
+// Cost against the number of objects: a tabletop frame with 1-16 boxes.
+void BM_TabletopObjects(benchmark::State& state) {
+  const DepthFrame f = graspflow::bench::table_with_boxes(static_cast<int>(state.range(0)),
+                                                          static_cast<int>(state.range(1)));
+  RansacOptions o;
+  std::uint64_t seed = 1;
+  std::size_t found = 0;
+  for (auto _ : state) {
+    const PointCloud c = cloud_from_depth(f, {0.05, 1.0, 1});
+    o.seed = seed++;
+    const PlaneEstimate p = ransac_plane(c, o);
+    found = objects_on_plane(c, p, {}).objects.size();
+    benchmark::DoNotOptimize(found);
+  }
+  state.counters["objects"] = static_cast<double>(found);
+  state.SetLabel(kCameras[state.range(1)]);
+}
+BENCHMARK(BM_TabletopObjects)->ArgsProduct({{1, 4, 9, 16}, {0, 3}})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

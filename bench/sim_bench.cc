@@ -12,7 +12,7 @@ namespace {
 
 using namespace graspflow::sources;
 
-const char* kCameras[] = {"camboard_nano", "pmd_224x172", "vga_640x480"};
+const char* kCameras[] = {"camboard_nano", "pmd_224x172", "qvga_320x240", "vga_640x480"};
 const char* kScenes[] = {"table_objects", "crowded_table", "door_knob", "pot_handle"};
 
 void BM_SimFrame(benchmark::State& state) {
@@ -30,7 +30,7 @@ void BM_SimFrame(benchmark::State& state) {
   state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
                                                       benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_SimFrame)->ArgsProduct({{0, 1, 2}, {0, 1, 2, 3}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SimFrame)->ArgsProduct({{0, 1, 2, 3}, {0, 1, 2, 3}})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
