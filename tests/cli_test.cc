@@ -89,6 +89,28 @@ TEST(Cli, RunOfAnInvalidGraphExits2) {
   EXPECT_THAT(r.out, HasSubstr("no registered reader"));
 }
 
+TEST(Cli, BenchReportsFramesPerSecondPerThreadCount) {
+  const auto dir = temp_dir("bench");
+  const auto r = cli("--log-level warn bench " + kDemo + " --frames 50 --repeat 3 --threads 1,2 --json " +
+                     (dir / "b.json").string() + " --set results.path=" + (dir / "r.jsonl").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("peak memory"));
+  std::ifstream in(dir / "b.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["runs"].size(), 2u);
+  EXPECT_EQ(j["runs"][0]["threads"].get<int>(), 1);
+  EXPECT_EQ(j["runs"][1]["threads"].get<int>(), 2);
+  for (const auto& run : j["runs"]) {
+    EXPECT_EQ(run["frames"].get<int>(), 50);
+    EXPECT_GT(run["fps_median"].get<double>(), 0);
+    EXPECT_LE(run["fps_min"].get<double>(), run["fps_median"].get<double>());
+    EXPECT_LE(run["fps_median"].get<double>(), run["fps_max"].get<double>());
+  }
+  EXPECT_GT(j["peak_rss_mb"].get<double>(), 1.0);
+  EXPECT_EQ(cli("bench " + (dir / "missing.yaml").string()).code, 2);
+  EXPECT_EQ(cli("bench " + kDemo + " --threads 0").code, 2);
+}
+
 TEST(Cli, BadUsageExits2) {
   EXPECT_EQ(cli("").code, 2);
   EXPECT_EQ(cli("frobnicate").code, 2);
