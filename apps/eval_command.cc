@@ -73,13 +73,14 @@ int cmd_eval(const EvalArgs& a) {
   };
   std::vector<Job> jobs;
   std::string suite_name = "eval";
+  eval::Suite suite;
   try {
     for (const auto& p : a.plugins) load_plugin(p);
     if (a.suite.empty() == a.inputs.empty())
       throw std::invalid_argument("give either --suite SUITE.yaml or one or more --input SEQ");
     std::string graph = a.graph;
     if (!a.suite.empty()) {
-      const eval::Suite suite = eval::load_suite(a.suite);
+      suite = eval::load_suite(a.suite);
       suite_name = suite.name;
       if (graph.empty()) graph = suite.graph;
       for (const auto& q : suite.sequences) {
@@ -154,7 +155,11 @@ int cmd_eval(const EvalArgs& a) {
   if (!a.report_dir.empty()) {
     std::error_code ec;
     fs::create_directories(a.report_dir, ec);
-    const std::string md = "## Evaluation: " + suite_name + "\n\n" + eval::to_markdown(reports, total, options);
+    std::string md = "## Evaluation: " + suite_name + "\n\n" + eval::to_markdown(reports, total, options);
+    std::string figures;
+    for (const auto& [file, svg] : eval::render_plots(suite, reports, options, &figures))
+      if (!write_text(fs::path(a.report_dir) / file, svg)) return 1;
+    if (!figures.empty()) md += "\n### Figures\n\n" + figures;
     if (!write_text(fs::path(a.report_dir) / "report.json", eval::to_json(reports, total, options)) ||
         !write_text(fs::path(a.report_dir) / "report.md", md))
       return 1;

@@ -40,16 +40,20 @@ nodes:
     type: mode_gate
     inputs: {plane: plane/plane, cloud: cloud/cloud, gravity: gravity/gravity}
     modes:
+      # A plane is prominent when outliers/inliers < max_ratio (the paper's rule;
+      # it gives no value: 6 keeps a table 80 % hidden, ratio ~5, as it reports),
+      # its inliers span >= min_span (12 cm) and bend <= max_curvature (6.5 /m,
+      # a pot's side measures 7-20).
       tabletop:                              # prominent horizontal plane
-        params: {max_ratio: 3.0}
+        params: {max_ratio: 6.0}
         subgraph: modes/tabletop.yaml
         inputs: {cloud: cloud/cloud, plane: plane/plane}
       doorknob:                              # prominent vertical plane
-        params: {max_ratio: 3.0}
+        params: {max_ratio: 6.0}
         subgraph: modes/doorknob.yaml
         inputs: {cloud: cloud/cloud, plane: plane/plane}
       pot_handle:                            # no prominent plane + elongated unsupported cluster
-        params: {max_ratio: 3.0, min_height: 0.05}
+        params: {max_ratio: 6.0, min_height: 0.05}
         subgraph: modes/pot_handle.yaml
         inputs: {cloud: cloud/cloud, plane: plane/plane, gravity: gravity/gravity}
     # out: tabletop, doorknob, pot_handle, none (GateDecision): exactly one per frame

@@ -46,15 +46,15 @@ nodes:
     inputs: {plane: plane/plane, cloud: cloud/cloud, gravity: gravity/gravity}
     modes:
       tabletop:                              # prominent horizontal plane
-        params: {max_ratio: 3.0}
+        params: {max_ratio: 6.0}
         subgraph: modes/tabletop_far.yaml
         inputs: {cloud: cloud/cloud, plane: plane/plane}
       doorknob:                              # prominent vertical plane
-        params: {max_ratio: 3.0}
+        params: {max_ratio: 6.0}
         subgraph: modes/doorknob.yaml
         inputs: {cloud: cloud/cloud, plane: plane/plane}
       pot_handle:                            # no prominent plane + elongated unsupported cluster
-        params: {max_ratio: 3.0, min_height: 0.05}
+        params: {max_ratio: 6.0, min_height: 0.05}
         subgraph: modes/pot_handle.yaml
         inputs: {cloud: cloud/cloud, plane: plane/plane, gravity: gravity/gravity}
     # out: tabletop, doorknob, pot_handle, none (GateDecision): exactly one per frame

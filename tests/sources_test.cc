@@ -103,6 +103,23 @@ TEST(Simulator, BoxEdgeSeparatesTopFromTable) {
   }
 }
 
+TEST(Simulator, GroundTruthMeasuresTheShareOfTheSupportHidden) {
+  // Straight down from 0.5 m onto a floor: a thin mat 1 cm high covering the
+  // middle quarter of the view (half its width, half its height) hides 25 %
+  // of the floor, 26 % with the mat's top 1 cm nearer (perspective).
+  Scene s = plane_scene(0.5);
+  s.support = 0;
+  const CameraModel cam;
+  const CameraIntrinsics& k = cam.intrinsics;
+  const double hw = 0.25 * k.width / k.fx * 0.49, hh = 0.25 * k.height / k.fy * 0.49;  // at the mat's top
+  EXPECT_NEAR(Simulator(s, cam, 1).frame(0).truth.support_hidden, 0.0, 1e-9);
+  s.primitives.push_back({Shape::kBox, Eigen::Matrix3d::Identity(), {0, 0, 0.005}, {hw, hh, 0.005}, -1,
+                          false, "mat"});
+  EXPECT_NEAR(Simulator(s, cam, 1).frame(0).truth.support_hidden, 0.25, 0.01);
+  s.support = -1;
+  EXPECT_DOUBLE_EQ(Simulator(s, cam, 1).frame(0).truth.support_hidden, -1.0);  // not asked for
+}
+
 TEST(Simulator, RayPrimitiveIntersections) {
   Hit hit;
   const Primitive sphere{Shape::kSphere, Eigen::Matrix3d::Identity(), {0, 0, 1}, {0.2, 0.2, 0.2}, -1, false, ""};
@@ -352,14 +369,28 @@ TEST(Record, RoundTripThroughTheTumReaderIsEqualWithinQuantisation) {
 }
 
 TEST(Record, EveryShippedSceneRendersWithEveryCamera) {
-  for (const auto& e : fs::directory_iterator(kConfigs + "/scenes")) {
+  int scenes = 0;
+  for (const auto& e : fs::recursive_directory_iterator(kConfigs + "/scenes")) {
+    if (e.path().extension() != ".yaml") continue;
+    ++scenes;
     const Scene s = load_scene(e.path().string());
     for (const auto& c : fs::directory_iterator(kConfigs + "/cameras")) {
       const Simulator sim(s, load_camera(c.path().string()), 1);
       const SimFrame f = sim.frame(sim.frames() - 1);
       EXPECT_GT(f.depth.valid_count(), f.depth.depth.size() / 5) << e.path() << " " << c.path();
       EXPECT_EQ(f.truth.mode, s.mode);
+      if (s.support >= 0) {  // the hidden share of the support is measured
+        EXPECT_GE(f.truth.support_hidden, 0.0) << e.path();
+        EXPECT_LE(f.truth.support_hidden, 1.0) << e.path();
+      }
     }
+  }
+  EXPECT_GE(scenes, 19);  // 9 scenes + 10 in sweeps/
+  try {
+    load_scene(kConfigs + "/scenes/sweeps");
+    ADD_FAILURE() << "a folder loaded as a scene";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("sweeps: is a folder, not a scene file"), std::string::npos) << e.what();
   }
 }
 

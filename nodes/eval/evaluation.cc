@@ -87,6 +87,7 @@ void EvalReport::merge(const EvalReport& o) {
   append(delay_frames, o.delay_frames);
   append(delay_ms, o.delay_ms);
   append(latency_ms, o.latency_ms);
+  append(support_hidden, o.support_hidden);
   never_decided += o.never_decided;
 }
 
@@ -101,6 +102,7 @@ void Evaluator::add(const FrameRecord& f, const Objects* objects,
   report_.latency_ms.push_back(f.latency_ms);
   if (truth == nullptr) return;
   report_.confusion[truth->mode][f.mode] += 1;
+  if (truth->support_hidden >= 0) report_.support_hidden.push_back(truth->support_hidden);
   // Decision delay: from a change of the true mode (the first frame counts as
   // one) to the first frame with the right estimate.
   if (truth->mode != last_truth_) {
@@ -190,6 +192,7 @@ nlohmann::ordered_json report_json(const EvalReport& r, const EvalOptions& o) {
   j["decision_delay_ms"] = stats_json(r.delay_ms);
   j["never_decided"] = r.never_decided;
   j["latency_ms"] = stats_json(r.latency_ms);
+  if (!r.support_hidden.empty()) j["support_hidden"] = stats_json(r.support_hidden);
   return j;
 }
 
@@ -210,8 +213,8 @@ std::string to_markdown(const std::vector<EvalReport>& sequences, const EvalRepo
   std::ostringstream md;
   md << "### Per sequence\n\n"
      << "| sequence | frames | true mode | accuracy | recall | grasp error median / p95 (mm) | "
-        "width error median / p95 (mm) | decision delay (frames) | paper |\n"
-     << "|---|---|---|---|---|---|---|---|---|\n";
+        "width error median / p95 (mm) | decision delay (frames) | table hidden (median) | paper |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : sequences) {
     std::string modes;
     for (const auto& [m, row] : s.confusion) modes += (modes.empty() ? "" : ", ") + m;
@@ -222,6 +225,7 @@ std::string to_markdown(const std::vector<EvalReport>& sequences, const EvalRepo
        << (g.n ? fmt(g.median) + " / " + fmt(g.p95) : "–") << " | "
        << (w.n ? fmt(w.median) + " / " + fmt(w.p95) : "–") << " | "
        << (d.n ? fmt(d.max, 0) : "–") << (s.never_decided ? " (never: " + std::to_string(s.never_decided) + ")" : "")
+       << " | " << (s.support_hidden.empty() ? "–" : pct(Stats::of(s.support_hidden).median))
        << " | " << (s.paper.empty() ? "–" : s.paper) << " |\n";
   }
   // Confusion matrix over every mode seen, true in rows.

@@ -43,6 +43,7 @@ struct EvalReport {
   std::vector<double> delay_frames, delay_ms;  ///< per true-mode change: until the first right frame
   std::size_t never_decided = 0;        ///< true-mode changes never followed by a right frame
   std::vector<double> latency_ms;       ///< per frame
+  std::vector<double> support_hidden;   ///< per frame with it in the ground truth (0-1)
 
   double accuracy(const std::string& mode) const;  ///< right / frames of that true mode; -1 when none
   double overall_accuracy() const;

@@ -1,7 +1,10 @@
 #include "suite.h"
 
+#include <cmath>
 #include <filesystem>
+#include <map>
 
+#include "eval/plot.h"
 #include "graspflow/graph.h"
 #include "sources/yaml_util.h"
 
@@ -36,7 +39,7 @@ void check_keys(const YAML::Node& n, const std::vector<std::string>& keys, const
 Suite load_suite(const std::string& path) {
   const YAML::Node root = sources::load_yaml_file(path, "evaluation suite");
   if (!root.IsMap()) throw ConfigError(path + ": an evaluation suite is a map");
-  check_keys(root, {"name", "graph", "seed", "sequences"}, path, "the suite");
+  check_keys(root, {"name", "graph", "seed", "sequences", "plots"}, path, "the suite");
   Suite s;
   s.name = read_value<std::string>(root, "name", fs::path(path).stem().string(), path);
   s.graph = relative_to(path, read_value<std::string>(root, "graph", "", path));
@@ -71,7 +74,113 @@ Suite load_suite(const std::string& path) {
       if (other.name == q.name) throw ConfigError(where(n, path) + ": duplicate sequence name '" + q.name + "'");
     s.sequences.push_back(std::move(q));
   }
+  if (const YAML::Node plots = root["plots"]) {
+    if (!plots.IsSequence()) throw ConfigError(where(plots, path) + ": 'plots' must be a list");
+    for (const auto& n : plots) {
+      check_keys(n, {"name", "kind", "title", "x_label", "y_label", "sequence", "sequences", "x", "y"}, path,
+                 "a plot");
+      PlotDef d;
+      d.name = read_value<std::string>(n, "name", "", path);
+      d.kind = read_value<std::string>(n, "kind", "", path);
+      d.title = read_value<std::string>(n, "title", d.name, path);
+      d.x_label = read_value<std::string>(n, "x_label", "", path);
+      d.y_label = read_value<std::string>(n, "y_label", "", path);
+      if (d.name.empty()) throw ConfigError(where(n, path) + ": a plot needs a 'name'");
+      auto known = [&](const std::string& seq, const YAML::Node& at) {
+        for (const auto& q : s.sequences)
+          if (q.name == seq) return;
+        throw ConfigError(where(at, path) + ": no sequence named '" + seq + "'");
+      };
+      if (d.kind == "distance") {
+        d.sequence = read_value<std::string>(n, "sequence", "", path);
+        known(d.sequence, n);
+      } else if (d.kind == "sweep") {
+        d.sequences = read_value<std::vector<std::string>>(n, "sequences", {}, path);
+        for (const auto& q : d.sequences) known(q, n);
+        if (n["x"] && n["x"].IsScalar()) {
+          d.x_from = read_value<std::string>(n, "x", "", path);
+          if (d.x_from != "support_hidden")
+            throw ConfigError(where(n["x"], path) + ": x is a list of numbers or 'support_hidden'");
+        } else {
+          d.x = read_value<std::vector<double>>(n, "x", {}, path);
+          if (d.x.size() != d.sequences.size())
+            throw ConfigError(where(n, path) + ": 'x' needs one value per sequence");
+        }
+        d.y = read_value<std::vector<std::string>>(n, "y", {"accuracy"}, path);
+        for (const auto& m : d.y) {
+          try {
+            metric(EvalReport{}, m);
+          } catch (const std::invalid_argument& e) {
+            throw ConfigError(where(n["y"], path) + ": " + e.what());
+          }
+        }
+      } else {
+        throw ConfigError(where(n, path) + ": plot kind must be 'distance' or 'sweep'");
+      }
+      s.plots.push_back(std::move(d));
+    }
+  }
   return s;
+}
+
+double metric(const EvalReport& r, const std::string& name) {
+  if (name == "accuracy") return 100.0 * std::max(0.0, r.overall_accuracy());
+  if (name == "recall") return 100.0 * std::max(0.0, r.recall());
+  if (name == "grasp_median_mm") return Stats::of(r.grasp_error_mm).median;
+  if (name == "grasp_p95_mm") return Stats::of(r.grasp_error_mm).p95;
+  if (name == "width_median_mm") return Stats::of(r.width_error_mm).median;
+  throw std::invalid_argument("unknown metric '" + name +
+                              "' (accuracy, recall, grasp_median_mm, grasp_p95_mm, width_median_mm)");
+}
+
+std::vector<std::pair<std::string, std::string>> render_plots(const Suite& suite,
+                                                              const std::vector<EvalReport>& reports,
+                                                              const EvalOptions& options,
+                                                              std::string* markdown) {
+  auto find = [&](const std::string& name) -> const EvalReport* {
+    for (const auto& r : reports)
+      if (r.name == name) return &r;
+    return nullptr;
+  };
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& d : suite.plots) {
+    PlotSpec spec{d.title, d.x_label, d.y_label};
+    std::vector<Series> series;
+    if (d.kind == "distance") {
+      const EvalReport* r = find(d.sequence);
+      if (r == nullptr) continue;
+      Series med{"median", {}}, p95{"p95", {}};
+      std::map<long, std::vector<double>> bins;
+      for (std::size_t i = 0; i < r->distance_m.size(); ++i)
+        bins[static_cast<long>(std::floor(r->distance_m[i] / options.distance_bin))].push_back(r->grasp_error_mm[i]);
+      for (const auto& [k, errors] : bins) {
+        const double x = 100.0 * (static_cast<double>(k) + 0.5) * options.distance_bin;  // bin centre, cm
+        const Stats s = Stats::of(errors);
+        med.points.emplace_back(x, s.median);
+        p95.points.emplace_back(x, s.p95);
+      }
+      series = {med, p95};
+      if (spec.x_label.empty()) spec.x_label = "distance to the object (cm)";
+      if (spec.y_label.empty()) spec.y_label = "grasp point error (mm)";
+    } else {
+      for (const auto& m : d.y) series.push_back({m, {}});
+      for (std::size_t i = 0; i < d.sequences.size(); ++i) {
+        const EvalReport* r = find(d.sequences[i]);
+        if (r == nullptr) continue;
+        double x = d.x.empty() ? 0.0 : d.x[i];
+        if (d.x_from == "support_hidden") {
+          if (r->support_hidden.empty()) continue;
+          double sum = 0;
+          for (double h : r->support_hidden) sum += h;
+          x = 100.0 * sum / static_cast<double>(r->support_hidden.size());
+        }
+        for (std::size_t k = 0; k < d.y.size(); ++k) series[k].points.emplace_back(x, metric(*r, d.y[k]));
+      }
+    }
+    out.emplace_back(d.name + ".svg", line_plot_svg(spec, series));
+    if (markdown != nullptr) *markdown += "![" + d.title + "](" + d.name + ".svg)\n\n";
+  }
+  return out;
 }
 
 EvalReport evaluate_sequence(const SequenceRun& r) {

@@ -37,11 +37,35 @@ struct SuiteSequence {
   std::string paper;          ///< the paper's figure, shown beside ours in the report
 };
 
+/// A figure of the report:
+///   {name: fig7, kind: distance, sequence: S, title: ..}  grasp error (median, p95) per distance bin
+///   {name: occ, kind: sweep, sequences: [A, B, ..], x: [..] | support_hidden, y: [accuracy, recall],
+///    x_label: .., y_label: .., title: ..}                one series per y metric over the sequences
+/// y metrics: accuracy, recall (%), grasp_median_mm, grasp_p95_mm, width_median_mm.
+struct PlotDef {
+  std::string name, kind, title, x_label, y_label;
+  std::string sequence;                  ///< kind distance
+  std::vector<std::string> sequences;    ///< kind sweep
+  std::vector<double> x;                 ///< kind sweep; empty: x_from
+  std::string x_from;                    ///< "support_hidden": the measured hidden share (%)
+  std::vector<std::string> y;
+};
+
 struct Suite {
   std::string name;
   std::string graph;          ///< absolute after loading
   std::vector<SuiteSequence> sequences;
+  std::vector<PlotDef> plots;
 };
+
+/// A report metric by name (see PlotDef); throws std::invalid_argument for an unknown one.
+double metric(const EvalReport& report, const std::string& name);
+
+/// The suite's plots as (file name, SVG text), and Markdown that shows them.
+std::vector<std::pair<std::string, std::string>> render_plots(const Suite& suite,
+                                                              const std::vector<EvalReport>& reports,
+                                                              const EvalOptions& options,
+                                                              std::string* markdown);
 
 /// Reads a suite file; errors name file:line:column (ConfigError).
 Suite load_suite(const std::string& path);

@@ -260,35 +260,31 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
     }
   }
   out.outliers = n - out.inliers;
-  // Shape of the plane: in-plane extent (2D PCA) and curvature of its largest
-  // connected patch on the image grid, so that a small or curved patch (the
-  // side of a pot) and coplanar scraps elsewhere in the view (a counter's
-  // front edge in line with it) are not taken together for a table or a door.
-  // The patch is found on a grid thinned to about a thousand inliers.
+  // Shape of the plane: the in-plane extent of its inliers (2D PCA over about a
+  // thousand of them), so that a small flat patch is not taken for a table or
+  // a door, and its curvature, measured locally per image tile, so that the
+  // side of a pot is not either (even with a counter's front edge in line with
+  // it). Extent over all inliers, not the largest connected patch: a table 80 %
+  // hidden by clutter shows only fragments between the objects.
   if (out.inliers >= 3) {
     Vector3d e1, e2;
     plane_basis(nn, e1, e2);
     out.curvature = plane_curvature(c, points, out.inlier_mask, nn, dd, e1, e2);
-    // About a thousand grid points are plenty for a patch's extent.
-    const int step = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(out.inliers) / 1024.0))));
-    const auto patches = grid_components(c, out.inlier_mask, o.patch_gap * step, 3, step, &points);
-    const std::vector<int>* patch = nullptr;
-    for (const auto& p : patches)
-      if (patch == nullptr || p.size() > patch->size()) patch = &p;
-    if (patch != nullptr) {
-      std::vector<Vector2d> q;
-      q.reserve(patch->size());
-      for (int i : *patch) q.emplace_back(e1.dot(at(c, i)), e2.dot(at(c, i)));
-      const auto [major, minor] = principal_axes_2d(q);
-      for (int a = 0; a < 2; ++a) {
-        const Vector2d axis = a == 0 ? major : minor;
-        double lo = 1e30, hi = -1e30;
-        for (const auto& p : q) {
-          lo = std::min(lo, axis.dot(p));
-          hi = std::max(hi, axis.dot(p));
-        }
-        out.span[a] = hi - lo;
+    const std::size_t stride = std::max<std::size_t>(1, out.inliers / 1024);
+    std::vector<Vector2d> q;
+    q.reserve(out.inliers / stride + 1);
+    std::size_t k = 0;
+    for (int i : points)
+      if (out.inlier_mask[i] && (k++ % stride) == 0) q.emplace_back(e1.dot(at(c, i)), e2.dot(at(c, i)));
+    const auto [major, minor] = principal_axes_2d(q);
+    for (int a = 0; a < 2; ++a) {
+      const Vector2d axis = a == 0 ? major : minor;
+      double lo = 1e30, hi = -1e30;
+      for (const auto& p : q) {
+        lo = std::min(lo, axis.dot(p));
+        hi = std::max(hi, axis.dot(p));
       }
+      out.span[a] = hi - lo;
     }
   }
   out.normal = arr(nn);

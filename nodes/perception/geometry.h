@@ -31,7 +31,6 @@ struct RansacOptions {
   int score_stride = 4;       ///< hypotheses scored on every n-th valid point ...
   std::size_t max_score_points = 4096;  ///< ... but on at most about this many (large images)
   std::size_t min_inliers = 200;
-  double patch_gap = 0.05;    ///< grid neighbours on the plane farther apart split patches (m)
   std::uint64_t seed = 1;
   /// When set (unit), only planes whose normal is within axis_tolerance_deg of
   /// it are hypothesised (a horizontal support: axis = up).

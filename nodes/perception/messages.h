@@ -69,6 +69,9 @@ struct GroundTruthObject {
 struct GroundTruth {
   std::string mode = "none";
   std::vector<GroundTruthObject> objects;
+  /// Share of the support's pixels in view hidden by other things (the
+  /// paper's occlusion), when the scene names its support; -1 = unknown.
+  double support_hidden = -1.0;
 };
 
 /// An organized point cloud from a range image: one point per pixel, NaN

@@ -42,7 +42,7 @@ std::optional<HandleCandidate> find_handle(const PointCloud& cloud, const PlaneE
 
 /// Parameters of a plane's prominence, shared by the plane modes and pot_handle.
 struct ProminenceParams {
-  double max_ratio = 3.0;  ///< prominent when outliers / inliers is below this
+  double max_ratio = 6.0;  ///< prominent when outliers / inliers is below this (80 % hidden: ~5)
   double min_span = 0.12;  ///< ... and the inliers span at least this in-plane (m)
   double max_curvature = 6.5;  ///< ... and bend by at most this (1/m; 6.5 = radius 15 cm)
   void visit(ParamVisitor& v);

@@ -47,7 +47,7 @@ class SceneReader {
   SceneReader(Scene& scene, const std::string& file) : s_(scene), file_(file) {}
 
   void read(const YAML::Node& root) {
-    check_keys(root, {"name", "description", "mode", "camera", "frames", "trajectory", "objects"},
+    check_keys(root, {"name", "description", "mode", "camera", "frames", "trajectory", "objects", "support"},
                file_, "scene file");
     s_.name = read_value<std::string>(root, "name", std::filesystem::path(file_).stem().string(),
                                       file_);
@@ -66,6 +66,12 @@ class SceneReader {
     if (!objects || !objects.IsSequence())
       throw ConfigError(file_ + ": a scene needs an 'objects:' list");
     for (const auto& o : objects) read_object(o);
+    if (const YAML::Node sup = root["support"]) {
+      const auto name = read_value<std::string>(root, "support", "", file_);
+      for (std::size_t i = 0; i < s_.primitives.size(); ++i)
+        if (s_.primitives[i].name == name) s_.support = static_cast<int>(i);
+      if (s_.support < 0) throw ConfigError(where(sup, file_) + ": no object named '" + name + "' for 'support'");
+    }
   }
 
  private:

@@ -56,6 +56,7 @@ struct Scene {
   Trajectory trajectory;
   std::vector<Primitive> primitives;
   std::vector<SceneObject> objects;
+  int support = -1;  ///< primitive whose hidden share the ground truth reports, -1 = none
 };
 
 /// Loads a scene file; throws ConfigError naming file:line.

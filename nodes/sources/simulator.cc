@@ -226,6 +226,28 @@ GroundTruth Simulator::truth_for(const CameraPose& pose, const IdealRender& idea
   std::vector<int> pixels(scene_.objects.size(), 0);
   for (int p : ideal.primitive)
     if (p >= 0 && scene_.primitives[p].object >= 0) ++pixels[scene_.primitives[p].object];
+  if (scene_.support >= 0) {
+    // Occlusion: of the pixels whose ray meets the support within range, the
+    // share that first meets something else.
+    Scene alone;
+    alone.primitives = {scene_.primitives[static_cast<std::size_t>(scene_.support)]};
+    const CameraIntrinsics& cam = camera_.intrinsics;
+    std::size_t seen = 0, hidden = 0;
+    for (int v = 0; v < cam.height; ++v) {
+      for (int u = 0; u < cam.width; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * cam.width + u;
+        if (ideal.primitive[i] == scene_.support) {
+          seen += ideal.depth[i] <= cam.max_range;
+          continue;
+        }
+        const Vector3d dir = (pose.rotation * Vector3d((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0)).normalized();
+        Hit hit;
+        if (cast_ray(alone, pose.position, dir, hit) && hit.t * dir.dot(pose.rotation.col(2)) <= cam.max_range)
+          ++hidden;
+      }
+    }
+    gt.support_hidden = seen + hidden == 0 ? -1.0 : static_cast<double>(hidden) / static_cast<double>(seen + hidden);
+  }
   const Matrix3d rt = pose.rotation.transpose();
   for (std::size_t k = 0; k < scene_.objects.size(); ++k) {
     if (pixels[k] == 0) continue;  // not in view

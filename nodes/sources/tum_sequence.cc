@@ -207,6 +207,7 @@ std::string format_truth_line(std::uint64_t frame, double stamp, const GroundTru
     obj["visible_pixels"] = o.visible_pixels;
     j["objects"].push_back(obj);
   }
+  if (truth.support_hidden >= 0) j["support_hidden"] = truth.support_hidden;
   return j.dump();
 }
 
@@ -235,6 +236,8 @@ GroundTruth parse_truth_line(const std::string& line, const std::string& where_t
       gt.objects.push_back(obj);
     }
   }
+  if (j.contains("support_hidden") && j["support_hidden"].is_number())
+    gt.support_hidden = j["support_hidden"].get<double>();
   return gt;
 }
 

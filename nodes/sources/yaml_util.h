@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <array>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -29,6 +30,9 @@ std::string resolve_data_path(const std::string& path);
 
 /// Loads a YAML file; syntax errors and missing files become ConfigError.
 inline YAML::Node load_yaml_file(const std::string& path, const char* what) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw ConfigError(path + ": is a folder, not a " + std::string(what) + " file");
   try {
     return YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
