@@ -160,6 +160,13 @@ int cmd_eval(const EvalArgs& a) {
     for (const auto& [file, svg] : eval::render_plots(suite, reports, options, &figures))
       if (!write_text(fs::path(a.report_dir) / file, svg)) return 1;
     if (!figures.empty()) md += "\n### Figures\n\n" + figures;
+    if (!suite.noise.camera.empty()) {
+      const eval::NoiseReport noise = eval::run_noise(suite.noise, 1);
+      for (const auto& [file, svg] : noise.plots)
+        if (!write_text(fs::path(a.report_dir) / file, svg)) return 1;
+      if (!write_text(fs::path(a.report_dir) / "noise.json", noise.json)) return 1;
+      md += "\n### Planar noise (the camera model, through the simulator and ransac_plane)\n\n" + noise.markdown;
+    }
     if (!write_text(fs::path(a.report_dir) / "report.json", eval::to_json(reports, total, options)) ||
         !write_text(fs::path(a.report_dir) / "report.md", md))
       return 1;

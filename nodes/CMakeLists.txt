@@ -3,6 +3,7 @@
 add_library(graspflow_nodes SHARED
   builtin.cc
   eval/evaluation.cc
+  eval/noise.cc
   eval/plot.cc
   eval/suite.cc
   demo/scalar_band_mode.cc

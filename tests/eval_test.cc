@@ -9,6 +9,8 @@
 #include <set>
 
 #include "eval/evaluation.h"
+#include "eval/noise.h"
+#include "eval/plot.h"
 #include "eval/suite.h"
 #include "sources/record.h"
 #include "sources/yaml_util.h"
@@ -159,6 +161,68 @@ TEST(EvalCli, RejectsBadUsageAndWritesReports) {
   EXPECT_EQ(j["total"]["frames"].get<int>(), 10);
   EXPECT_DOUBLE_EQ(j["total"]["accuracy"]["doorknob"].get<double>(), 1.0);
   EXPECT_TRUE(fs::exists(dir / "report" / "report.md"));
+}
+
+TEST(EvalPlot, TicksAndAPolylinePerSeries) {
+  EXPECT_EQ(eval::nice_ticks(0, 100, 4), (std::vector<double>{0, 25, 50, 75, 100}));
+  const auto t = eval::nice_ticks(0.2, 0.9, 4);
+  ASSERT_EQ(t.size(), 4u);
+  for (std::size_t i = 0; i < t.size(); ++i) EXPECT_NEAR(t[i], 0.2 * static_cast<double>(i + 1), 1e-12);
+  const std::string svg = eval::line_plot_svg(
+      {"T <1>", "x", "y"}, {{"a", {{0, 1}, {1, 2}, {2, 3}}}, {"b", {{0, 0}, {2, 5}}}});
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u);
+  std::size_t polylines = 0, circles = 0;
+  for (std::size_t at = 0; (at = svg.find("<polyline", at)) != std::string::npos; ++at) ++polylines;
+  for (std::size_t at = 0; (at = svg.find("<circle", at)) != std::string::npos; ++at) ++circles;
+  EXPECT_EQ(polylines, 2u);
+  EXPECT_EQ(circles, 5u);
+  EXPECT_NE(svg.find("T &lt;1&gt;"), std::string::npos);  // escaped title
+}
+
+TEST(EvalNoise, PlanarNoiseStdFollowsTheCameraModel) {
+  // The paper's Figs. 8 and 9: 5 mm at 30 cm, 8 mm at 90 cm. The residuals of
+  // a plane fit hold the model's Gaussian part plus its small wave error.
+  sources::CameraModel cam;
+  const auto noise = eval::planar_noise(cam, {0.3, 0.9}, 2, 5);
+  ASSERT_EQ(noise.size(), 2u);
+  EXPECT_NEAR(noise[0].std_mm, 5.0, 0.4);
+  EXPECT_NEAR(noise[1].std_mm, 8.0, 0.6);
+  EXPECT_NEAR(noise[0].mean_mm, 0.0, 0.1);
+  EXPECT_GT(noise[0].points, 30000u);
+  std::size_t in_histogram = 0;
+  for (auto n : noise[0].histogram) in_histogram += n;
+  EXPECT_GT(in_histogram, noise[0].points * 99 / 100);  // +-30 mm holds 6 sigma
+}
+
+TEST(EvalSuite, PlotsAndNoiseSectionsAreChecked) {
+  const std::string scenes = GRASPFLOW_SOURCE_DIR "/configs/scenes/";
+  const std::string head = "graph: g.yaml\nsequences:\n  - {name: a, scene: " + scenes + "door_knob.yaml}\n";
+  EXPECT_NE(load_error(head + "plots:\n  - {name: p, kind: sweep, sequences: [b], x: [1]}\n")
+                .find("no sequence named 'b'"),
+            std::string::npos);
+  EXPECT_NE(load_error(head + "plots:\n  - {name: p, kind: sweep, sequences: [a], x: [1, 2]}\n")
+                .find("one value per sequence"),
+            std::string::npos);
+  EXPECT_NE(load_error(head + "plots:\n  - {name: p, kind: sweep, sequences: [a], x: [1], y: [speed]}\n")
+                .find("unknown metric 'speed'"),
+            std::string::npos);
+  EXPECT_NE(load_error(head + "plots:\n  - {name: p, kind: pie}\n").find("'distance' or 'sweep'"),
+            std::string::npos);
+  EXPECT_NE(load_error(head + "noise: {camera: nowhere.yaml}\n").find("no camera file"), std::string::npos);
+  const auto ok = write_suite("plots", head + "plots:\n  - {name: p, kind: sweep, sequences: [a], x: [3], "
+                                              "y: [accuracy, recall]}\n");
+  const eval::Suite s = eval::load_suite(ok.string());
+  ASSERT_EQ(s.plots.size(), 1u);
+  EvalReport r;
+  r.name = "a";
+  r.confusion["doorknob"]["doorknob"] = 3;
+  r.confusion["doorknob"]["none"] = 1;
+  std::string md;
+  const auto plots = eval::render_plots(s, {r}, {}, &md);
+  ASSERT_EQ(plots.size(), 1u);
+  EXPECT_EQ(plots[0].first, "p.svg");
+  EXPECT_NE(md.find("](p.svg)"), std::string::npos);
+  EXPECT_DOUBLE_EQ(eval::metric(r, "accuracy"), 75.0);
 }
 
 // The regression suite: floors (`expect`) and drift from the golden figures.

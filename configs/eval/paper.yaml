@@ -36,6 +36,9 @@ sequences:
   - {name: book 19 mm, scene: ../scenes/sweeps/book_19mm.yaml, paper: "separate from 19 mm"}
   - {name: book 25 mm, scene: ../scenes/sweeps/book_25mm.yaml}
   - {name: book 35 mm, scene: ../scenes/sweeps/book_35mm.yaml}
+# Planar noise of the camera model (Figs. 8, 9): a wall at each distance.
+noise: {camera: ../cameras/camboard_nano.yaml, distances: [0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0],
+        frames: 3}
 plots:
   - {name: fig7_eraser_error_by_distance, kind: distance, sequence: eraser from above,
      title: "Eraser from above: grasp point error against distance (paper Fig. 7)"}

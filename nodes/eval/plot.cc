@@ -47,8 +47,8 @@ std::vector<double> nice_ticks(double lo, double hi, int count) {
       break;
     }
   std::vector<double> out;
-  for (double t = std::ceil(lo / step - 1e-9) * step; t <= hi + step * 1e-9; t += step)
-    out.push_back(std::abs(t) < step * 1e-9 ? 0.0 : t);
+  const long first = static_cast<long>(std::ceil(lo / step - 1e-9));
+  for (long i = first; static_cast<double>(i) * step <= hi + step * 1e-9; ++i) out.push_back(static_cast<double>(i) * step);
   return out;
 }
 

@@ -4,6 +4,9 @@
 #include <filesystem>
 #include <map>
 
+#include <nlohmann/json.hpp>
+
+#include "eval/noise.h"
 #include "eval/plot.h"
 #include "graspflow/graph.h"
 #include "sources/yaml_util.h"
@@ -39,7 +42,7 @@ void check_keys(const YAML::Node& n, const std::vector<std::string>& keys, const
 Suite load_suite(const std::string& path) {
   const YAML::Node root = sources::load_yaml_file(path, "evaluation suite");
   if (!root.IsMap()) throw ConfigError(path + ": an evaluation suite is a map");
-  check_keys(root, {"name", "graph", "seed", "sequences", "plots"}, path, "the suite");
+  check_keys(root, {"name", "graph", "seed", "sequences", "plots", "noise"}, path, "the suite");
   Suite s;
   s.name = read_value<std::string>(root, "name", fs::path(path).stem().string(), path);
   s.graph = relative_to(path, read_value<std::string>(root, "graph", "", path));
@@ -73,6 +76,16 @@ Suite load_suite(const std::string& path) {
     for (const auto& other : s.sequences)
       if (other.name == q.name) throw ConfigError(where(n, path) + ": duplicate sequence name '" + q.name + "'");
     s.sequences.push_back(std::move(q));
+  }
+  if (const YAML::Node nz = root["noise"]) {
+    check_keys(nz, {"camera", "distances", "frames"}, path, "'noise'");
+    s.noise.camera = relative_to(path, read_value<std::string>(nz, "camera", "", path));
+    if (!fs::exists(s.noise.camera)) throw ConfigError(where(nz, path) + ": no camera file " + s.noise.camera);
+    s.noise.distances = read_value<std::vector<double>>(nz, "distances", {0.3, 0.6, 0.9}, path);
+    s.noise.frames = read_value<int>(nz, "frames", 3, path);
+    for (double d : s.noise.distances)
+      if (!(d > 0)) throw ConfigError(where(nz, path) + ": distances must be > 0");
+    if (s.noise.frames < 1) throw ConfigError(where(nz, path) + ": frames must be >= 1");
   }
   if (const YAML::Node plots = root["plots"]) {
     if (!plots.IsSequence()) throw ConfigError(where(plots, path) + ": 'plots' must be a list");
@@ -121,6 +134,58 @@ Suite load_suite(const std::string& path) {
     }
   }
   return s;
+}
+
+NoiseReport run_noise(const NoiseDef& def, std::uint64_t seed) {
+  NoiseReport out;
+  if (def.camera.empty()) return out;
+  const auto noise = planar_noise(sources::load_camera(def.camera), def.distances, def.frames, seed);
+  nlohmann::ordered_json j = nlohmann::ordered_json::array();
+  std::string md =
+      "| distance (cm) | residuals | std (mm) | camera model's Gaussian std (mm) | mean (mm) |\n"
+      "|---|---|---|---|---|\n";
+  Series measured{"measured (plane fit residuals)", {}}, model{"camera model (Gaussian part)", {}};
+  char buf[160];
+  for (const auto& n : noise) {
+    std::snprintf(buf, sizeof buf, "| %.0f | %zu | %.2f | %.2f | %.2f |\n", 100 * n.distance, n.points, n.std_mm,
+                  n.model_std_mm, n.mean_mm);
+    md += buf;
+    measured.points.emplace_back(100 * n.distance, n.std_mm);
+    model.points.emplace_back(100 * n.distance, n.model_std_mm);
+    j.push_back({{"distance_m", n.distance}, {"points", n.points}, {"std_mm", n.std_mm}, {"mean_mm", n.mean_mm},
+                 {"model_std_mm", n.model_std_mm}, {"bin_mm", n.bin_mm}, {"lo_mm", n.lo_mm},
+                 {"histogram", n.histogram}});
+  }
+  out.plots.emplace_back("noise_std_by_distance.svg",
+                         line_plot_svg({"Planar noise against distance (paper Fig. 9: 5-8 mm)",
+                                        "distance to the wall (cm)", "std of plane residuals (mm)"},
+                                       {measured, model}));
+  // Histograms (density per mm) with the best-fit Gaussian (paper Fig. 8), at
+  // up to three distances.
+  std::vector<Series> hist;
+  for (std::size_t k = 0; k < noise.size(); k += std::max<std::size_t>(1, noise.size() / 3)) {
+    const auto& n = noise[k];
+    if (n.points == 0) continue;
+    Series h{std::to_string(static_cast<int>(std::lround(100 * n.distance))) + " cm", {}};
+    Series g{"Gaussian fit", {}};
+    for (std::size_t b = 0; b < n.histogram.size(); ++b) {
+      const double x = n.lo_mm + (static_cast<double>(b) + 0.5) * n.bin_mm;
+      h.points.emplace_back(x, static_cast<double>(n.histogram[b]) / static_cast<double>(n.points) / n.bin_mm);
+      const double z = (x - n.mean_mm) / std::max(n.std_mm, 1e-9);
+      g.points.emplace_back(x, std::exp(-0.5 * z * z) / (n.std_mm * std::sqrt(2 * M_PI)));
+    }
+    g.name = h.name + " Gaussian fit";
+    hist.push_back(std::move(h));
+    hist.push_back(std::move(g));
+    if (hist.size() >= 6) break;
+  }
+  out.plots.emplace_back("noise_histogram.svg",
+                         line_plot_svg({"Planar noise histograms with Gaussian fits (paper Fig. 8)",
+                                        "residual from the fitted plane (mm)", "density (1/mm)"},
+                                       hist));
+  out.markdown = md + "\n![noise std](noise_std_by_distance.svg)\n\n![noise histogram](noise_histogram.svg)\n";
+  out.json = j.dump(2) + "\n";
+  return out;
 }
 
 double metric(const EvalReport& r, const std::string& name) {

@@ -51,12 +51,28 @@ struct PlotDef {
   std::vector<std::string> y;
 };
 
+/// The planar-noise experiment (Figs. 8, 9): `noise: {camera: CAM.yaml,
+/// distances: [0.2, ...], frames: 3}`.
+struct NoiseDef {
+  std::string camera;          ///< absolute after loading; "" = no experiment
+  std::vector<double> distances;
+  int frames = 3;
+};
+
 struct Suite {
   std::string name;
   std::string graph;          ///< absolute after loading
   std::vector<SuiteSequence> sequences;
   std::vector<PlotDef> plots;
+  NoiseDef noise;
 };
+
+/// Runs the suite's noise experiment: (file name, SVG) plots, Markdown, JSON text.
+struct NoiseReport {
+  std::vector<std::pair<std::string, std::string>> plots;
+  std::string markdown, json;
+};
+NoiseReport run_noise(const NoiseDef& noise, std::uint64_t seed);
 
 /// A report metric by name (see PlotDef); throws std::invalid_argument for an unknown one.
 double metric(const EvalReport& report, const std::string& name);
