@@ -61,6 +61,12 @@ double grasp_error(const std::array<Vec3, 2>& est, const std::array<Vec3, 2>& gt
                   std::max(dist(est[0], gt[1]), dist(est[1], gt[0])));
 }
 
+double median(std::vector<double> v) {
+  if (v.empty()) return 1e9;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
 double angle_deg(const Vec3& a, const Vector3d& b) {
   const Vector3d v(a[0], a[1], a[2]);
   return std::acos(std::clamp(std::abs(v.normalized().dot(b.normalized())), 0.0, 1.0)) * 180 / M_PI;
@@ -348,6 +354,33 @@ TEST(ObjectsOnPlane, ABookFrom19mmIsAPlaneOfItsOwn) {
   EXPECT_GT(thin.objects[0].extent[0], 0.2);  // the book's footprint
 }
 
+TEST(ObjectsOnPlane, TopFromTheFittedTopFaceNotANoiseQuantile) {
+  // A 5 cm box seen from 60 cm above with the camera model's noise (6.5 mm):
+  // the 95th height quantile sits ~1.6 std above the top and would put the
+  // grasp points ~5 mm high; the fitted top face puts them at half the height.
+  using namespace graspflow::sources;
+  Scene s;
+  s.primitives.push_back({Shape::kPlane, Eigen::Matrix3d::Identity(), Vector3d::Zero(),
+                          Vector3d::Zero(), -1, false, "table"});
+  s.primitives.push_back({Shape::kBox, Eigen::Matrix3d::Identity(), {0, 0, 0.025}, {0.04, 0.07, 0.025}, -1,
+                          false, "box"});
+  s.trajectory.from = s.trajectory.to = {0.0, -0.1, 0.6};
+  s.trajectory.tremor_mm = 0;
+  const Simulator sim(s, CameraModel{}, 3);
+  std::vector<double> height_error_mm;
+  for (int f = 0; f < 5; ++f) {
+    const PointCloud c = cloud_from_depth(sim.frame(f).depth, {});
+    const PlaneEstimate plane = ransac_plane(c, {});
+    ASSERT_TRUE(plane.found);
+    const Objects objs = objects_on_plane(c, plane, {});
+    ASSERT_EQ(objs.objects.size(), 1u);
+    const Vector3d n(plane.normal[0], plane.normal[1], plane.normal[2]);
+    for (const auto& g : objs.objects[0].grasp)
+      height_error_mm.push_back(1000 * (n.dot(Vector3d(g[0], g[1], g[2])) + plane.d - 0.025));
+  }
+  EXPECT_LT(std::abs(median(height_error_mm)), 2.0);
+}
+
 TEST(ObjectsOnPlane, NoPlaneNoObjects) {
   PointCloud c;
   EXPECT_TRUE(objects_on_plane(c, PlaneEstimate{}, {}).objects.empty());
@@ -423,21 +456,16 @@ ModeRun run_paper_on(const std::string& scene, int every, std::uint64_t seed) {
   return out;
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 1e9;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
 
 TEST(PaperGraph, TabletopOnTheEraserApproach) {
   // The paper's Fig. 7 experiment, every 5th of 120 frames from 80 to 20 cm: every
-  // frame tabletop, grasp points within the paper's 5-6 mm (median; ours measured
-  // 5.2 mm on all 120 frames).
+  // frame tabletop, grasp points within the 5 mm (median; ours measured
+  // 2.6 mm on all 120 frames, 5.4 mm before the top came from the fitted top face).
   const ModeRun r = run_paper_on("eraser_topdown", 5, 4);
   ASSERT_EQ(r.modes.size(), 24u);
   for (const auto& m : r.modes) EXPECT_EQ(m, "tabletop");
   ASSERT_GE(r.grasp_err_mm.size(), 20u);
-  EXPECT_LT(median(r.grasp_err_mm), 8.0);
+  EXPECT_LT(median(r.grasp_err_mm), 5.0);
 }
 
 TEST(PaperGraph, TabletopOnACrowdedTable) {
@@ -446,18 +474,18 @@ TEST(PaperGraph, TabletopOnACrowdedTable) {
 }
 
 TEST(PaperGraph, DoorknobOnALever) {
-  // Lever grasped top and bottom; measured 8.8 mm median on 120 frames.
+  // Lever grasped top and bottom; measured 3.6 mm median on 120 frames.
   const ModeRun r = run_paper_on("door_lever", 8, 6);
   ASSERT_EQ(r.modes.size(), 15u);
   for (const auto& m : r.modes) EXPECT_EQ(m, "doorknob");
   ASSERT_GE(r.grasp_err_mm.size(), 8u);
-  EXPECT_LT(median(r.grasp_err_mm), 15.0);
+  EXPECT_LT(median(r.grasp_err_mm), 7.0);
 }
 
 TEST(PaperGraph, DoorknobOnARoundKnob) {
   const ModeRun r = run_paper_on("door_knob", 8, 7);
   for (const auto& m : r.modes) EXPECT_EQ(m, "doorknob");
-  EXPECT_LT(median(r.grasp_err_mm), 25.0);  // measured 14.5 mm median on 120 frames
+  EXPECT_LT(median(r.grasp_err_mm), 15.0);  // measured 9.4 mm median on 120 frames
 }
 
 TEST(PaperGraph, PotHandleOnTheFinalReach) {

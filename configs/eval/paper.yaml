@@ -22,7 +22,7 @@ sequences:
   - {name: shelf, scene: ../scenes/shelf.yaml, paper: "–"}
   # Grasp accuracy against distance (III.B, Fig. 7): an eraser from above, 80 to 20 cm.
   - {name: eraser from above, scene: ../scenes/eraser_topdown.yaml,
-     expect: {accuracy: 0.99, grasp_median_mm: 6.0}, paper: "grasp points within 5-6 mm"}
+     expect: {accuracy: 0.99, grasp_median_mm: 5.0}, paper: "grasp points within 5-6 mm"}
   # Occlusion sweep (III.A: planes found with 80 % of the table hidden).
   - {name: occlusion 0 %, scene: ../scenes/sweeps/occlusion_0.yaml, expect: {accuracy: 0.99}}
   - {name: occlusion 20 %, scene: ../scenes/sweeps/occlusion_20.yaml, expect: {accuracy: 0.99}}

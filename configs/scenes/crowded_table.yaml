@@ -1,5 +1,5 @@
 # A crowded kitchen table: objects hide 21-57 % of the table top in view (median
-# 35 %, measured: ground truth support_hidden); supports (tray, book, board) carry
+# 31 %, measured: ground truth support_hidden); supports (tray, book, board) carry
 # some of the objects.
 name: crowded_table
 mode: tabletop

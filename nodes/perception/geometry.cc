@@ -467,7 +467,7 @@ void plane_basis(const Vector3d& n, Vector3d& e1, Vector3d& e2) {
 
 DetectedObject object_on_plane(const PointCloud& c, const std::vector<int>& pixels,
                                const Vector3d& n, double d, double top_q, double isotropy,
-                               bool outer) {
+                               bool outer, std::optional<double> top_level) {
   Vector3d e1, e2;
   plane_basis(n, e1, e2);
   std::vector<Vector2d> uv;
@@ -490,7 +490,9 @@ DetectedObject object_on_plane(const PointCloud& c, const std::vector<int>& pixe
   }
   const double lo1 = quantile(s1, 0.01), hi1 = quantile(s1, 0.99);
   const double lo2 = quantile(s2, 0.01), hi2 = quantile(s2, 0.99);
-  const double top = std::max(quantile(heights, top_q), 1e-3);
+  // The top: a flat top face's fitted level when there is one (unbiased), else
+  // a high quantile of the heights (biased up by ~1.6 noise std at 0.95).
+  const double top = std::max(top_level ? *top_level : quantile(heights, top_q), 1e-3);
   const Vector2d centre2 = a_major * (lo1 + hi1) / 2 + a_minor * (lo2 + hi2) / 2;
   const double len_major = hi1 - lo1, len_minor = hi2 - lo2;
   // Standing on the plane: the centre is half its height up. Protruding (a knob
@@ -614,6 +616,39 @@ int target_nearest_axis(const std::vector<DetectedObject>& objects) {
   return best;
 }
 
+namespace {
+
+// The flat top face of a cluster on the plane (n, d): a RANSAC plane within 10
+// degrees of the plane's orientation, its level (height above the plane, at
+// its inliers' centre of mass), and whether it holds top_face_share of them.
+struct TopFace {
+  PlaneEstimate plane;
+  double level = 0.0;
+  bool share_ok = false;
+};
+TopFace top_face(const PointCloud& c, const std::vector<int>& comp, const Vector3d& n, double d,
+                 const PlaneObjectsOptions& o) {
+  TopFace f;
+  if (comp.size() < 2 * o.min_points) return f;
+  RansacOptions ro;
+  ro.axis = n;
+  ro.threshold = o.stack_threshold;
+  ro.min_inliers = o.min_points;
+  ro.seed = comp.size();
+  f.plane = ransac_plane(c, comp, ro);
+  if (!f.plane.found) return f;
+  Vector3d mean = Vector3d::Zero();
+  std::size_t k = 0;
+  for (int i : comp)
+    if (f.plane.inlier_mask[i]) mean += at(c, i), ++k;
+  mean /= static_cast<double>(std::max<std::size_t>(k, 1));
+  f.level = n.dot(mean) + d;
+  f.share_ok = static_cast<double>(f.plane.inliers) >= o.top_face_share * static_cast<double>(comp.size());
+  return f;
+}
+
+}  // namespace
+
 Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const PlaneObjectsOptions& o) {
   Objects out;
   if (!plane.found) return out;
@@ -667,43 +702,35 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
     std::vector<int> pixels;
     Vector3d n;
     double d;
+    std::optional<double> top;  ///< level of a flat top face above the plane
   };
   std::vector<Found> found;
   for (auto& comp : grid_components(c, mask, o.max_gap, o.min_points)) {
-    if (o.stack_min_height > 0 && comp.size() >= 2 * o.min_points) {
-      RansacOptions ro;
-      ro.axis = n;
-      ro.threshold = o.stack_threshold;
-      ro.min_inliers = o.min_points;
-      ro.seed = comp.size();
-      const PlaneEstimate top = ransac_plane(c, comp, ro);
+    TopFace face = top_face(c, comp, n, plane.d, o);
+    if (face.plane.found && o.stack_min_height > 0 && face.plane.span[1] >= o.stack_min_span &&
+        face.level >= o.stack_min_height) {
+      const PlaneEstimate& top = face.plane;
       const Vector3d tn(top.normal[0], top.normal[1], top.normal[2]);
-      // Its height above the main plane, at the support's centre of mass.
-      if (top.found && top.span[1] >= o.stack_min_span) {
-        Vector3d mean = Vector3d::Zero();
-        std::size_t k = 0;
-        for (int i : comp)
-          if (top.inlier_mask[i]) mean += at(c, i), ++k;
-        mean /= static_cast<double>(std::max<std::size_t>(k, 1));
-        if (n.dot(mean) + plane.d >= o.stack_min_height) {
-          std::vector<std::uint8_t> on(c.points.size(), 0);
-          for (int i : comp) {
-            const double h = tn.dot(at(c, i)) + top.d;
-            on[i] = !top.inlier_mask[i] && h >= o.min_height && h <= o.max_height;
-          }
-          auto parts = grid_components(c, on, o.max_gap, o.min_points, 1, &comp);
-          if (!parts.empty()) {
-            for (auto& part : parts) found.push_back({std::move(part), tn, top.d});
-            continue;
-          }
+      std::vector<std::uint8_t> on(c.points.size(), 0);
+      for (int i : comp) {
+        const double h = tn.dot(at(c, i)) + top.d;
+        on[i] = !top.inlier_mask[i] && h >= o.min_height && h <= o.max_height;
+      }
+      auto parts = grid_components(c, on, o.max_gap, o.min_points, 1, &comp);
+      if (!parts.empty()) {
+        for (auto& part : parts) {
+          const TopFace pf = top_face(c, part, tn, top.d, o);
+          found.push_back({std::move(part), tn, top.d, pf.share_ok ? std::optional(pf.level) : std::nullopt});
         }
+        continue;
       }
     }
-    found.push_back({std::move(comp), n, plane.d});
+    const std::optional<double> top_level = face.share_ok ? std::optional(face.level) : std::nullopt;
+    found.push_back({std::move(comp), n, plane.d, top_level});
   }
-  for (const auto& [comp, fn, fd] : found) {
+  for (const auto& [comp, fn, fd, ftop] : found) {
     if (o.border_margin > 0 && cut(comp)) continue;
-    DetectedObject obj = object_on_plane(c, comp, fn, fd, o.top_quantile, o.isotropy, o.outer);
+    DetectedObject obj = object_on_plane(c, comp, fn, fd, o.top_quantile, o.isotropy, o.outer, ftop);
     if (o.max_extent > 0 && obj.extent[0] > o.max_extent) continue;
     if (o.max_distance > 0 && Vector3d(obj.centroid[0], obj.centroid[1], obj.centroid[2]).norm() > o.max_distance)
       continue;

@@ -88,9 +88,12 @@ void plane_basis(const Eigen::Vector3d& n, Eigen::Vector3d& e1, Eigen::Vector3d&
 /// the camera's view, as the hand approaches. `outer`: the grasp sits at the
 /// outermost part (a knob on its stem: top - minor/2 from the plane) instead
 /// of the middle of an object standing on the plane (top/2).
+/// `top_level`: the height of the object's flat top face when known (fitted);
+/// otherwise the top_quantile of its heights is taken.
 DetectedObject object_on_plane(const PointCloud& cloud, const std::vector<int>& pixels,
                                const Eigen::Vector3d& normal, double d, double top_quantile,
-                               double isotropy = 0.75, bool outer = false);
+                               double isotropy = 0.75, bool outer = false,
+                               std::optional<double> top_level = std::nullopt);
 
 /// Box of a free object by 3D PCA; grasp points along its minor axis taken
 /// perpendicular to `up` (parallel to a horizontal support). `hidden_depth`:
@@ -121,6 +124,9 @@ struct PlaneObjectsOptions {
   double stack_min_height = 0.019;  ///< the paper separates stacked planes from 1.9 cm
   double stack_min_span = 0.08;
   double stack_threshold = 0.006;   ///< inlier distance of the support's plane (m)
+  /// A cluster's top is the fitted level of its flat top face when that face
+  /// holds this share of its points (else the top_quantile of its heights).
+  double top_face_share = 0.3;
   // Graspable candidates only (0 = no limit):
   double max_extent = 0.0;     ///< footprint longer than this (m): not hand-sized
   double max_distance = 0.0;   ///< centre farther from the camera (m): out of reach
