@@ -15,6 +15,8 @@
 #include <pcl/segmentation/sac_segmentation.h>
 #include <pcl/surface/convex_hull.h>
 
+#include <cstdio>
+#include <map>
 #include <string>
 
 #include "perception/geometry.h"
@@ -118,6 +120,37 @@ void BM_PclTutorial(benchmark::State& state) {
 }
 BENCHMARK(BM_PclTutorial)->DenseRange(0, graspflow::bench::kCameraCount - 1)->Unit(benchmark::kMillisecond);
 
+// Prints as usual and keeps each benchmark's median (or single) real time, so
+// that main can print the PCL / graspflow ratio per camera.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  RatioReporter() : ConsoleReporter(OO_None) {}
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& r : runs) {
+      const bool median = r.run_type == Run::RT_Aggregate && r.aggregate_name == "median";
+      const bool single = r.run_type == Run::RT_Iteration && r.repetitions <= 1;
+      if (median || single) times[r.run_name.function_name][r.run_name.args] = r.GetAdjustedRealTime();
+    }
+  }
+  std::map<std::string, std::map<std::string, double>> times;  // function -> camera index -> ms
+};
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  const auto& ours = reporter.times["BM_Graspflow"];
+  const auto& pcl = reporter.times["BM_PclTutorial"];
+  std::printf("\n%-14s %12s %12s %8s\n", "camera", "graspflow ms", "PCL ms", "PCL/ours");
+  for (const auto& [camera, ms] : ours) {
+    const auto it = pcl.find(camera);
+    if (it == pcl.end()) continue;
+    std::printf("%-14s %12.3f %12.3f %7.1fx\n", kCameras[std::stoi(camera)], ms, it->second, it->second / ms);
+  }
+  benchmark::Shutdown();
+  return 0;
+}

@@ -92,9 +92,16 @@ HEAD
   echo '```'
   lscpu | grep -E "Model name|^CPU\(s\)|Thread|MHz" || true
   echo '```'
-  for b in framework_bench sim_bench perception_bench pcl_pipeline_bench; do
+  for b in framework_bench sim_bench perception_bench; do
     run_bench "$b" "$BUILD/bench/$b" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
   done
+  echo
+  echo "## pcl_pipeline_bench"
+  echo
+  echo '```'
+  "$BUILD/bench/pcl_pipeline_bench" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true 2>&1 |
+    grep -E "^Benchmark|_median|^camera|x$" || true
+  echo '```'
   for cam in nano vga; do
     echo
     echo "## graspflow bench: paper graph, table_objects recording ($cam)"
