@@ -12,7 +12,6 @@
 #include "eval/evaluation.h"
 #include "eval/suite.h"
 #include "graspflow/graph.h"
-#include "sources/record.h"
 #include "sources/yaml_util.h"
 
 namespace graspflow::apps {
@@ -124,13 +123,7 @@ int cmd_eval(const EvalArgs& a) {
     try {
       if (j.record) {
         fs::remove_all(j.run.input);
-        sources::RecordOptions rec;
-        rec.scene = j.seq.scene;
-        rec.out_dir = j.run.input;
-        if (j.seq.frames > 0) rec.frames = j.seq.frames;
-        rec.seed = j.seq.seed;
-        rec.every = j.seq.every;
-        sources::record_sequence(rec);
+        eval::record(j.seq, j.run.input);
       }
       Progress progress(j.run.name);
       j.run.on_frame = [&](const FrameRecord& f) { progress.frame(f); };

@@ -5,7 +5,7 @@
 //   graspflow validate GRAPH
 //   graspflow nodes [TYPE]
 //   graspflow dot GRAPH
-//   graspflow record SCENE.yaml --out DIR [--frames N] [--seed S] [--camera CAM.yaml]
+//   graspflow record SCENE.yaml --out DIR [--frames N] [--seed S] [--camera CAM.yaml] [--then SCENE]...
 //   graspflow eval [GRAPH] (--input SEQ... | --suite SUITE.yaml) [--report DIR] [--check]
 //   graspflow bench GRAPH [--input PATH] [--frames N] [--threads 1,2] [--repeat R] [--json F]
 //
@@ -275,6 +275,8 @@ int main(int argc, char** argv) {
   record->add_flag("--no-noise", rec_clean, "ideal depth: no ToF noise or invalid pixels");
   record->add_option("--every", rec.every, "keep every n-th frame (same trajectory, rate / n)")
       ->check(CLI::Range(1, 1000));
+  record->add_option("--then", rec.then, "record this scene next in the same sequence (repeatable): "
+                                          "the true mode changes between them");
 
   BenchArgs bench_args;
   auto* bench = app.add_subcommand("bench", "frames/s of a graph with 1 and 2 threads, per-node latency, peak memory");

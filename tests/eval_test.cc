@@ -235,12 +235,7 @@ TEST(RegressionSuite, PaperGraphHoldsItsFiguresOnEveryMode) {
   for (const auto& q : suite.sequences) {
     const fs::path dir = fs::temp_directory_path() / ("graspflow_regression_" + q.name);
     fs::remove_all(dir);
-    sources::RecordOptions rec;
-    rec.scene = q.scene;
-    rec.out_dir = dir.string();
-    rec.seed = q.seed;
-    rec.every = q.every;
-    sources::record_sequence(rec);
+    eval::record(q, dir.string());
     eval::SequenceRun run;
     run.graph = suite.graph;
     run.input = dir.string();

@@ -394,6 +394,24 @@ TEST(Record, EveryShippedSceneRendersWithEveryCamera) {
   }
 }
 
+TEST(Record, ThenAppendsScenesWithContinuingFramesStampsAndModes) {
+  const auto dir = fresh_dir("then");
+  RecordOptions o;
+  o.scene = kConfigs + "/scenes/table_objects.yaml";
+  o.then = {kConfigs + "/scenes/door_knob.yaml"};
+  o.out_dir = dir.string();
+  o.frames = 5;
+  EXPECT_EQ(record_sequence(o), 10);
+  const TumSequence seq = open_tum(dir.string(), CameraIntrinsics{}, 1.0);
+  ASSERT_EQ(seq.depth.size(), 10u);
+  ASSERT_EQ(seq.truth.size(), 10u);
+  for (std::size_t i = 1; i < seq.depth.size(); ++i)
+    EXPECT_NEAR(seq.depth[i].stamp - seq.depth[i - 1].stamp, 1.0 / 60.0, 1e-5) << i;  // no gap, no repeat
+  for (std::size_t i = 0; i < 10; ++i) EXPECT_EQ(seq.truth[i].mode, i < 5 ? "tabletop" : "doorknob") << i;
+  o.then = {kConfigs + "/scenes/nowhere.yaml"};
+  EXPECT_THROW(record_sequence(o), ConfigError);
+}
+
 // ---------------------------------------------------------------- bad input
 
 // A small valid sequence to break in different ways.

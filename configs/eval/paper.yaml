@@ -23,6 +23,11 @@ sequences:
   # Grasp accuracy against distance (III.B, Fig. 7): an eraser from above, 80 to 20 cm.
   - {name: eraser from above, scene: ../scenes/eraser_topdown.yaml,
      expect: {accuracy: 0.99, grasp_median_mm: 5.0}, paper: "grasp points within 5-6 mm"}
+  # Mode changes (decision delay): desk, door lever, pot, eraser, 60 frames each, one
+  # sequence; the hand jumps between scenes, orientation included (harder than a
+  # real reach: the gravity low-pass filter lags behind the jump).
+  - {name: mode changes desk-lever-pot-eraser, scene: ../scenes/table_objects.yaml, frames: 60,
+     then: [../scenes/door_lever.yaml, ../scenes/pot_handle.yaml, ../scenes/eraser_topdown.yaml]}
   # Occlusion sweep (III.A: planes found with 80 % of the table hidden).
   - {name: occlusion 0 %, scene: ../scenes/sweeps/occlusion_0.yaml, expect: {accuracy: 0.99}}
   - {name: occlusion 20 %, scene: ../scenes/sweeps/occlusion_20.yaml, expect: {accuracy: 0.99}}

@@ -9,6 +9,7 @@
 #include "eval/noise.h"
 #include "eval/plot.h"
 #include "graspflow/graph.h"
+#include "sources/record.h"
 #include "sources/yaml_util.h"
 
 namespace graspflow::eval {
@@ -53,7 +54,7 @@ Suite load_suite(const std::string& path) {
     throw ConfigError(path + ": 'sequences' must be a non-empty list");
   for (const auto& n : seqs) {
     if (!n.IsMap()) throw ConfigError(where(n, path) + ": a sequence is a map");
-    check_keys(n, {"name", "scene", "seed", "frames", "every", "set", "expect", "paper"}, path, "a sequence");
+    check_keys(n, {"name", "scene", "seed", "frames", "every", "set", "expect", "paper", "then"}, path, "a sequence");
     SuiteSequence q;
     q.scene = read_value<std::string>(n, "scene", "", path);
     if (q.scene.empty()) throw ConfigError(where(n, path) + ": 'scene' is required");
@@ -67,6 +68,10 @@ Suite load_suite(const std::string& path) {
       throw ConfigError(where(n, path) + ": 'frames' must be >= 0 and 'every' >= 1");
     q.sets = read_value<std::vector<std::string>>(n, "set", {}, path);
     q.paper = read_value<std::string>(n, "paper", "", path);
+    for (const auto& t : read_value<std::vector<std::string>>(n, "then", {}, path)) {
+      q.then.push_back(relative_to(path, t));
+      if (!fs::exists(q.then.back())) throw ConfigError(where(n["then"], path) + ": no scene file " + q.then.back());
+    }
     if (const YAML::Node e = n["expect"]) {
       check_keys(e, {"accuracy", "recall", "grasp_median_mm"}, path, "'expect'");
       if (e["accuracy"]) q.expect.accuracy = read_value<double>(e, "accuracy", 0, path);
@@ -246,6 +251,17 @@ std::vector<std::pair<std::string, std::string>> render_plots(const Suite& suite
     if (markdown != nullptr) *markdown += "![" + d.title + "](" + d.name + ".svg)\n\n";
   }
   return out;
+}
+
+int record(const SuiteSequence& q, const std::string& out_dir) {
+  sources::RecordOptions rec;
+  rec.scene = q.scene;
+  rec.then = q.then;
+  rec.out_dir = out_dir;
+  if (q.frames > 0) rec.frames = q.frames;
+  rec.seed = q.seed;
+  rec.every = q.every;
+  return sources::record_sequence(rec);
 }
 
 EvalReport evaluate_sequence(const SequenceRun& r) {

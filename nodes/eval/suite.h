@@ -7,7 +7,8 @@
 //   sequences:
 //     - {name: kitchen, scene: ../scenes/crowded_table.yaml, frames: 120, every: 1,
 //        seed: 3, set: ["cloud.max_range=1.2"],
-//        expect: {accuracy: 0.99, grasp_median_mm: 35}, paper: "100 %"}
+//        expect: {accuracy: 0.99, grasp_median_mm: 35}, paper: "100 %",
+//        then: [../scenes/door_knob.yaml]}      # recorded next: the true mode changes
 #pragma once
 
 #include <cstdint>
@@ -29,6 +30,7 @@ struct Expectation {
 struct SuiteSequence {
   std::string name;
   std::string scene;          ///< absolute after loading
+  std::vector<std::string> then;  ///< scenes recorded after it (absolute): mode changes
   std::uint64_t seed = 1;
   int frames = 0;             ///< 0: the scene's
   int every = 1;
@@ -98,6 +100,10 @@ struct SequenceRun {
   /// Called every frame (progress display).
   std::function<void(const FrameRecord&)> on_frame;
 };
+
+/// Records a suite sequence (scene, then, frames, every, seed) into out_dir;
+/// returns the number of frames written.
+int record(const SuiteSequence& sequence, const std::string& out_dir);
 
 /// Runs the graph over one sequence and evaluates every frame.
 EvalReport evaluate_sequence(const SequenceRun& run);

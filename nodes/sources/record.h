@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace graspflow::sources {
 
@@ -17,6 +18,10 @@ struct RecordOptions {
   std::string camera;  ///< "" = the scene's
   bool noise = true;
   int every = 1;  ///< keep every n-th frame: the same trajectory at rate / n
+  /// Scenes recorded after `scene` into the same sequence (frame numbers and
+  /// stamps continue; the first scene's camera; seed + segment index): the
+  /// true mode changes where one ends, for the decision delay.
+  std::vector<std::string> then;
 };
 
 /// Returns the number of frames written; throws on any error.
