@@ -213,6 +213,33 @@ TEST(LowestLevel, FindsTheCounterUnderAWallNotTheWall) {
   EXPECT_NEAR(*base, 0.0, 0.006);
 }
 
+TEST(RansacPlane, GravityHypothesesFindAFloorWithFewPoints) {
+  // 15 % of the points on a floor (normal -y in the camera frame), the rest
+  // scattered: with the gravity hint a third of the hypotheses are horizontal
+  // through one point, so 30 iterations find the floor.
+  PointCloud c;
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-0.5, 0.5), depth(0.3, 1.0);
+  for (int i = 0; i < 4000; ++i) {
+    const bool floor = i % 20 < 3;
+    const double x = u(rng), z = depth(rng);
+    const double y = floor ? 0.25 : 0.25 * u(rng) - 0.02;
+    c.points.push_back({static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)});
+    c.valid.push_back(i);
+  }
+  RansacOptions o;
+  o.iterations = 30;
+  o.min_inliers = 100;
+  o.up = Vector3d(0, -1, 0);
+  const PlaneEstimate p = ransac_plane(c, o);
+  ASSERT_TRUE(p.found);
+  EXPECT_LT(angle_deg(p.normal, Vector3d(0, 1, 0)), 1.0);
+  EXPECT_NEAR(std::abs(p.d), 0.25, 0.003);
+  EXPECT_GE(p.inliers, 600u);
+  // An unorganized cloud has no grid: a clear error, not a crash.
+  EXPECT_THROW(grid_components(c, p.inlier_mask, 0.02, 1), std::invalid_argument);
+}
+
 TEST(ClassifyOrientation, HorizontalVerticalOblique) {
   PlaneEstimate p;
   p.found = true;

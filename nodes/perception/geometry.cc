@@ -8,6 +8,7 @@
 #include <limits>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 
 namespace graspflow::perception {
 
@@ -127,11 +128,17 @@ double plane_curvature(const PointCloud& c, const std::vector<int>& points, cons
                        double d, const Vector3d& e1, const Vector3d& e2) {
   constexpr int kCols = 5, kRows = 4;
   std::array<std::vector<int>, kCols * kRows> tiles;
+  const bool organized = c.width > 0 && c.height > 0;  // else one tile
   for (int i : points) {
     if (!mask[i]) continue;
+    if (!organized) {
+      tiles[0].push_back(i);
+      continue;
+    }
     const int u = i % c.width, v = i / c.width;
     tiles[static_cast<std::size_t>((v * kRows / c.height) * kCols + u * kCols / c.width)].push_back(i);
   }
+
   std::vector<std::pair<double, std::size_t>> found;  // curvature, weight
   std::vector<Vector3d> pts;
   for (const auto& tile : tiles) {
@@ -185,8 +192,15 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
   int needed = o.iterations;
   const double axis_cos = std::cos(o.axis_tolerance_deg * std::numbers::pi / 180.0);
   for (int it = 0; it < std::min(o.iterations, needed); ++it) {
-    const Vector3d a = at(c, pool[pick(rng)]), b = at(c, pool[pick(rng)]), e = at(c, pool[pick(rng)]);
-    Vector3d nn = (b - a).cross(e - a);
+    const int kind = o.up && !o.axis ? it % 3 : 0;  // 0: three points, 1: horizontal, 2: vertical
+    const Vector3d a = at(c, pool[pick(rng)]);
+    Vector3d nn;
+    if (kind == 1) {
+      nn = *o.up;
+    } else {
+      const Vector3d b = at(c, pool[pick(rng)]);
+      nn = kind == 2 ? Vector3d((b - a).cross(*o.up)) : Vector3d((b - a).cross(at(c, pool[pick(rng)]) - a));
+    }
     const double len = nn.norm();
     if (len < 1e-9) continue;
     nn /= len;
@@ -352,6 +366,8 @@ void classify_orientation(PlaneEstimate& plane, const Gravity& g, double tol) {
 std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::vector<std::uint8_t>& mask,
                                               double max_gap, std::size_t min_points, int step,
                                               const std::vector<int>* seeds) {
+  if (c.width <= 0 || c.height <= 0 || c.points.size() != static_cast<std::size_t>(c.width) * c.height)
+    throw std::invalid_argument("grid_components: the cloud is not organized (width x height points)");
   step = std::max(1, step);
   // Labels on the (thinned) grid only: small enough to stay in cache.
   const int lw = (c.width + step - 1) / step;

@@ -36,6 +36,12 @@ struct RansacOptions {
   /// it are hypothesised (a horizontal support: axis = up).
   std::optional<Eigen::Vector3d> axis;
   double axis_tolerance_deg = 10.0;
+  /// Gravity hint ("up", unit; ignored with `axis`): every third hypothesis is
+  /// horizontal through one sampled point and every third vertical through
+  /// two, so that a table with few visible points (80 % hidden: ~1 % of
+  /// 3-point samples are all on it) is still hit. The least-squares refit
+  /// takes the normal from the data, not from the hint.
+  std::optional<Eigen::Vector3d> up;
 };
 
 /// Most prominent plane by RANSAC, refined by least squares over its inliers;

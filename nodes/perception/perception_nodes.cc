@@ -84,6 +84,10 @@ void RansacPlaneNode::Params::visit(ParamVisitor& v) {
   v.field("seed", seed, "random seed");
   v.field("orientation_tolerance_deg", orientation_tolerance_deg,
           "horizontal / vertical within this angle", Limits::range(0, 45));
+  v.field("gravity_hypotheses", gravity_hypotheses,
+          "with gravity known, a third of the hypotheses horizontal (1 point) and a third vertical "
+          "(2 points); off by default (measured: occlusion 80 % 96.7 -> 100 % tabletop, but the pot "
+          "approach 96.7 -> 91.7 %: the counter wins more often)");
 }
 NodeSpec RansacPlaneNode::spec() {
   return NodeSpec("ransac_plane",
@@ -104,8 +108,10 @@ void RansacPlaneNode::process(Context& ctx) {
   o.min_inliers = static_cast<std::size_t>(p_.min_inliers);
   // Seeded per frame: reproducible, and independent of thread scheduling.
   o.seed = static_cast<std::uint64_t>(p_.seed) * 1000003ull + ctx.frame();
-  PlaneEstimate plane = ransac_plane(ctx.get(kCloud), o);
   const Gravity* g = ctx.get_if(kGravity);
+  if (p_.gravity_hypotheses && g != nullptr && g->known)
+    o.up = -Eigen::Vector3d(g->down[0], g->down[1], g->down[2]).normalized();
+  PlaneEstimate plane = ransac_plane(ctx.get(kCloud), o);
   classify_orientation(plane, g ? *g : Gravity{}, p_.orientation_tolerance_deg);
   ctx.put(kPlane, std::move(plane));
 }

@@ -74,6 +74,7 @@ class RansacPlaneNode final : public Node {
     std::int64_t min_inliers = 200;
     std::int64_t seed = 1;
     double orientation_tolerance_deg = 15.0;
+    bool gravity_hypotheses = false;
     void visit(ParamVisitor& v);
   };
   static NodeSpec spec();
