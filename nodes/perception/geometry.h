@@ -124,8 +124,8 @@ struct PlaneObjectsOptions {
   double isotropy = 0.75;      ///< footprint minor/major above this: a round object
   bool outer = false;          ///< grasp the outer part (protruding objects)
   // Stacked planes: a cluster topped by a horizontal plane (within 10 degrees
-  // of the main one) at least stack_min_height above it, its largest patch
-  // spanning stack_min_span, with clusters standing on it, is a support (a
+  // of the main one) at least stack_min_height above it, its inliers spanning
+  // stack_min_span in-plane, with clusters standing on it, is a support (a
   // book, a tray) and those clusters are the objects. 0 = off.
   double stack_min_height = 0.019;  ///< the paper separates stacked planes from 1.9 cm
   double stack_min_span = 0.08;

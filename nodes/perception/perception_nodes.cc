@@ -133,14 +133,15 @@ void PlaneObjectsNode::Params::visit(ParamVisitor& v) {
           "a cluster topped by a horizontal plane this far above is a support (book, tray) for "
           "what stands on it (m; 0 = off; the paper: 1.9 cm)",
           Limits::at_least(0));
-  v.field("stack_min_span", stack_min_span, "... when that plane's largest patch spans this (m)",
+  v.field("stack_min_span", stack_min_span, "... when that plane's inliers span this in-plane (m)",
           Limits::at_least(0));
   v.field("max_extent", max_extent, "drop objects whose footprint is longer than this: not hand-sized (m; 0 = keep)",
           Limits::at_least(0));
   v.field("max_distance", max_distance, "drop objects farther from the camera than this: out of reach (m; 0 = keep)",
           Limits::at_least(0));
   v.field("border_margin", border_margin,
-          "drop objects with a pixel this close to the image border: cut, box unreliable (px; 0 = keep)",
+          "drop objects with a pixel this close to the border of the valid depth: cut, box unreliable "
+          "(px; 0 = keep)",
           Limits::at_least(0));
 }
 NodeSpec PlaneObjectsNode::spec() {
