@@ -142,18 +142,6 @@ EvalReport Evaluator::finish() {
   return report_;
 }
 
-namespace {
-
-nlohmann::ordered_json stats_json(const std::vector<double>& v) {
-  const Stats s = Stats::of(v);
-  return {{"n", s.n}, {"median", s.median}, {"p95", s.p95}, {"max", s.max}};
-}
-
-// Grasp error against distance: bins of `width` metres.
-struct DistanceBin {
-  double lo = 0;
-  std::vector<double> errors;
-};
 std::vector<DistanceBin> by_distance(const EvalReport& r, double width) {
   std::map<long, DistanceBin> bins;
   for (std::size_t i = 0; i < r.distance_m.size(); ++i) {
@@ -164,6 +152,13 @@ std::vector<DistanceBin> by_distance(const EvalReport& r, double width) {
   std::vector<DistanceBin> out;
   for (auto& [k, b] : bins) out.push_back(std::move(b));
   return out;
+}
+
+namespace {
+
+nlohmann::ordered_json stats_json(const std::vector<double>& v) {
+  const Stats s = Stats::of(v);
+  return {{"n", s.n}, {"median", s.median}, {"p95", s.p95}, {"max", s.max}};
 }
 
 nlohmann::ordered_json report_json(const EvalReport& r, const EvalOptions& o) {

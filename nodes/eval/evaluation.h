@@ -70,6 +70,14 @@ class Evaluator {
   double change_stamp_ = 0.0;
 };
 
+/// Grasp errors of the found objects binned by their distance from the camera,
+/// bins of `width` metres from 0, in distance order (empty bins left out).
+struct DistanceBin {
+  double lo = 0;                ///< the bin covers [lo, lo + width)
+  std::vector<double> errors;   ///< grasp errors (mm)
+};
+std::vector<DistanceBin> by_distance(const EvalReport& report, double width);
+
 /// Machine-readable report: every figure plus the raw per-object samples' stats.
 std::string to_json(const std::vector<EvalReport>& sequences, const EvalReport& total,
                     const EvalOptions& options);

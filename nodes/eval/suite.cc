@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <map>
 
 #include <nlohmann/json.hpp>
 
@@ -14,6 +13,7 @@
 
 namespace graspflow::eval {
 namespace fs = std::filesystem;
+using sources::check_keys;
 using sources::ConfigError;
 using sources::read_value;
 using sources::where;
@@ -23,19 +23,6 @@ namespace {
 std::string relative_to(const std::string& file, const std::string& path) {
   if (path.empty() || fs::path(path).is_absolute()) return path;
   return (fs::path(file).parent_path() / path).lexically_normal().string();
-}
-
-void check_keys(const YAML::Node& n, const std::vector<std::string>& keys, const std::string& file,
-                const std::string& what) {
-  for (const auto& kv : n) {
-    const auto k = kv.first.as<std::string>();
-    if (std::find(keys.begin(), keys.end(), k) == keys.end()) {
-      std::string list;
-      for (const auto& key : keys) list += (list.empty() ? "" : ", ") + key;
-      throw ConfigError(where(kv.first, file) + ": unknown key '" + k + "' in " + what +
-                        " (valid: " + list + ")");
-    }
-  }
 }
 
 }  // namespace
@@ -220,12 +207,9 @@ std::vector<std::pair<std::string, std::string>> render_plots(const Suite& suite
       const EvalReport* r = find(d.sequence);
       if (r == nullptr) continue;
       Series med{"median", {}}, p95{"p95", {}};
-      std::map<long, std::vector<double>> bins;
-      for (std::size_t i = 0; i < r->distance_m.size(); ++i)
-        bins[static_cast<long>(std::floor(r->distance_m[i] / options.distance_bin))].push_back(r->grasp_error_mm[i]);
-      for (const auto& [k, errors] : bins) {
-        const double x = 100.0 * (static_cast<double>(k) + 0.5) * options.distance_bin;  // bin centre, cm
-        const Stats s = Stats::of(errors);
+      for (const auto& b : by_distance(*r, options.distance_bin)) {
+        const double x = 100.0 * (b.lo + 0.5 * options.distance_bin);  // bin centre, cm
+        const Stats s = Stats::of(b.errors);
         med.points.emplace_back(x, s.median);
         p95.points.emplace_back(x, s.p95);
       }
