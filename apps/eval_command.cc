@@ -6,13 +6,13 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "eval/evaluation.h"
 #include "eval/suite.h"
 #include "graspflow/graph.h"
 #include "sources/yaml_util.h"
+#include "write_file.h"
 
 namespace graspflow::apps {
 namespace fs = std::filesystem;
@@ -53,14 +53,6 @@ class Progress {
   std::uint64_t frames_ = 0;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
-
-bool write_text(const fs::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  out.close();
-  if (!out) std::cerr << "error: cannot write " << path.string() << "\n";
-  return static_cast<bool>(out);
-}
 
 }  // namespace
 
@@ -151,17 +143,17 @@ int cmd_eval(const EvalArgs& a) {
     std::string md = "## Evaluation: " + suite_name + "\n\n" + eval::to_markdown(reports, total, options);
     std::string figures;
     for (const auto& [file, svg] : eval::render_plots(suite, reports, options, &figures))
-      if (!write_text(fs::path(a.report_dir) / file, svg)) return 1;
+      if (!write_file((fs::path(a.report_dir) / file).string(), svg)) return 1;
     if (!figures.empty()) md += "\n### Figures\n\n" + figures;
     if (!suite.noise.camera.empty()) {
       const eval::NoiseReport noise = eval::run_noise(suite.noise, 1);
       for (const auto& [file, svg] : noise.plots)
-        if (!write_text(fs::path(a.report_dir) / file, svg)) return 1;
-      if (!write_text(fs::path(a.report_dir) / "noise.json", noise.json)) return 1;
+        if (!write_file((fs::path(a.report_dir) / file).string(), svg)) return 1;
+      if (!write_file((fs::path(a.report_dir) / "noise.json").string(), noise.json)) return 1;
       md += "\n### Planar noise (the camera model, through the simulator and ransac_plane)\n\n" + noise.markdown;
     }
-    if (!write_text(fs::path(a.report_dir) / "report.json", eval::to_json(reports, total, options)) ||
-        !write_text(fs::path(a.report_dir) / "report.md", md))
+    if (!write_file((fs::path(a.report_dir) / "report.json").string(), eval::to_json(reports, total, options)) ||
+        !write_file((fs::path(a.report_dir) / "report.md").string(), md))
       return 1;
     std::cout << "report: " << (fs::path(a.report_dir) / "report.md").string() << "\n";
   }

@@ -19,7 +19,6 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -27,9 +26,12 @@
 #include "builtin.h"
 #include "graspflow/graph.h"
 #include "eval_command.h"
+#include "write_file.h"
 #include "sources/record.h"
 
 namespace {
+
+using graspflow::apps::write_file;
 
 constexpr int kOk = 0;
 constexpr int kRuntimeFailure = 1;
@@ -42,17 +44,6 @@ extern "C" void on_signal(int) { g_stop_requested.store(true); }
 void print_diagnostics(const std::vector<graspflow::Diagnostic>& diags) {
   for (const auto& d : diags) std::cerr << "error: " << d.format() << "\n";
   std::cerr << diags.size() << (diags.size() == 1 ? " error\n" : " errors\n");
-}
-
-bool write_file(const std::string& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  out.close();
-  if (!out) {
-    spdlog::error("cannot write {}", path);
-    return false;
-  }
-  return true;
 }
 
 struct RunArgs {
