@@ -10,6 +10,7 @@
 #include <fstream>
 #include <random>
 
+#include "eval/evaluation.h"
 #include "perception/geometry.h"
 #include "perception/paper_modes.h"
 #include "sinks/overlay_sink.h"
@@ -49,17 +50,8 @@ DepthFrame plane_frame(const Vector3d& n, double d, double noise, std::uint64_t 
   return f;
 }
 
-double dist(const Vec3& a, const Vec3& b) {
-  double s = 0;
-  for (int k = 0; k < 3; ++k) s += (a[k] - b[k]) * (a[k] - b[k]);
-  return std::sqrt(s);
-}
-
-// The larger of the two point errors, for the better of the two pairings.
-double grasp_error(const std::array<Vec3, 2>& est, const std::array<Vec3, 2>& gt) {
-  return std::min(std::max(dist(est[0], gt[0]), dist(est[1], gt[1])),
-                  std::max(dist(est[0], gt[1]), dist(est[1], gt[0])));
-}
+using eval::dist;
+using eval::grasp_error;
 
 double median(std::vector<double> v) {
   if (v.empty()) return 1e9;
@@ -447,7 +439,8 @@ struct ModeRun {
 };
 
 // Records `frames` of a scene, runs the paper graph on the recording, and
-// matches each ground-truth object to the nearest estimated one (within 5 cm).
+// evaluates it (eval::Evaluator: each ground-truth object matched to the
+// nearest estimate within 5 cm).
 ModeRun run_paper_on(const std::string& scene, int every, std::uint64_t seed) {
   const auto dir = fs::temp_directory_path() / ("graspflow_paper_" + scene);
   fs::remove_all(dir);
@@ -463,23 +456,14 @@ ModeRun run_paper_on(const std::string& scene, int every, std::uint64_t seed) {
   load.overrides = {Override::parse("results.path=" + (dir / "r.jsonl").string()),
                     Override::parse("overlay.dir=" + (dir / "overlay").string())};
   ModeRun out;
+  eval::Evaluator evaluator(scene);
   RunOptions options;
   options.on_frame_values = [&](const FrameRecord& r, const FrameValues& v) {
     out.modes.push_back(r.mode);
-    const Objects* est = v.get<Objects>("objects/objects");
-    const GroundTruth* gt = v.get<GroundTruth>("source/truth");
-    if (!est || !gt) return;
-    for (const auto& g : gt->objects) {
-      double best = 1e9;
-      const DetectedObject* match = nullptr;
-      for (const auto& o : est->objects)
-        if (dist(o.centroid, g.centroid) < best) best = dist(o.centroid, g.centroid), match = &o;
-      if (!match || best > 0.05) continue;
-      const double e = grasp_error(match->grasp, g.grasp);
-      out.grasp_err_mm.push_back(e * 1000);
-    }
+    evaluator.add(r, v.get<Objects>("objects/objects"), v.get<GroundTruth>("source/truth"));
   };
   Graph::load(kPaper, load).run(options);
+  out.grasp_err_mm = evaluator.finish().grasp_error_mm;
   return out;
 }
 

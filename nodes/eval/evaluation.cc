@@ -8,18 +8,17 @@
 #include <sstream>
 
 namespace graspflow::eval {
-namespace {
-
 double dist(const Vec3& a, const Vec3& b) {
   return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
                    (a[2] - b[2]) * (a[2] - b[2]));
 }
 
-// The worse of the two point errors, for the better of the two pairings.
 double grasp_error(const std::array<Vec3, 2>& est, const std::array<Vec3, 2>& gt) {
   return std::min(std::max(dist(est[0], gt[0]), dist(est[1], gt[1])),
                   std::max(dist(est[0], gt[1]), dist(est[1], gt[0])));
 }
+
+namespace {
 
 std::string fmt(double v, int digits = 1) {
   char buf[64];

@@ -21,6 +21,13 @@ struct EvalOptions {
   double distance_bin = 0.1;       ///< width of the distance bins of the error table (m)
 };
 
+/// Euclidean distance (m).
+double dist(const Vec3& a, const Vec3& b);
+
+/// Grasp position error (m): the worse of the two point errors, for the better
+/// of the two pairings of estimated and true points.
+double grasp_error(const std::array<Vec3, 2>& estimated, const std::array<Vec3, 2>& truth);
+
 /// Median and 95th percentile of a sample (both 0, n = 0 when empty).
 struct Stats {
   std::size_t n = 0;
