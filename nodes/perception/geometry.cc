@@ -364,24 +364,19 @@ void classify_orientation(PlaneEstimate& plane, const Gravity& g, double tol) {
 }
 
 std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::vector<std::uint8_t>& mask,
-                                              double max_gap, std::size_t min_points, int step,
+                                              double max_gap, std::size_t min_points,
                                               const std::vector<int>* seeds) {
   if (c.width <= 0 || c.height <= 0 || c.points.size() != static_cast<std::size_t>(c.width) * c.height)
     throw std::invalid_argument("grid_components: the cloud is not organized (width x height points)");
-  step = std::max(1, step);
-  // Labels on the (thinned) grid only: small enough to stay in cache.
-  const int lw = (c.width + step - 1) / step;
-  std::vector<int> label(static_cast<std::size_t>(lw) * ((c.height + step - 1) / step), -1);
-  auto slot = [&](int i) -> int& { return label[static_cast<std::size_t>((i / c.width) / step) * lw + (i % c.width) / step]; };
+  std::vector<int> label(c.points.size(), -1);
   std::vector<std::vector<int>> out;
   std::vector<int> stack;
   const float gap2 = static_cast<float>(max_gap * max_gap);
   for (int seed : seeds != nullptr ? *seeds : c.valid) {
-    if (!mask[seed] || slot(seed) >= 0) continue;
-    if (step > 1 && ((seed % c.width) % step != 0 || (seed / c.width) % step != 0)) continue;
+    if (!mask[seed] || label[seed] >= 0) continue;
     std::vector<int> comp;
     stack.assign(1, seed);
-    slot(seed) = static_cast<int>(out.size());
+    label[seed] = static_cast<int>(out.size());
     while (!stack.empty()) {
       const int i = stack.back();
       stack.pop_back();
@@ -390,14 +385,14 @@ std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::ve
       const auto& p = c.points[i];
       for (int dv = -1; dv <= 1; ++dv) {
         for (int du = -1; du <= 1; ++du) {
-          const int uu = u + du * step, vv = v + dv * step;
+          const int uu = u + du, vv = v + dv;
           if ((du == 0 && dv == 0) || uu < 0 || vv < 0 || uu >= c.width || vv >= c.height) continue;
           const int j = vv * c.width + uu;
-          if (!mask[j] || slot(j) >= 0) continue;
+          if (!mask[j] || label[j] >= 0) continue;
           const auto& q = c.points[j];
           const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
           if (dx * dx + dy * dy + dz * dz > gap2) continue;
-          slot(j) = slot(seed);
+          label[j] = label[seed];
           stack.push_back(j);
         }
       }
@@ -405,7 +400,7 @@ std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::ve
     if (comp.size() >= min_points) {
       out.push_back(std::move(comp));
     } else {
-      for (int i : comp) slot(i) = -2;  // too small; keep it out of later components
+      for (int i : comp) label[i] = -2;  // too small; keep it out of later components
     }
   }
   return out;
@@ -732,7 +727,7 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
         const double h = tn.dot(at(c, i)) + top.d;
         on[i] = !top.inlier_mask[i] && h >= o.min_height && h <= o.max_height;
       }
-      auto parts = grid_components(c, on, o.max_gap, o.min_points, 1, &comp);
+      auto parts = grid_components(c, on, o.max_gap, o.min_points, &comp);
       if (!parts.empty()) {
         for (auto& part : parts) {
           const TopFace pf = top_face(c, part, tn, top.d, o);

@@ -67,13 +67,13 @@ std::optional<double> lowest_level(const PointCloud& cloud, const std::vector<in
 void classify_orientation(PlaneEstimate& plane, const Gravity& gravity, double tolerance_deg);
 
 /// 8-connected components over the grid among pixels with mask != 0; two
-/// neighbours join when their 3D distance is below max_gap. With step > 1 only
-/// the pixels on every step-th row and column take part (neighbours step apart).
-/// `seeds`: where to look for components (default: every valid pixel); a
-/// short list makes a sparse mask cheap on a large grid.
+/// neighbours join when their 3D distance is below max_gap. `seeds`: where to
+/// look for components (default: every valid pixel); a short list makes a
+/// sparse mask cheap on a large grid. Throws std::invalid_argument for an
+/// unorganized cloud.
 std::vector<std::vector<int>> grid_components(const PointCloud& cloud,
                                               const std::vector<std::uint8_t>& mask,
-                                              double max_gap, std::size_t min_points, int step = 1,
+                                              double max_gap, std::size_t min_points,
                                               const std::vector<int>* seeds = nullptr);
 
 /// Morphology on a grid mask (square structuring element of radius r).
