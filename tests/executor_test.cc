@@ -204,6 +204,29 @@ nodes:
   }
 }
 
+TEST(Executor, SerialStatefulNodeAfterTheSourceSeesFramesInOrder) {
+  // Many frames in flight on two threads, a jittery parallel node beside it:
+  // a running sum fed by the source must still add frame 0, 1, 2, ... in
+  // order (its value at frame i is 0 + 1 + ... + i). Frames used to overtake
+  // each other in the graph's entry under load.
+  const int n = 3000;
+  const std::string graph = R"(execution: {max_in_flight: 16, threads: 2}
+nodes:
+  - {id: source, type: scalar_source, params: {values: )" +
+                            values_list(n, [](int i) { return i; }) + R"(}}
+  - {id: acc, type: running_sum, inputs: {in: source/value}}
+  - {id: busy, type: work, inputs: {in: source/value}, params: {micros: 0, jitter_micros: 50}}
+)";
+  const auto r = run_graph(graph, {"acc/sum"});
+  ASSERT_EQ(r.records.size(), static_cast<std::size_t>(n));
+  int wrong = 0;
+  for (int i = 0; i < n; ++i) {
+    ASSERT_TRUE(r.values.at("acc/sum")[i].has_value()) << i;
+    wrong += *r.values.at("acc/sum")[i] != 0.5 * i * (i + 1);
+  }
+  EXPECT_EQ(wrong, 0);
+}
+
 TEST(Executor, SerialStatefulNodeInABranchSeesOnlyItsFrames) {
   const int n = 60;
   const std::string graph = R"(execution: {max_in_flight: 8, threads: 2}

@@ -117,8 +117,12 @@ class Executor {
         });
     flow::make_edge(*sequencer_, *finisher_);
 
+    // Serial, so that frames leave it in admission (= frame) order: a serial,
+    // stateful node fed by the source (a low-pass filter) then sees them in
+    // frame order whatever the scheduling. Unlimited let two frames in flight
+    // overtake each other here under load, and results changed run to run.
     entry_ = std::make_unique<flow::function_node<Token, Token>>(
-        tg, flow::unlimited, [this](Token t) {
+        tg, flow::serial, [this](Token t) {
           t->timings[g_.source].end_ns = now_ns();  // admitted: successors may start
           if (g_.base_outstanding == 0) complete(t);
           return t;
