@@ -13,7 +13,7 @@ struct EvalArgs {
   std::string report_dir;
   std::string work_dir = "out/eval";
   std::vector<std::string> sets;
-  std::string objects_ref = "objects/objects";
+  std::string objects_ref = "gate/objects";
   std::string truth_ref = "source/truth";
   double match_radius = 0.05;
   bool check = false;

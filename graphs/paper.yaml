@@ -47,29 +47,25 @@ nodes:
       tabletop:                              # prominent horizontal plane
         params: {max_ratio: 6.0}
         subgraph: modes/tabletop.yaml
-        inputs: {cloud: cloud/cloud, plane: plane/plane}
       doorknob:                              # prominent vertical plane
         params: {max_ratio: 6.0}
         subgraph: modes/doorknob.yaml
-        inputs: {cloud: cloud/cloud, plane: plane/plane}
       pot_handle:                            # no prominent plane + elongated unsupported cluster
         params: {max_ratio: 6.0, min_height: 0.05}
-        subgraph: modes/pot_handle.yaml
-        inputs: {cloud: cloud/cloud, plane: plane/plane, gravity: gravity/gravity}
-    # out: tabletop, doorknob, pot_handle, none (GateDecision): exactly one per frame
-
-  - id: objects
-    type: objects_merge
-    inputs: {a: tabletop/objects, b: doorknob/objects, c: pot_handle/objects}   # Objects (optional)
+        subgraph: modes/pot_handle.yaml        # its `handle` input: the rule's evidence
+    # A subgraph's inputs bind by name to its rule's evidence, else to the
+    # gate's inputs. out: tabletop, doorknob, pot_handle, none (GateDecision,
+    # exactly one per frame); objects (Objects, from whichever branch ran:
+    # the branches' shared output, merged; absent on 'none' frames)
 
   - id: results
     type: jsonl_sink                          # DESIGN 4.2, every frame, in order
-    inputs: {plane: plane/plane, objects: objects/objects}
+    inputs: {plane: plane/plane, objects: gate/objects}
     params: {path: out/paper.jsonl}
 
   - id: overlay
     type: overlay_png                         # Fig. 1-style PNGs every 10th frame
-    inputs: {cloud: cloud/cloud, plane: plane/plane, objects: objects/objects}
+    inputs: {cloud: cloud/cloud, plane: plane/plane, objects: gate/objects}
     params: {dir: out/overlay, every: 10, scale: 3}
 
   - id: console

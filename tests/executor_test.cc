@@ -8,6 +8,7 @@
 #include <cmath>
 #include <set>
 
+#include "graspflow/registry.h"
 #include "support/graph_harness.h"
 
 namespace graspflow::test {
@@ -367,6 +368,133 @@ TEST(LatencyStats, NearestRankPercentiles) {
   EXPECT_DOUBLE_EQ(st.p99_ms, 99);
   EXPECT_DOUBLE_EQ(st.max_ms, 100);
   EXPECT_EQ(LatencyStats::from_samples({}).count, 0u);
+}
+
+// The gate is a switch container: a rule's evidence reaches the chosen branch
+// (bound by name, not listed), and the branches' shared output is one gate
+// output that holds whichever branch ran.
+std::string evidence_graph(int frames) {
+  return R"(execution: {max_in_flight: 8, threads: 2}
+nodes:
+  - id: source
+    type: scalar_source
+    params: {values: )" +
+         values_list(frames, pattern) + R"(}
+  - id: gate
+    type: mode_gate
+    inputs: {value: source/value}
+    modes:
+      high: {rule: scalar_band, params: {min: 0.5}, subgraph: modules/evidence.yaml}
+      low:  {rule: scalar_band, params: {max: -0.5}, subgraph: modules/evidence.yaml}
+  - id: merged
+    type: add
+    inputs: {a: source/value, b: gate/result}
+)";
+}
+
+TEST(Gate, RuleEvidenceReachesTheChosenBranchAndBranchOutputsMerge) {
+  const int n = 60;
+  const auto r = run_graph(evidence_graph(n), {"high/result", "low/result", "gate/result", "merged/sum"});
+  ASSERT_EQ(r.records.size(), static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const double v = pattern(i);
+    const auto& merged = r.values.at("gate/result")[i];
+    if (i % 3 == 0) {  // high: [0.5, inf), inside = v - 0.5
+      ASSERT_TRUE(merged.has_value()) << i;
+      EXPECT_DOUBLE_EQ(*merged, v - 0.5);
+      EXPECT_DOUBLE_EQ(*r.values.at("high/result")[i], v - 0.5);
+      EXPECT_FALSE(r.values.at("low/result")[i].has_value());
+      EXPECT_DOUBLE_EQ(*r.values.at("merged/sum")[i], v + (v - 0.5));
+    } else if (i % 3 == 1) {  // low: (-inf, -0.5), inside = -0.5 - v
+      ASSERT_TRUE(merged.has_value()) << i;
+      EXPECT_DOUBLE_EQ(*merged, -0.5 - v);
+      EXPECT_FALSE(r.values.at("high/result")[i].has_value());
+      EXPECT_DOUBLE_EQ(*r.values.at("merged/sum")[i], v + (-0.5 - v));
+    } else {  // none: no branch ran, the merged output is absent
+      EXPECT_EQ(r.records[i].mode, "none");
+      EXPECT_FALSE(merged.has_value()) << i;
+      EXPECT_DOUBLE_EQ(*r.values.at("merged/sum")[i], v);
+    }
+  }
+}
+
+TEST(Gate, AMergedBranchOutputCannotFeedARequiredInput) {
+  std::string yaml = evidence_graph(3);
+  yaml.replace(yaml.find("{a: source/value, b: gate/result}"), 33, "{a: gate/result, b: source/value}");
+  try {
+    Graph::from_string(yaml, {}, GRASPFLOW_TEST_DATA_DIR);
+    FAIL() << "expected a GraphError";
+  } catch (const GraphError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("reads the merged branch output 'gate/result'"));
+    EXPECT_THAT(e.what(), HasSubstr("OptionalInput"));
+  }
+}
+
+TEST(Gate, BranchesMustAgreeOnTheTypeOfASharedOutput) {
+  // The tabletop branch exports objects (Objects); a branch exporting a
+  // PointCloud under the same name cannot be merged with it.
+  const std::string yaml = R"(nodes:
+  - {id: source, type: sim_source, params: {scene: configs/scenes/table_objects.yaml, frames: 2}}
+  - {id: cloud, type: range_to_cloud, inputs: {depth: source/depth}}
+  - {id: plane, type: ransac_plane, inputs: {cloud: cloud/cloud}}
+  - id: gate
+    type: mode_gate
+    inputs: {plane: plane/plane, cloud: cloud/cloud}
+    modes:
+      tabletop: {subgraph: )" GRASPFLOW_SOURCE_DIR R"(/graphs/modes/tabletop.yaml}
+      doorknob: {subgraph: modules/cloud_as_objects.yaml, inputs: {depth: source/depth}}
+)";
+  try {
+    Graph::from_string(yaml, {}, GRASPFLOW_TEST_DATA_DIR);
+    FAIL() << "expected a GraphError";
+  } catch (const GraphError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("exports 'objects' as PointCloud, another mode as Objects"));
+  }
+}
+
+// A port list is the Ports struct's members; two ports of one name are a
+// contract error found at registration and reported where the type is used.
+struct DuplicatePorts {
+  Input<Scalar> first{"x", "one"};
+  Input<Scalar> second{"x", "the same name again"};
+  Output<Scalar> out{"out"};
+};
+class DuplicatePortsNode final : public Node, public WithPorts<DuplicatePorts> {
+ public:
+  using Params = NoParams;
+  static NodeSpec spec() { return NodeSpec("test_duplicate_ports", "a broken contract"); }
+  explicit DuplicatePortsNode(const Params&) {}
+  void process(Context& ctx) override { ctx.put(kPorts.out, ctx.get(kPorts.first)); }
+};
+GRASPFLOW_REGISTER_NODE(DuplicatePortsNode);
+
+TEST(Contract, PortsComeFromThePortsStructAndDuplicatesAreRegistrationErrors) {
+  const NodeType* scale = Registry::instance().node("scale");
+  ASSERT_NE(scale, nullptr);
+  ASSERT_EQ(scale->spec.inputs().size(), 1u);
+  EXPECT_EQ(scale->spec.inputs()[0].name, "in");
+  ASSERT_EQ(scale->spec.outputs().size(), 1u);
+  EXPECT_EQ(scale->spec.outputs()[0].name, "out");
+  EXPECT_TRUE(scale->contract_errors.empty());
+  const ModeType* band = Registry::instance().mode("scalar_band");
+  ASSERT_NE(band, nullptr);
+  ASSERT_EQ(band->spec.outputs().size(), 1u);
+  EXPECT_EQ(band->spec.outputs()[0].name, "inside");
+
+  const NodeType* dup = Registry::instance().node("test_duplicate_ports");
+  ASSERT_NE(dup, nullptr);
+  ASSERT_EQ(dup->contract_errors.size(), 1u);
+  EXPECT_THAT(dup->contract_errors[0], HasSubstr("input port 'x' is declared twice"));
+  try {
+    Graph::from_string(R"(nodes:
+  - {id: source, type: scalar_source, params: {count: 3}}
+  - {id: dup, type: test_duplicate_ports, inputs: {x: source/value}}
+)");
+    FAIL() << "expected a GraphError";
+  } catch (const GraphError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("<string>:3:"));
+    EXPECT_THAT(e.what(), HasSubstr("'test_duplicate_ports' has a broken contract"));
+  }
 }
 
 }  // namespace

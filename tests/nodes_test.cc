@@ -7,6 +7,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "demo/scalar_band_mode.h"
@@ -189,14 +191,45 @@ TEST(NodeSpecs, EveryRegisteredTypeIsDocumented) {
   EXPECT_THROW(describe_node_types("nope"), std::invalid_argument);
 }
 
-TEST(NodeSpecs, UsageSnippetsLoad) {
+// Producers a snippet may read from without declaring them: the perception
+// pipeline's usual ids. Each entry lists what it needs itself.
+struct SnippetProducer {
+  const char* id;
+  const char* entry;
+  std::vector<const char*> needs;
+};
+const std::vector<SnippetProducer>& snippet_producers() {
+  static const std::vector<SnippetProducer> producers = {
+      {"cloud", "{id: cloud, type: range_to_cloud, inputs: {depth: source/depth}}", {}},
+      {"gravity", "{id: gravity, type: gravity, inputs: {imu: source/imu}}", {}},
+      {"plane", "{id: plane, type: ransac_plane, inputs: {cloud: cloud/cloud, gravity: gravity/gravity}}",
+       {"cloud", "gravity"}},
+      {"gate",
+       "{id: gate, type: mode_gate, inputs: {plane: plane/plane, cloud: cloud/cloud, gravity: "
+       "gravity/gravity}, modes: {tabletop: {subgraph: " GRASPFLOW_SOURCE_DIR
+       "/graphs/modes/tabletop.yaml}, pot_handle: {subgraph: " GRASPFLOW_SOURCE_DIR
+       "/graphs/modes/pot_handle.yaml}}}",
+       {"plane", "cloud", "gravity"}},
+  };
+  return producers;
+}
+
+// Every node type documents itself with a YAML example, and every example
+// loads and runs (with the producers it reads added around it).
+TEST(NodeSpecs, EveryNodeTypeHasAUsageSnippetThatLoads) {
   const auto dir = std::filesystem::temp_directory_path() / "graspflow_snippets";
   std::filesystem::create_directories(dir);
+  int checked = 0;
   for (const auto& name : Registry::instance().node_names()) {
     const NodeType* t = Registry::instance().node(name);
+    if (t->origin != "builtin") continue;  // plug-ins are checked by their own tests
+    if (!t->contract_errors.empty()) continue;  // a deliberately broken test type (executor_test)
     std::string snippet = t->spec.example_yaml();
-    if (snippet.empty()) continue;
-    // Indent the snippet under `nodes:` and add a source when it is not one.
+    if (snippet.empty()) {
+      ADD_FAILURE() << "node type '" << name << "' has no YAML example (NodeSpec::example)";
+      continue;
+    }
+    // Indent the snippet under `nodes:` and add what it reads from.
     std::string indented;
     for (std::size_t start = 0; start < snippet.size();) {
       const auto end = snippet.find('\n', start);
@@ -205,21 +238,36 @@ TEST(NodeSpecs, UsageSnippetsLoad) {
       start = end + 1;
     }
     std::string yaml = "nodes:\n" + indented;
-    // Snippets read `source/value` (Scalar) or `source/depth` (DepthFrame).
+    std::set<std::string> added;
+    std::function<void(const std::string&)> add = [&](const std::string& id) {
+      if (added.count(id) || snippet.find("id: " + id + "\n") != std::string::npos) return;
+      for (const auto& p : snippet_producers()) {
+        if (id != p.id) continue;
+        added.insert(id);
+        for (const char* need : p.needs) add(need);
+        yaml += std::string("  - ") + p.entry + "\n";
+      }
+    };
+    for (const auto& p : snippet_producers())
+      if (snippet.find(std::string(p.id) + "/") != std::string::npos) add(p.id);
+    const bool perception = snippet.find("source/depth") != std::string::npos ||
+                            snippet.find("source/imu") != std::string::npos || !added.empty();
     if (t->spec.kind() != NodeKind::kSource)
-      yaml += snippet.find("source/depth") != std::string::npos
-                  ? "  - {id: source, type: sim_source, params: {scene: "
-                    "configs/scenes/table_objects.yaml, frames: 3}}\n"
-                  : "  - {id: source, type: scalar_source, params: {count: 3}}\n";
+      yaml += perception ? "  - {id: source, type: sim_source, params: {scene: "
+                           "configs/scenes/table_objects.yaml, frames: 3}}\n"
+                         : "  - {id: source, type: scalar_source, params: {count: 3}}\n";
     LoadOptions load;
     if (name == "jsonl_sink") load.overrides = {Override::parse("results.path=" + (dir / "s.jsonl").string())};
+    if (name == "overlay_png") load.overrides = {Override::parse("overlay.dir=" + (dir / "overlay").string())};
     try {
       Graph g = Graph::from_string(yaml, load, dir.string());
       EXPECT_GT(g.run().frames, 0u) << name;
+      ++checked;
     } catch (const GraphError& e) {
       ADD_FAILURE() << name << " snippet does not load:\n" << yaml << e.what();
     }
   }
+  EXPECT_GE(checked, 19);
 }
 
 }  // namespace

@@ -28,9 +28,11 @@ TEST(DidYouMean, PicksTheClosestCloseEnoughCandidate) {
 }
 
 // A node with one parameter of every supported type, to test the reader.
-class AllTypesNode final : public Node {
+struct AllTypesPorts {
+  Output<Scalar> out{"out"};
+};
+class AllTypesNode final : public Node, public WithPorts<AllTypesPorts> {
  public:
-  static constexpr Output<Scalar> kOut{"out"};
   struct Params {
     bool flag = false;
     int count = 1;
@@ -51,13 +53,17 @@ class AllTypesNode final : public Node {
       v.field("gravity", gravity, "a 3-vector");
     }
   };
-  static NodeSpec spec() { return NodeSpec("test_all_types", "test node").output(kOut); }
+  static NodeSpec spec() {
+    return NodeSpec("test_all_types", "test node").example(R"(- id: all
+  type: test_all_types
+  params: {flag: true, count: 3, names: [a, b], gravity: [0, 0, 1]})");
+  }
   explicit AllTypesNode(const Params& p) : p_(p) {}
   void process(Context& ctx) override {
     const double sum = p_.flag + p_.count + static_cast<double>(p_.big) + p_.ratio +
                        static_cast<double>(p_.name.size() + p_.list.size() + p_.names.size()) +
                        p_.gravity[0] + p_.gravity[1] + p_.gravity[2];
-    ctx.put(kOut, Scalar{sum});
+    ctx.put(kPorts.out, Scalar{sum});
   }
 
  private:

@@ -24,6 +24,9 @@ namespace {
 
 using namespace graspflow::perception;
 using Eigen::Vector3d;
+// cloud_from_depth without a range crop (CloudOptions defaults to the
+// range_to_cloud node's 1.2 m).
+const CloudOptions kNoCrop{0.0, 1e9, 1};
 namespace fs = std::filesystem;
 
 const std::string kConfigs = GRASPFLOW_SOURCE_DIR "/configs";
@@ -69,7 +72,7 @@ TEST(CloudFromDepth, BackProjectsAndDropsInvalidPixels) {
   f.depth[0] = 0.0f;
   f.depth[1] = std::nanf("");
   f.flags[2] = kPixelFlying;
-  const PointCloud c = cloud_from_depth(f, {});
+  const PointCloud c = cloud_from_depth(f, kNoCrop);
   EXPECT_EQ(c.valid.size(), 160u * 120 - 3);
   EXPECT_FALSE(c.is_valid(0));
   EXPECT_FALSE(c.is_valid(1));
@@ -86,7 +89,7 @@ TEST(CloudFromDepth, BackProjectsAndDropsInvalidPixels) {
 TEST(RansacPlane, NormalWithinOneDegreeUnderNoiseAndOutliers) {
   for (const Vector3d& n : {Vector3d(0, -0.7, -0.7).normalized(), Vector3d(0.2, 0.1, -1).normalized()}) {
     const DepthFrame f = plane_frame(n, 0.5, 0.005, 3, 0.3);  // 5 mm noise, 30 % outliers
-    const PointCloud c = cloud_from_depth(f, {});
+    const PointCloud c = cloud_from_depth(f, kNoCrop);
     RansacOptions o;
     o.seed = 11;
     const PlaneEstimate p = ransac_plane(c, o);
@@ -101,7 +104,7 @@ TEST(RansacPlane, NormalWithinOneDegreeUnderNoiseAndOutliers) {
 }
 
 TEST(RansacPlane, SeededAndDeterministic) {
-  const PointCloud c = cloud_from_depth(plane_frame(Vector3d(0, -1, -1).normalized(), 0.4, 0.006, 5, 0.4), {});
+  const PointCloud c = cloud_from_depth(plane_frame(Vector3d(0, -1, -1).normalized(), 0.4, 0.006, 5, 0.4), kNoCrop);
   RansacOptions o;
   o.seed = 3;
   const PlaneEstimate a = ransac_plane(c, o), b = ransac_plane(c, o);
@@ -114,7 +117,7 @@ TEST(RansacPlane, DegenerateClouds) {
   EXPECT_FALSE(ransac_plane(empty, {}).found);
   DepthFrame f = plane_frame(Vector3d(0, 0, -1), 0.5, 0, 1);
   for (auto& z : f.depth) z = std::nanf("");
-  EXPECT_FALSE(ransac_plane(cloud_from_depth(f, {}), {}).found);
+  EXPECT_FALSE(ransac_plane(cloud_from_depth(f, kNoCrop), {}).found);
 }
 
 // A vertical cylinder (axis along camera y) of radius r, its nearest point
@@ -141,11 +144,11 @@ DepthFrame cylinder_frame(double r, double z0, double noise, std::uint64_t seed)
 TEST(RansacPlane, CurvatureTellsAFlatPlaneFromAPotSide) {
   // Flat under 5 mm noise: well below 1/m. A radius-10 cm cylinder (a pot's
   // side) holds a RANSAC "plane" band whose curvature is ~1/r = 10 /m.
-  const PointCloud flat = cloud_from_depth(plane_frame(Vector3d(0, -0.3, -1).normalized(), 0.5, 0.005, 2), {});
+  const PointCloud flat = cloud_from_depth(plane_frame(Vector3d(0, -0.3, -1).normalized(), 0.5, 0.005, 2), kNoCrop);
   const PlaneEstimate p = ransac_plane(flat, {});
   ASSERT_TRUE(p.found);
   EXPECT_LT(p.curvature, 1.0);
-  const PointCloud pot = cloud_from_depth(cylinder_frame(0.1, 0.25, 0.003, 3), {});
+  const PointCloud pot = cloud_from_depth(cylinder_frame(0.1, 0.25, 0.003, 3), kNoCrop);
   const PlaneEstimate q = ransac_plane(pot, {});
   ASSERT_TRUE(q.found);
   EXPECT_GT(q.curvature, 6.5);
@@ -161,11 +164,12 @@ TEST(RansacPlane, AxisConstrainedFindsTheSmallerHorizontalPlane) {
   const DepthFrame floor = plane_frame(Vector3d(0, -1, 0), 0.2, 0.002, 5);
   for (int v = 84; v < 120; ++v)
     for (int u = 0; u < 160; ++u) f.depth[v * 160 + u] = floor.depth[v * 160 + u];
-  const PointCloud c = cloud_from_depth(f, {});
+  const PointCloud c = cloud_from_depth(f, kNoCrop);
   RansacOptions o;
   EXPECT_LT(angle_deg(ransac_plane(c, o).normal, Vector3d(0, 0, 1)), 2.0);
-  o.axis = Vector3d(0, -1, 0);
-  const PlaneEstimate p = ransac_plane(c, o);
+  PlaneConstraint horizontal;
+  horizontal.axis = Vector3d(0, -1, 0);
+  const PlaneEstimate p = ransac_plane(c, o, horizontal);
   ASSERT_TRUE(p.found);
   EXPECT_LT(angle_deg(p.normal, Vector3d(0, 1, 0)), 2.0);
   EXPECT_NEAR(std::abs(p.d), 0.2, 0.005);
@@ -173,7 +177,7 @@ TEST(RansacPlane, AxisConstrainedFindsTheSmallerHorizontalPlane) {
   std::vector<int> wall;
   for (int i : c.valid)
     if (i / 160 < 80) wall.push_back(i);
-  EXPECT_FALSE(ransac_plane(c, wall, o).found);
+  EXPECT_FALSE(ransac_plane(c, wall, o, horizontal).found);
 }
 
 TEST(LowestLevel, FindsTheCounterUnderAWallNotTheWall) {
@@ -222,8 +226,10 @@ TEST(RansacPlane, GravityHypothesesFindAFloorWithFewPoints) {
   RansacOptions o;
   o.iterations = 30;
   o.min_inliers = 100;
-  o.up = Vector3d(0, -1, 0);
-  const PlaneEstimate p = ransac_plane(c, o);
+  o.gravity_hypotheses = true;
+  PlaneConstraint gravity;
+  gravity.up = Vector3d(0, -1, 0);
+  const PlaneEstimate p = ransac_plane(c, o, gravity);
   ASSERT_TRUE(p.found);
   EXPECT_LT(angle_deg(p.normal, Vector3d(0, 1, 0)), 1.0);
   EXPECT_NEAR(std::abs(p.d), 0.25, 0.003);
@@ -304,7 +310,7 @@ TEST(ObjectsOnPlane, BoxOnATableGraspPointsWithinAPixel) {
   cam.noise.enabled = false;
   const Simulator sim(s, cam, 1);
   const SimFrame f = sim.frame(0);
-  const PointCloud c = cloud_from_depth(f.depth, {});
+  const PointCloud c = cloud_from_depth(f.depth, kNoCrop);
   const PlaneEstimate plane = ransac_plane(c, {});
   ASSERT_TRUE(plane.found);
   const Objects objs = objects_on_plane(c, plane, {});
@@ -355,7 +361,7 @@ std::pair<Objects, GroundTruth> eraser_on_book(double book) {
   CameraModel cam;
   cam.noise.enabled = false;
   const SimFrame f = Simulator(s, cam, 1).frame(0);
-  const PointCloud cloud = cloud_from_depth(f.depth, {});
+  const PointCloud cloud = cloud_from_depth(f.depth, kNoCrop);
   return {objects_on_plane(cloud, ransac_plane(cloud, {}), {}), f.truth};
 }
 
@@ -388,7 +394,7 @@ TEST(ObjectsOnPlane, TopFromTheFittedTopFaceNotANoiseQuantile) {
   const Simulator sim(s, CameraModel{}, 3);
   std::vector<double> height_error_mm;
   for (int f = 0; f < 5; ++f) {
-    const PointCloud c = cloud_from_depth(sim.frame(f).depth, {});
+    const PointCloud c = cloud_from_depth(sim.frame(f).depth, kNoCrop);
     const PlaneEstimate plane = ransac_plane(c, {});
     ASSERT_TRUE(plane.found);
     const Objects objs = objects_on_plane(c, plane, {});
@@ -407,7 +413,7 @@ TEST(ObjectsOnPlane, NoPlaneNoObjects) {
 
 TEST(Overlay, DrawsPlaneObjectsBoxesAndGraspPoints) {
   const DepthFrame f = plane_frame(Vector3d(0, -0.5, -1).normalized(), 0.5, 0.0, 1);
-  const PointCloud c = cloud_from_depth(f, {});
+  const PointCloud c = cloud_from_depth(f, kNoCrop);
   PlaneEstimate p = ransac_plane(c, {});
   Objects o;
   DetectedObject obj;
@@ -460,7 +466,7 @@ ModeRun run_paper_on(const std::string& scene, int every, std::uint64_t seed) {
   RunOptions options;
   options.on_frame_values = [&](const FrameRecord& r, const FrameValues& v) {
     out.modes.push_back(r.mode);
-    evaluator.add(r, v.get<Objects>("objects/objects"), v.get<GroundTruth>("source/truth"));
+    evaluator.add(r, v.get<Objects>("gate/objects"), v.get<GroundTruth>("source/truth"));
   };
   Graph::load(kPaper, load).run(options);
   out.grasp_err_mm = evaluator.finish().grasp_error_mm;
@@ -542,7 +548,7 @@ TEST(PaperGraph, RealFramesAreTabletopWithTheirObjects) {
     std::size_t objects = 0;
     options.on_frame_values = [&](const FrameRecord& r, const FrameValues& v) {
       records.push_back(r);
-      if (const Objects* o = v.get<Objects>("objects/objects")) objects = o->objects.size();
+      if (const Objects* o = v.get<Objects>("gate/objects")) objects = o->objects.size();
     };
     Graph::load(GRASPFLOW_SOURCE_DIR "/graphs/paper_real.yaml", load).run(options);
     ASSERT_EQ(records.size(), 1u) << file;

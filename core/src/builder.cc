@@ -31,10 +31,17 @@ NodeSpec GateNode::spec() {
     high: {rule: scalar_band, params: {min: 0.0}})");
 }
 
-int GateNode::choose(const Context& ctx, double& confidence) const {
+/// Outputs of a gate: one decision per mode, "none", then each rule's evidence
+/// as "<mode>.<port>".
+std::string evidence_port(const std::string& mode, const std::string& port) {
+  return mode + "." + port;
+}
+
+int GateNode::choose(FrameState& frame, double& confidence) const {
   int best = -1;
   confidence = 0.0;
   for (std::size_t i = 0; i < rules_.size(); ++i) {
+    Context ctx(frame, bindings_[i]);
     const std::optional<double> score = rules_[i]->score(ctx);
     if (!score) continue;
     const double s = std::clamp(*score, 0.0, 1.0);
@@ -43,6 +50,10 @@ int GateNode::choose(const Context& ctx, double& confidence) const {
       best = static_cast<int>(i);
       confidence = s;
     }
+  }
+  for (std::size_t i = 0; i < rules_.size(); ++i) {
+    if (static_cast<int>(i) == best) continue;
+    for (const BoundPort& out : bindings_[i].outputs) frame.slots[out.slot].reset();
   }
   return best;
 }
@@ -64,9 +75,11 @@ class Builder {
     for (const auto& [key, ref] : decl_.aliases) g_.aliases[key] = {ref.node, ref.port};
     create_nodes();
     index_and_slots();
-    bind_inputs();
-    check_module_inputs();
     check_roles();
+    find_merged_outputs();
+    bind_inputs();
+    bind_mode_rules();
+    check_module_inputs();
     add_branch_edges();
     if (!diags_.empty()) return;  // the analyses below assume a well-formed graph
     if (!topological_order()) return;
@@ -87,6 +100,14 @@ class Builder {
         if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
         error(d.type_where, d.id, msg + "; `graspflow nodes` lists the registered types");
         g_.nodes.emplace_back();  // keep indices aligned with declarations
+        g_.nodes.back().id = d.id;
+        g_.nodes.back().valid = false;
+        continue;
+      }
+      if (!type->contract_errors.empty()) {
+        error(d.type_where, d.id,
+              "node type '" + d.type + "' has a broken contract: " + join(type->contract_errors, "; "));
+        g_.nodes.emplace_back();
         g_.nodes.back().id = d.id;
         g_.nodes.back().valid = false;
         continue;
@@ -124,6 +145,13 @@ class Builder {
         n.valid = false;
         continue;
       }
+      if (!type->contract_errors.empty()) {
+        error(m.where, d.id,
+              fmt::format("mode '{}': rule '{}' has a broken contract: {}", m.name, m.rule,
+                          join(type->contract_errors, "; ")));
+        n.valid = false;
+        continue;
+      }
       YamlParamReader reader(m.params, d.id + " mode " + m.name, diags_);
       std::unique_ptr<ModeRule> rule;
       try {
@@ -152,11 +180,90 @@ class Builder {
       gate->add_mode(m.name, std::move(rule));
       outputs.push_back(PortSpec{nullptr, m.name, MessageTraits<GateDecision>::kName,
                                  "the decision, when the gate chose " + m.name, true});
+      g_.gate_output_choice.push_back(static_cast<int>(rule_specs_.size()));
+      rule_specs_.push_back(&type->spec);
     }
     outputs.push_back(PortSpec{nullptr, "none", MessageTraits<GateDecision>::kName,
                                "the decision, when no mode applies", true});
+    g_.gate_output_choice.push_back(static_cast<int>(rule_specs_.size()));
+    for (std::size_t m = 0; m < rule_specs_.size(); ++m) {
+      for (const PortSpec& p : rule_specs_[m]->outputs()) {
+        PortSpec e = p;
+        e.key = nullptr;
+        e.name = evidence_port(gate->names()[m], p.name);
+        e.doc = "evidence of mode " + gate->names()[m] + ": " + p.doc;
+        outputs.push_back(std::move(e));
+        g_.gate_output_choice.push_back(static_cast<int>(m));
+      }
+    }
     for (auto& p : inputs) n.spec->add_input(std::move(p));
     for (auto& p : outputs) n.spec->add_output(std::move(p));
+  }
+
+  // What each rule reads (the gate's inputs of the same names) and writes
+  // (its evidence outputs on the gate).
+  void bind_mode_rules() {
+    if (g_.gate < 0 || !g_.nodes[g_.gate].impl) return;
+    RtNode& gate_node = g_.nodes[g_.gate];
+    auto* gate = static_cast<GateNode*>(gate_node.impl.get());
+    for (std::size_t m = 0; m < rule_specs_.size() && m < gate->names().size(); ++m) {
+      PortBinding b;
+      for (const PortSpec& p : rule_specs_[m]->inputs()) {
+        BoundPort bp{p.key, p.name, -1, {}};
+        for (const BoundPort& in : gate_node.binding.inputs)
+          if (in.name == p.name) bp = BoundPort{p.key, p.name, in.slot, in.merged};
+        b.inputs.push_back(std::move(bp));
+      }
+      for (const PortSpec& p : rule_specs_[m]->outputs()) {
+        const std::string name = evidence_port(gate->names()[m], p.name);
+        for (const BoundPort& out : gate_node.binding.outputs)
+          if (out.name == name) b.outputs.push_back(BoundPort{p.key, p.name, out.slot, {}});
+      }
+      gate->bind_mode(m, std::move(b));
+    }
+  }
+
+  // Outputs that mode subgraphs export under the same name are one output of
+  // the gate (the switch container's merge): `gate/objects` reads whichever
+  // branch ran.
+  void find_merged_outputs() {
+    if (g_.gate < 0 || !g_.nodes[g_.gate].impl) return;
+    const auto* gate = static_cast<const GateNode*>(g_.nodes[g_.gate].impl.get());
+    const RtNode& gate_node = g_.nodes[g_.gate];
+    for (const std::string& mode : gate->names()) {
+      for (const auto& [key, target] : g_.aliases) {
+        if (key.first != mode) continue;
+        std::pair<std::string, std::string> at = target;
+        for (int depth = 0; depth < 64; ++depth) {
+          auto next = g_.aliases.find(at);
+          if (next == g_.aliases.end()) break;
+          at = next->second;
+        }
+        auto it = g_.index.find(at.first);
+        if (it == g_.index.end()) continue;  // reported where the alias is used
+        const RtNode& producer = g_.nodes[it->second];
+        if (!producer.spec) continue;
+        for (std::size_t k = 0; k < producer.binding.outputs.size(); ++k) {
+          if (producer.binding.outputs[k].name != at.second) continue;
+          const std::string& type = producer.spec->outputs()[k].type;
+          if (find_port(gate_node.spec->outputs(), key.second) != nullptr) {
+            error(gate_node.where, gate_node.id,
+                  fmt::format("mode '{}' exports '{}', which is also a gate output name", mode,
+                              key.second));
+            continue;
+          }
+          auto known = merged_types_.find(key.second);
+          if (known != merged_types_.end() && known->second != type) {
+            error(gate_node.where, gate_node.id,
+                  fmt::format("mode '{}' exports '{}' as {}, another mode as {}", mode,
+                              key.second, type, known->second));
+            continue;
+          }
+          merged_types_[key.second] = type;
+          g_.merged[key.second].emplace_back(it->second, producer.binding.outputs[k].slot);
+        }
+      }
+    }
   }
 
   void index_and_slots() {
@@ -251,6 +358,10 @@ class Builder {
           continue;
         }
         connected.insert(port_name);
+        if (g_.gate >= 0 && ref.node == g_.nodes[g_.gate].id && g_.merged.count(ref.port)) {
+          bind_merged(static_cast<int>(i), port_name, *in, ref);
+          continue;
+        }
         const PortSpec* out = nullptr;
         const int producer = resolve_output(ref, n.id, &out);
         if (producer < 0) continue;
@@ -266,14 +377,14 @@ class Builder {
         for (std::size_t k = 0; k < p.binding.outputs.size(); ++k) {
           if (p.binding.outputs[k].name == ref.port) {
             slot = p.binding.outputs[k].slot;
-            if (p.spec->kind() == NodeKind::kGate) gate_port = static_cast<int>(k);
+            if (p.spec->kind() == NodeKind::kGate) gate_port = g_.gate_output_choice[k];
           }
         }
         for (auto& b : n.binding.inputs)
           if (b.name == port_name) b.slot = slot;
         if (n.spec->kind() != NodeKind::kSink)
           add_edge(static_cast<int>(i), producer, gate_port, in->required);
-        n.input_refs.push_back({port_name, producer, gate_port});
+        n.input_refs.push_back({port_name, producer});
       }
       for (const PortSpec& p : n.spec->inputs()) {
         if (p.required && !connected.count(p.name))
@@ -281,6 +392,35 @@ class Builder {
                 fmt::format("required input '{}' ({}) is not connected", p.name, p.type));
       }
     }
+  }
+
+  // An input bound to a merged branch output: it reads the slot of whichever
+  // branch ran, and waits for every branch producer that runs (none or one).
+  void bind_merged(int i, const std::string& port_name, const PortSpec& in, const Ref& ref) {
+    RtNode& n = g_.nodes[i];
+    const std::string& type = merged_types_.at(ref.port);
+    if (in.type != type && in.type != MessageTraits<Trigger>::kName) {
+      error(ref.where, n.id,
+            fmt::format("type mismatch: input '{}' takes {}, but '{}/{}' (merged from the mode "
+                        "branches) is {}",
+                        port_name, in.type, ref.node, ref.port, type));
+      return;
+    }
+    if (in.required) {
+      error(ref.where, n.id,
+            fmt::format("input '{}' reads the merged branch output '{}/{}', which is absent on "
+                        "frames no branch handles; make it an OptionalInput",
+                        port_name, ref.node, ref.port));
+      return;
+    }
+    std::vector<int> slots;
+    for (const auto& [producer, slot] : g_.merged.at(ref.port)) {
+      slots.push_back(slot);
+      if (n.spec->kind() != NodeKind::kSink) add_edge(i, producer, -1, false);
+      n.input_refs.push_back({port_name, producer});
+    }
+    for (auto& b : n.binding.inputs)
+      if (b.name == port_name) b.merged = slots;
   }
 
   void check_module_inputs() {
@@ -367,10 +507,7 @@ class Builder {
       for (int s : succ[n])
         if (--indegree[s] == 0) ready.push_back(s);
     }
-    if (static_cast<int>(g_.topo.size()) == count) {
-      for (int i = 0; i < count; ++i) g_.nodes[i].succ = succ[i];
-      return true;
-    }
+    if (static_cast<int>(g_.topo.size()) == count) return true;
     // Report one cycle: walk predecessors among the unsorted nodes until one repeats.
     int at = -1;
     for (int i = 0; i < count; ++i)
@@ -470,6 +607,8 @@ class Builder {
   const GraphDecl& decl_;
   std::vector<Diagnostic>& diags_;
   CompiledGraph& g_;
+  std::vector<const ModeSpec*> rule_specs_;  ///< per gate mode
+  std::map<std::string, std::string> merged_types_;
 };
 
 }  // namespace

@@ -11,8 +11,10 @@
 
 namespace graspflow::detail {
 
-/// The built-in mode gate; the executor drives it through `choose`.
-class GateNode final : public Node {
+/// The built-in mode gate, a switch container: it scores every mode's rule,
+/// routes the frame to the chosen branch with the rule's evidence, and the
+/// branches' shared outputs are merged back (see CompiledGraph::merged).
+class GateNode final : public Node, public WithPorts<NoPorts> {
  public:
   struct Params {
     double min_confidence = 0.0;
@@ -28,27 +30,32 @@ class GateNode final : public Node {
   void add_mode(std::string name, std::unique_ptr<ModeRule> rule) {
     names_.push_back(std::move(name));
     rules_.push_back(std::move(rule));
+    bindings_.emplace_back();
   }
-  /// Index of the chosen mode, or -1 for none.
-  int choose(const Context& ctx, double& confidence) const;
+  /// What rule `mode` reads (gate input slots) and writes (its evidence slots).
+  void bind_mode(std::size_t mode, PortBinding binding) { bindings_[mode] = std::move(binding); }
+  /// Scores every rule on the frame; returns the chosen mode's index (-1:
+  /// none). Evidence of the rules not chosen is cleared, so a branch only
+  /// ever sees its own rule's.
+  int choose(FrameState& frame, double& confidence) const;
   const std::vector<std::string>& names() const { return names_; }
 
  private:
   double min_confidence_;
   std::vector<std::string> names_;
   std::vector<std::unique_ptr<ModeRule>> rules_;
+  std::vector<PortBinding> bindings_;
 };
 
 struct Edge {
   int pred = -1;
-  int gate_port = -1;     ///< output index when pred is the gate, else -1
+  int gate_port = -1;     ///< the gate choice that carries it when pred is the gate, else -1
   bool required = true;   ///< feeds a required input (or is a branch-membership edge)
 };
 
 struct InputRef {
   std::string port;
   int producer = -1;
-  int gate_port = -1;
 };
 
 struct RtNode {
@@ -61,7 +68,6 @@ struct RtNode {
   std::unique_ptr<Node> impl;
   PortBinding binding;
   std::vector<Edge> preds;  ///< distinct
-  std::vector<int> succ;
   std::vector<InputRef> input_refs;
   bool gated = false;             ///< downstream of the gate
   int static_pending = 0;         ///< arrivals from preds not downstream of the gate
@@ -87,6 +93,11 @@ struct CompiledGraph {
   int choices = 1;                ///< modes + none (1 without a gate)
   std::vector<int> active_count;  ///< per choice: gated nodes that run
   int base_outstanding = 0;
+  /// Outputs the mode branches share (a `gate/objects` reference): per port
+  /// name, the (node, slot) of each branch's producer; exactly one writes.
+  std::map<std::string, std::vector<std::pair<int, int>>> merged;
+  /// Per gate output: the choice whose frames carry it (decisions, evidence).
+  std::vector<int> gate_output_choice;
 
   const GateNode* gate_node() const {
     return gate < 0 ? nullptr : static_cast<const GateNode*>(nodes[gate].impl.get());

@@ -18,18 +18,15 @@ std::uint64_t Context::frame() const { return frame_.seq; }
 double Context::stamp() const { return frame_.stamp; }
 void Context::set_stamp(double seconds) { frame_.stamp = seconds; }
 
-const void* Context::read(const char* key) const {
-  const detail::BoundPort* p = find(binding_.inputs, key);
-  if (p == nullptr) throw NodeError(std::string("node has no input port '") + key + "'");
-  if (p->slot < 0) return nullptr;
-  return frame_.slots[p->slot].get();
-}
+const void* Context::read(const char* key) const { return read_shared(key).get(); }
 
 std::shared_ptr<const void> Context::read_shared(const char* key) const {
   const detail::BoundPort* p = find(binding_.inputs, key);
   if (p == nullptr) throw NodeError(std::string("node has no input port '") + key + "'");
-  if (p->slot < 0) return nullptr;
-  return frame_.slots[p->slot];
+  if (p->slot >= 0) return frame_.slots[p->slot];
+  for (int slot : p->merged)  // the branch that ran wrote its slot
+    if (frame_.slots[slot]) return frame_.slots[slot];
+  return nullptr;
 }
 
 void Context::write(const char* key, std::shared_ptr<const void> value) {

@@ -48,6 +48,20 @@ const void* FrameValues::find(const std::string& ref, const char* type) const {
   auto it = impl_.g.index.find(node_id);
   if (it == impl_.g.index.end())
     throw std::invalid_argument("FrameValues: no node for '" + ref + "'");
+  if (it->second == impl_.g.gate) {
+    auto merged = impl_.g.merged.find(port);
+    if (merged != impl_.g.merged.end()) {  // a branch output: whichever branch ran
+      for (const auto& [producer, slot] : merged->second) {
+        const detail::RtNode& p = impl_.g.nodes[producer];
+        for (std::size_t k = 0; k < p.binding.outputs.size(); ++k)
+          if (p.binding.outputs[k].slot == slot && p.spec->outputs()[k].type != type)
+            throw std::invalid_argument("FrameValues: '" + ref + "' is " +
+                                        p.spec->outputs()[k].type + ", not " + type);
+        if (impl_.frame.slots[slot]) return impl_.frame.slots[slot].get();
+      }
+      return nullptr;
+    }
+  }
   const detail::RtNode& node = impl_.g.nodes[it->second];
   for (std::size_t k = 0; k < node.binding.outputs.size(); ++k) {
     if (node.binding.outputs[k].name != port) continue;
@@ -190,7 +204,7 @@ class Executor {
                                          });
     }
     if (node.kind() == NodeKind::kGate) {
-      for (std::size_t k = 0; k < node.binding.outputs.size(); ++k)
+      for (int c = 0; c < g_.num_modes() + 1; ++c)  // one per choice, "none" last
         gate_ports_.push_back(std::make_unique<flow::broadcast_node<Token>>(*graph_));
       bodies_[n] = std::make_unique<flow::function_node<Token, Token>>(
           *graph_, concurrency, [this, n](Token t) {
@@ -331,9 +345,8 @@ class Executor {
     if (t->failed.load()) {
       tm.state = RunState::kSkipped;
     } else {
-      Context ctx(*t, node.binding);
       try {
-        choice = g_.gate_node()->choose(ctx, t->confidence);
+        choice = g_.gate_node()->choose(*t, t->confidence);
         tm.state = RunState::kRan;
       } catch (const std::exception& e) {
         t->fail(node.id, e.what());

@@ -30,7 +30,9 @@ inline std::int64_t now_ns() {
 struct BoundPort {
   const char* key = nullptr;
   std::string name;
-  int slot = -1;  ///< -1: unconnected
+  int slot = -1;  ///< -1: unconnected (or merged)
+  /// A merged branch output: the first of these slots that holds a value.
+  std::vector<int> merged;
 };
 
 struct PortBinding {

@@ -298,7 +298,7 @@ class Reader {
                   "mode '" + mode.name + "' clashes with a node id of the same name");
           } else {
             include_module(body["subgraph"], file, prefix, bindings, mode.name,
-                           prefix + mode.name, body["inputs"]);
+                           prefix + mode.name, body["inputs"], branch_defaults(gate_id, mode));
           }
         }
       } else if (body && !body.IsNull()) {
@@ -309,10 +309,26 @@ class Reader {
     return out;
   }
 
+  // What a mode subgraph's inputs bind to when its entry does not list them:
+  // the rule's evidence of that name, else the gate's input of that name.
+  std::map<std::string, Ref> branch_defaults(const std::string& gate_id, const ModeDecl& mode) {
+    std::map<std::string, Ref> out;
+    if (const NodeDecl* gate = find(gate_id))
+      for (const auto& [port, ref] : gate->inputs) out[port] = ref;
+    if (const ModeType* rule = Registry::instance().mode(mode.rule)) {
+      for (const PortSpec& p : rule->spec.outputs()) {
+        const std::string port = mode.name + "." + p.name;
+        out[p.name] = Ref{gate_id, port, mode.where, gate_id + "/" + port};
+      }
+    }
+    return out;
+  }
+
   void include_module(const YAML::Node& module_path, const std::string& file,
                       const std::string& prefix, const std::map<std::string, Ref>& bindings,
                       const std::string& branch, const std::string& instance_id,
-                      const YAML::Node& inputs) {
+                      const YAML::Node& inputs,
+                      const std::map<std::string, Ref>& defaults = {}) {
     const SourceLocation where = location_of(module_path, file);
     const std::string path = resolve_path(module_path.as<std::string>(""), file);
     if (!fs::exists(path)) {
@@ -364,6 +380,11 @@ class Reader {
     }
     for (const auto& [name, type] : declared) {
       if (inner.count(name)) continue;
+      if (auto d = defaults.find(name); d != defaults.end()) {
+        out_.module_inputs.push_back({instance_id, name, type, d->second});
+        inner[name] = d->second;
+        continue;
+      }
       error(where, instance_id,
             fmt::format("subgraph input '{}' ({}) is not bound; add it under 'inputs:'", name,
                         type));

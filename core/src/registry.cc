@@ -11,6 +11,23 @@
 
 namespace graspflow {
 
+namespace detail {
+std::vector<std::string> check_ports(const PortLists& ports) {
+  std::vector<std::string> errors;
+  auto check = [&](const std::vector<PortSpec>& list, const char* what) {
+    std::set<std::string> seen;
+    for (const PortSpec& p : list) {
+      if (p.name.empty()) errors.push_back(std::string("an ") + what + " port has an empty name");
+      else if (!seen.insert(p.name).second)
+        errors.push_back(std::string(what) + " port '" + p.name + "' is declared twice");
+    }
+  };
+  check(ports.inputs, "input");
+  check(ports.outputs, "output");
+  return errors;
+}
+}  // namespace detail
+
 Registry& Registry::instance() {
   static Registry registry;
   return registry;
@@ -25,6 +42,8 @@ void Registry::add_node(NodeType type) {
                  nodes_.at(name).origin);
     return;
   }
+  for (const std::string& e : type.contract_errors)
+    spdlog::error("node type '{}' ({}): {}", name, origin_, e);
   nodes_.emplace(name, std::move(type));
 }
 
@@ -37,6 +56,8 @@ void Registry::add_mode(ModeType type) {
                  modes_.at(name).origin);
     return;
   }
+  for (const std::string& e : type.contract_errors)
+    spdlog::error("mode '{}' ({}): {}", name, origin_, e);
   modes_.emplace(name, std::move(type));
 }
 

@@ -13,10 +13,14 @@ namespace example {
 /// Plain function, testable without a graph.
 double clamp_value(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
-class ClampNode final : public graspflow::Node {
+/// Ports of `clamp`: one member per port; the registry lists them.
+struct ClampPorts {
+  graspflow::Input<graspflow::Scalar> in{"in", "value to clamp"};
+  graspflow::Output<graspflow::Scalar> out{"out", "value limited to [lo, hi]"};
+};
+
+class ClampNode final : public graspflow::Node, public graspflow::WithPorts<ClampPorts> {
  public:
-  static constexpr graspflow::Input<graspflow::Scalar> kIn{"in", "value to clamp"};
-  static constexpr graspflow::Output<graspflow::Scalar> kOut{"out", "value limited to [lo, hi]"};
   struct Params {
     double lo = 0.0;
     double hi = 1.0;
@@ -27,15 +31,18 @@ class ClampNode final : public graspflow::Node {
   };
   static graspflow::NodeSpec spec() {
     return graspflow::NodeSpec("clamp", "Limits a Scalar to [lo, hi] (example plug-in).")
-        .input(kIn)
-        .output(kOut)
-        .concurrency(graspflow::Concurrency::kUnlimited);
+        .concurrency(graspflow::Concurrency::kUnlimited)
+        .example(R"(- id: clamp
+  type: clamp
+  inputs: {in: source/value}
+  params: {lo: 0.0, hi: 1.0})");
   }
   explicit ClampNode(const Params& p) : params_(p) {
     if (params_.lo > params_.hi) throw std::invalid_argument("clamp: lo > hi");
   }
   void process(graspflow::Context& ctx) override {
-    ctx.put(kOut, graspflow::Scalar{clamp_value(ctx.get(kIn).value, params_.lo, params_.hi)});
+    ctx.put(kPorts.out,
+            graspflow::Scalar{clamp_value(ctx.get(kPorts.in).value, params_.lo, params_.hi)});
   }
 
  private:
@@ -43,9 +50,12 @@ class ClampNode final : public graspflow::Node {
 };
 GRASPFLOW_REGISTER_NODE(ClampNode);
 
-class ParityMode final : public graspflow::ModeRule {
+struct ParityPorts {
+  graspflow::Input<graspflow::Scalar> value{"value", "value to test (the gate's input)"};
+};
+
+class ParityMode final : public graspflow::ModeRule, public graspflow::WithPorts<ParityPorts> {
  public:
-  static constexpr graspflow::Input<graspflow::Scalar> kValue{"value", "value to test"};
   struct Params {
     int modulus = 2;
     int remainder = 0;
@@ -56,12 +66,11 @@ class ParityMode final : public graspflow::ModeRule {
     }
   };
   static graspflow::ModeSpec spec() {
-    return graspflow::ModeSpec("parity", "round(value) mod modulus == remainder (example plug-in).")
-        .input(kValue);
+    return graspflow::ModeSpec("parity", "round(value) mod modulus == remainder (example plug-in).");
   }
   explicit ParityMode(const Params& p) : params_(p) {}
-  std::optional<double> score(const graspflow::Context& ctx) const override {
-    const double v = ctx.get(kValue).value;
+  std::optional<double> score(graspflow::Context& ctx) const override {
+    const double v = ctx.get(kPorts.value).value;
     if (!std::isfinite(v)) return std::nullopt;
     const long long r = std::llround(v) % params_.modulus;
     return (r + params_.modulus) % params_.modulus == params_.remainder ? std::optional(1.0)

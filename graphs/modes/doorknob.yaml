@@ -8,5 +8,5 @@ nodes:
   - id: segment
     type: plane_objects
     inputs: {cloud: $cloud, plane: $plane}
-    params: {mode: doorknob, min_height: 0.015, max_height: 0.15, max_gap: 0.02, min_points: 20,
+    params: {min_height: 0.015, max_height: 0.15, max_gap: 0.02, min_points: 20,
              outer: true}   # grasp the knob, not its stem

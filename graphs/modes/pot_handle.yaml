@@ -1,12 +1,12 @@
-# Pot-handle analyser: the elongated cluster's axes, box and grasp points.
+# Pot-handle analyser: the handle's axes, box and grasp points. The handle
+# itself was found by the pot_handle rule while the gate scored the frame; it
+# arrives as the rule's evidence (`handle`), so it is not searched for twice.
 inputs:
   cloud: PointCloud
-  plane: PlaneEstimate
-  gravity: Gravity
+  handle: HandleCandidate       # the pot_handle rule's evidence
 outputs:
   objects: handle/objects       # Objects
 nodes:
   - id: handle
     type: handle_object
-    inputs: {cloud: $cloud, plane: $plane, gravity: $gravity}
-    params: {min_height: 0.05}
+    inputs: {cloud: $cloud, handle: $handle}

@@ -8,4 +8,4 @@ nodes:
   - id: segment
     type: plane_objects
     inputs: {cloud: $cloud, plane: $plane}
-    params: {mode: tabletop, min_height: 0.012, max_height: 0.35, max_gap: 0.02, min_points: 25}
+    params: {min_height: 0.012, max_height: 0.35, max_gap: 0.02, min_points: 25}

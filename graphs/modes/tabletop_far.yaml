@@ -10,5 +10,5 @@ nodes:
     type: plane_objects
     inputs: {cloud: $cloud, plane: $plane}
     # Graspable candidates: hand-sized (<= 40 cm), within 1.3 m, not cut by the border.
-    params: {mode: tabletop, min_height: 0.03, max_height: 0.6, max_gap: 0.03, min_points: 400,
+    params: {min_height: 0.03, max_height: 0.6, max_gap: 0.03, min_points: 400,
              max_extent: 0.4, max_distance: 1.3, border_margin: 10}

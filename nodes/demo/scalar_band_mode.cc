@@ -19,11 +19,16 @@ void ScalarBandMode::Params::visit(ParamVisitor& v) {
 }
 
 ModeSpec ScalarBandMode::spec() {
-  return ModeSpec("scalar_band", "The gate's 'value' lies in [min, max).").input(kValue);
+  return ModeSpec("scalar_band",
+                  "The gate's 'value' lies in [min, max); hands its distance inside the band to "
+                  "the branch as evidence ('inside').");
 }
 
-std::optional<double> ScalarBandMode::score(const Context& ctx) const {
-  return band_confidence(ctx.get(kValue).value, params_.min, params_.max, params_.softness);
+std::optional<double> ScalarBandMode::score(Context& ctx) const {
+  const double v = ctx.get(kPorts.value).value;
+  const std::optional<double> confidence = band_confidence(v, params_.min, params_.max, params_.softness);
+  if (confidence) ctx.put(kPorts.inside, Scalar{std::min(v - params_.min, params_.max - v)});
+  return confidence;
 }
 
 GRASPFLOW_REGISTER_MODE(ScalarBandMode);

@@ -16,9 +16,13 @@ namespace graspflow::demo {
 /// Confidence that v belongs to [min, max); nullopt outside.
 std::optional<double> band_confidence(double v, double min, double max, double softness);
 
-class ScalarBandMode final : public ModeRule {
+/// Ports of ScalarBandMode.
+struct ScalarBandModePorts {
+  Input<Scalar> value{"value", "the value the band tests"};
+  Output<Scalar> inside{"inside", "evidence: distance from the band's nearer edge"};
+};
+class ScalarBandMode final : public ModeRule, public WithPorts<ScalarBandModePorts> {
  public:
-  static constexpr Input<Scalar> kValue{"value", "the value the band tests"};
   struct Params {
     double min = -std::numeric_limits<double>::infinity();
     double max = std::numeric_limits<double>::infinity();
@@ -27,7 +31,7 @@ class ScalarBandMode final : public ModeRule {
   };
   static ModeSpec spec();
   explicit ScalarBandMode(const Params& p) : params_(p) {}
-  std::optional<double> score(const Context& ctx) const override;
+  std::optional<double> score(Context& ctx) const override;
 
  private:
   Params params_;

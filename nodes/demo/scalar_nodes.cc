@@ -60,7 +60,6 @@ void ScalarSourceNode::Params::visit(ParamVisitor& v) {
 
 NodeSpec ScalarSourceNode::spec() {
   return NodeSpec("scalar_source", "Emits one Scalar per frame: a list, or a noisy sine/ramp.")
-      .output(kValue)
       .concurrency(Concurrency::kSerial)
       .example(R"(- id: source
   type: scalar_source
@@ -97,7 +96,7 @@ bool ScalarSourceNode::pull(Context& ctx) {
     if (params_.noise_std > 0)
       value += std::normal_distribution<double>(0.0, params_.noise_std)(rng_);
   }
-  ctx.put(kValue, Scalar{value});
+  ctx.put(kPorts.value, Scalar{value});
   return true;
 }
 GRASPFLOW_REGISTER_NODE(ScalarSourceNode);
@@ -110,8 +109,6 @@ void ScaleNode::Params::visit(ParamVisitor& v) {
 }
 NodeSpec ScaleNode::spec() {
   return NodeSpec("scale", "out = in * factor + offset.")
-      .input(kIn)
-      .output(kOut)
       .concurrency(Concurrency::kUnlimited)
       .example(R"(- id: scale
   type: scale
@@ -119,20 +116,20 @@ NodeSpec ScaleNode::spec() {
   params: {factor: 2.0, offset: 1.0})");
 }
 void ScaleNode::process(Context& ctx) {
-  ctx.put(kOut, Scalar{ctx.get(kIn).value * params_.factor + params_.offset});
+  ctx.put(kPorts.out, Scalar{ctx.get(kPorts.in).value * params_.factor + params_.offset});
 }
 GRASPFLOW_REGISTER_NODE(ScaleNode);
 
 NodeSpec AddNode::spec() {
   return NodeSpec("add", "sum = a + b; b is optional.")
-      .input(kA)
-      .input(kB)
-      .output(kSum)
-      .concurrency(Concurrency::kUnlimited);
+      .concurrency(Concurrency::kUnlimited)
+      .example(R"(- id: add
+  type: add
+  inputs: {a: source/value, b: source/value})");
 }
 void AddNode::process(Context& ctx) {
-  const Scalar* b = ctx.get_if(kB);
-  ctx.put(kSum, Scalar{ctx.get(kA).value + (b ? b->value : 0.0)});
+  const Scalar* b = ctx.get_if(kPorts.b);
+  ctx.put(kPorts.sum, Scalar{ctx.get(kPorts.a).value + (b ? b->value : 0.0)});
 }
 GRASPFLOW_REGISTER_NODE(AddNode);
 
@@ -143,16 +140,18 @@ void FaultNode::Params::visit(ParamVisitor& v) {
 }
 NodeSpec FaultNode::spec() {
   return NodeSpec("fault", "Passes its input through; throws on chosen frames (fault injection).")
-      .input(kIn)
-      .output(kOut)
-      .concurrency(Concurrency::kUnlimited);
+      .concurrency(Concurrency::kUnlimited)
+      .example(R"(- id: fault
+  type: fault
+  inputs: {in: source/value}
+  params: {frames: [7], message: injected})");
 }
 void FaultNode::process(Context& ctx) {
   const auto frame = ctx.frame();
   bool fail = params_.every > 0 && frame % static_cast<std::uint64_t>(params_.every) == 0;
   for (double f : params_.frames) fail |= static_cast<std::uint64_t>(f) == frame;
   if (fail) throw NodeError(params_.message + " at frame " + std::to_string(frame));
-  ctx.put(kOut, ctx.share(kIn));
+  ctx.put(kPorts.out, ctx.share(kPorts.in));
 }
 GRASPFLOW_REGISTER_NODE(FaultNode);
 
@@ -164,26 +163,29 @@ void WorkNode::Params::visit(ParamVisitor& v) {
 }
 NodeSpec WorkNode::spec() {
   return NodeSpec("work", "Spins for a seeded, jittered time, then passes its input through.")
-      .input(kIn)
-      .output(kOut)
-      .concurrency(Concurrency::kUnlimited);
+      .concurrency(Concurrency::kUnlimited)
+      .example(R"(- id: analyse
+  type: work
+  inputs: {in: source/value}
+  params: {micros: 200, jitter_micros: 100, seed: 1})");
 }
 void WorkNode::process(Context& ctx) {
   busy_wait_us(params_.micros + frame_jitter_us(static_cast<std::uint64_t>(params_.seed),
                                                 ctx.frame(), params_.jitter_micros));
-  ctx.put(kOut, ctx.share(kIn));
+  ctx.put(kPorts.out, ctx.share(kPorts.in));
 }
 GRASPFLOW_REGISTER_NODE(WorkNode);
 
 NodeSpec RunningSumNode::spec() {
   return NodeSpec("running_sum", "Sum of all inputs so far (stateful, serial).")
-      .input(kIn)
-      .output(kSum)
-      .concurrency(Concurrency::kSerial);
+      .concurrency(Concurrency::kSerial)
+      .example(R"(- id: total
+  type: running_sum
+  inputs: {in: source/value})");
 }
 void RunningSumNode::process(Context& ctx) {
-  sum_ += ctx.get(kIn).value;
-  ctx.put(kSum, Scalar{sum_});
+  sum_ += ctx.get(kPorts.in).value;
+  ctx.put(kPorts.sum, Scalar{sum_});
 }
 GRASPFLOW_REGISTER_NODE(RunningSumNode);
 

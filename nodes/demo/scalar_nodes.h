@@ -39,11 +39,14 @@ double frame_jitter_us(std::uint64_t seed, std::uint64_t frame, double max_us);
 
 // ---------------------------------------------------------------- nodes
 
+/// Ports of ScalarSourceNode.
+struct ScalarSourcePorts {
+  Output<Scalar> value{"value", "the frame's value"};
+};
 /// Emits one Scalar per frame: a listed sequence, or a sampled signal with
 /// seeded Gaussian noise. Optionally paced to `frame_hz` (live).
-class ScalarSourceNode final : public SourceNode {
+class ScalarSourceNode final : public SourceNode, public WithPorts<ScalarSourcePorts> {
  public:
-  static constexpr Output<Scalar> kValue{"value", "the frame's value"};
   struct Params {
     std::vector<double> values;
     std::int64_t count = 100;
@@ -66,11 +69,14 @@ class ScalarSourceNode final : public SourceNode {
   std::int64_t start_ns_ = 0;
 };
 
+/// Ports of ScaleNode.
+struct ScalePorts {
+  Input<Scalar> in{"in", "value to scale"};
+  Output<Scalar> out{"out", "in * factor + offset"};
+};
 /// out = in * factor + offset.
-class ScaleNode final : public Node {
+class ScaleNode final : public Node, public WithPorts<ScalePorts> {
  public:
-  static constexpr Input<Scalar> kIn{"in", "value to scale"};
-  static constexpr Output<Scalar> kOut{"out", "in * factor + offset"};
   struct Params {
     double factor = 1.0;
     double offset = 0.0;
@@ -84,23 +90,29 @@ class ScaleNode final : public Node {
   Params params_;
 };
 
+/// Ports of AddNode.
+struct AddPorts {
+  Input<Scalar> a{"a", "first term"};
+  OptionalInput<Scalar> b{"b", "second term; 0 when absent"};
+  Output<Scalar> sum{"sum", "a + b"};
+};
 /// out = a + b (b optional: absent counts as 0).
-class AddNode final : public Node {
+class AddNode final : public Node, public WithPorts<AddPorts> {
  public:
-  static constexpr Input<Scalar> kA{"a", "first term"};
-  static constexpr OptionalInput<Scalar> kB{"b", "second term; 0 when absent"};
-  static constexpr Output<Scalar> kSum{"sum", "a + b"};
   using Params = NoParams;
   static NodeSpec spec();
   explicit AddNode(const Params&) {}
   void process(Context& ctx) override;
 };
 
+/// Ports of FaultNode.
+struct FaultPorts {
+  Input<Scalar> in{"in", "value passed through"};
+  Output<Scalar> out{"out", "same value"};
+};
 /// Passes its input through; throws on chosen frames (fault injection for tests).
-class FaultNode final : public Node {
+class FaultNode final : public Node, public WithPorts<FaultPorts> {
  public:
-  static constexpr Input<Scalar> kIn{"in", "value passed through"};
-  static constexpr Output<Scalar> kOut{"out", "same value"};
   struct Params {
     std::vector<double> frames;  ///< frame numbers that fail
     std::int64_t every = 0;      ///< also fail every N-th frame (0 = never)
@@ -115,11 +127,14 @@ class FaultNode final : public Node {
   Params params_;
 };
 
+/// Ports of WorkNode.
+struct WorkPorts {
+  Input<Scalar> in{"in", "value passed through"};
+  Output<Scalar> out{"out", "same value"};
+};
 /// Passes its input through after spinning for a (seeded, jittered) time.
-class WorkNode final : public Node {
+class WorkNode final : public Node, public WithPorts<WorkPorts> {
  public:
-  static constexpr Input<Scalar> kIn{"in", "value passed through"};
-  static constexpr Output<Scalar> kOut{"out", "same value"};
   struct Params {
     double micros = 100.0;
     double jitter_micros = 0.0;
@@ -134,11 +149,14 @@ class WorkNode final : public Node {
   Params params_;
 };
 
+/// Ports of RunningSumNode.
+struct RunningSumPorts {
+  Input<Scalar> in{"in", "value to add"};
+  Output<Scalar> sum{"sum", "sum of all values so far"};
+};
 /// Running sum of its inputs in arrival order (stateful, serial).
-class RunningSumNode final : public Node {
+class RunningSumNode final : public Node, public WithPorts<RunningSumPorts> {
  public:
-  static constexpr Input<Scalar> kIn{"in", "value to add"};
-  static constexpr Output<Scalar> kSum{"sum", "sum of all values so far"};
   using Params = NoParams;
   static NodeSpec spec();
   explicit RunningSumNode(const Params&) {}

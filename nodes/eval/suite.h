@@ -93,7 +93,7 @@ struct SequenceRun {
   std::string input;                 ///< a folder or file a registered reader accepts
   std::string name;
   std::vector<std::string> sets;
-  std::string objects_ref = "objects/objects";  ///< node/port of the Objects result
+  std::string objects_ref = "gate/objects";  ///< node/port of the Objects result
   std::string truth_ref = "source/truth";      ///< node/port of the GroundTruth
   std::string output_jsonl;          ///< "" = the graph's own (or none)
   EvalOptions options;

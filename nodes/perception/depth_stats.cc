@@ -26,10 +26,6 @@ DepthSummary summarize_depth(const DepthFrame& frame) {
 
 NodeSpec DepthStatsNode::spec() {
   return NodeSpec("depth_stats", "Valid fraction, mean and median depth of a range image.")
-      .input(kDepth)
-      .output(kValid)
-      .output(kMean)
-      .output(kMedian)
       .concurrency(Concurrency::kUnlimited)
       .example(R"(- id: stats
   type: depth_stats
@@ -37,10 +33,10 @@ NodeSpec DepthStatsNode::spec() {
 }
 
 void DepthStatsNode::process(Context& ctx) {
-  const DepthSummary s = summarize_depth(ctx.get(kDepth));
-  ctx.put(kValid, Scalar{s.valid_fraction});
-  ctx.put(kMean, Scalar{s.mean});
-  ctx.put(kMedian, Scalar{s.median});
+  const DepthSummary s = summarize_depth(ctx.get(kPorts.depth));
+  ctx.put(kPorts.valid_fraction, Scalar{s.valid_fraction});
+  ctx.put(kPorts.mean_depth, Scalar{s.mean});
+  ctx.put(kPorts.median_depth, Scalar{s.median});
 }
 GRASPFLOW_REGISTER_NODE(DepthStatsNode);
 

@@ -21,12 +21,15 @@ struct DepthSummary {
 /// Valid pixels have a finite depth > 0.
 DepthSummary summarize_depth(const DepthFrame& frame);
 
-class DepthStatsNode final : public Node {
+/// Ports of DepthStatsNode.
+struct DepthStatsPorts {
+  Input<DepthFrame> depth{"depth", "range image"};
+  Output<Scalar> valid_fraction{"valid_fraction", "fraction of valid pixels"};
+  Output<Scalar> mean_depth{"mean_depth", "mean depth of valid pixels (m)"};
+  Output<Scalar> median_depth{"median_depth", "median depth of valid pixels (m)"};
+};
+class DepthStatsNode final : public Node, public WithPorts<DepthStatsPorts> {
  public:
-  static constexpr Input<DepthFrame> kDepth{"depth", "range image"};
-  static constexpr Output<Scalar> kValid{"valid_fraction", "fraction of valid pixels"};
-  static constexpr Output<Scalar> kMean{"mean_depth", "mean depth of valid pixels (m)"};
-  static constexpr Output<Scalar> kMedian{"median_depth", "median depth of valid pixels (m)"};
   using Params = NoParams;
   static NodeSpec spec();
   explicit DepthStatsNode(const Params&) {}

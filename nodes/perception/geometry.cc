@@ -18,6 +18,11 @@ using Eigen::Vector3d;
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+// A curvature tile whose inliers span less than this across (relative to
+// along) is a strip: a strip says nothing about the bend across it.
+constexpr double kMinTileAspect = 0.25;
+// Height histograms with more bins than this come from a wild outlier.
+constexpr std::size_t kMaxLevelBins = 100000;
 
 Vector3d at(const PointCloud& c, int i) {
   const auto& p = c.points[i];
@@ -107,7 +112,7 @@ std::optional<double> quadric_curvature(const std::vector<Vector3d>& pts, const 
     lo = std::min(lo, major.dot(x)), hi = std::max(hi, major.dot(x));
     lo2 = std::min(lo2, minor.dot(x)), hi2 = std::max(hi2, minor.dot(x));
   }
-  if (hi2 - lo2 < 0.25 * (hi - lo)) return std::nullopt;
+  if (hi2 - lo2 < kMinTileAspect * (hi - lo)) return std::nullopt;
   const Vector6d x = ata.ldlt().solve(atb);
   if (!x.allFinite()) return std::nullopt;
   Eigen::Matrix2d hess;
@@ -117,17 +122,17 @@ std::optional<double> quadric_curvature(const std::vector<Vector3d>& pts, const 
 }
 
 // Curvature of a plane's inliers, measured locally: one quadric per image tile
-// (a 5 x 4 grid of tiles, at most ~128 points each), combined as the median
+// (by default a 5 x 4 grid of tiles, at most ~128 points each), combined as the median
 // weighted by the tiles' inlier counts. Local, so that a curved patch is seen
 // even when flat coplanar scraps (a counter's front edge in line with the side
 // of a pot) share the plane. Flat planes measure 0.1-2 /m (up to ~6 seen at a
 // grazing angle, where the ToF wiggling error ripples them); a pot of radius
 // 10 cm measures 7-20.
 double plane_curvature(const PointCloud& c, const std::vector<int>& points, const std::vector<std::uint8_t>& mask,
-                       const Vector3d& n,
-                       double d, const Vector3d& e1, const Vector3d& e2) {
-  constexpr int kCols = 5, kRows = 4;
-  std::array<std::vector<int>, kCols * kRows> tiles;
+                       const Vector3d& n, double d, const Vector3d& e1, const Vector3d& e2,
+                       const RansacOptions& o) {
+  const int kCols = std::max(1, o.curvature_tiles_u), kRows = std::max(1, o.curvature_tiles_v);
+  std::vector<std::vector<int>> tiles(static_cast<std::size_t>(kCols * kRows));
   const bool organized = c.width > 0 && c.height > 0;  // else one tile
   for (int i : points) {
     if (!mask[i]) continue;
@@ -142,8 +147,9 @@ double plane_curvature(const PointCloud& c, const std::vector<int>& points, cons
   std::vector<std::pair<double, std::size_t>> found;  // curvature, weight
   std::vector<Vector3d> pts;
   for (const auto& tile : tiles) {
-    if (tile.size() < 30) continue;
-    const std::size_t stride = std::max<std::size_t>(1, tile.size() / 128);
+    if (static_cast<std::int64_t>(tile.size()) < o.curvature_min_points) continue;
+    const std::size_t stride =
+        std::max<std::size_t>(1, tile.size() / static_cast<std::size_t>(std::max<std::int64_t>(1, o.curvature_tile_points)));
     pts.clear();
     for (std::size_t k = 0; k < tile.size(); k += stride) pts.push_back(at(c, tile[k]));
     if (auto k = quadric_curvature(pts, n, d, e1, e2)) found.emplace_back(std::abs(*k), tile.size());
@@ -161,27 +167,29 @@ double plane_curvature(const PointCloud& c, const std::vector<int>& points, cons
 
 }  // namespace
 
-PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o) {
-  return ransac_plane(c, c.valid, o);
+PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o, const PlaneConstraint& hint) {
+  return ransac_plane(c, c.valid, o, hint);
 }
 
-PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, const RansacOptions& o) {
+PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, const RansacOptions& o,
+                           const PlaneConstraint& hint) {
   PlaneEstimate out;
   out.inlier_mask.assign(c.points.size(), 0);
   const std::size_t n = points.size();
-  if (n < std::max<std::size_t>(3, o.min_inliers)) {
+  const auto min_inliers = static_cast<std::size_t>(std::max<std::int64_t>(0, o.min_inliers));
+  if (n < std::max<std::size_t>(3, min_inliers)) {
     out.outliers = n;
     return out;
   }
   std::vector<int> pool;
   for (std::size_t i = 0; i < n; i += std::max(1, o.sample_stride)) pool.push_back(points[i]);
-  std::mt19937_64 rng(o.seed);
+  std::mt19937_64 rng(static_cast<std::uint64_t>(o.seed));
   std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
   // Score on a bounded sample: the best hypothesis is as clear on 4k points as
   // on 300k, and the final counts below use every point anyway.
   const int score_stride = static_cast<int>(std::max<std::size_t>(
       {1, static_cast<std::size_t>(std::max(1, o.score_stride)),
-       o.max_score_points > 0 ? n / o.max_score_points : 1}));
+       o.max_score_points > 0 ? n / static_cast<std::size_t>(o.max_score_points) : 1}));
   std::size_t best_score = 0;
   Vector3d best_n = Vector3d::UnitZ();
   double best_d = 0;
@@ -190,21 +198,22 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
   // log(1 - confidence) / log(1 - w^3).
   const std::size_t scored = (n + score_stride - 1) / score_stride;
   int needed = o.iterations;
-  const double axis_cos = std::cos(o.axis_tolerance_deg * std::numbers::pi / 180.0);
+  const double axis_cos = std::cos(hint.axis_tolerance_deg * std::numbers::pi / 180.0);
+  const std::optional<Vector3d> up = o.gravity_hypotheses ? hint.up : std::nullopt;
   for (int it = 0; it < std::min(o.iterations, needed); ++it) {
-    const int kind = o.up && !o.axis ? it % 3 : 0;  // 0: three points, 1: horizontal, 2: vertical
+    const int kind = up && !hint.axis ? it % 3 : 0;  // 0: three points, 1: horizontal, 2: vertical
     const Vector3d a = at(c, pool[pick(rng)]);
     Vector3d nn;
     if (kind == 1) {
-      nn = *o.up;
+      nn = *up;
     } else {
       const Vector3d b = at(c, pool[pick(rng)]);
-      nn = kind == 2 ? Vector3d((b - a).cross(*o.up)) : Vector3d((b - a).cross(at(c, pool[pick(rng)]) - a));
+      nn = kind == 2 ? Vector3d((b - a).cross(*up)) : Vector3d((b - a).cross(at(c, pool[pick(rng)]) - a));
     }
     const double len = nn.norm();
     if (len < 1e-9) continue;
     nn /= len;
-    if (o.axis && std::abs(nn.dot(*o.axis)) < axis_cos) continue;
+    if (hint.axis && std::abs(nn.dot(*hint.axis)) < axis_cos) continue;
     const double dd = -nn.dot(a);
     std::size_t score = 0;
     for (std::size_t k = 0; k < n; k += score_stride) {
@@ -283,8 +292,9 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
   if (out.inliers >= 3) {
     Vector3d e1, e2;
     plane_basis(nn, e1, e2);
-    out.curvature = plane_curvature(c, points, out.inlier_mask, nn, dd, e1, e2);
-    const std::size_t stride = std::max<std::size_t>(1, out.inliers / 1024);
+    out.curvature = plane_curvature(c, points, out.inlier_mask, nn, dd, e1, e2, o);
+    const std::size_t stride =
+        std::max<std::size_t>(1, out.inliers / static_cast<std::size_t>(std::max<std::int64_t>(1, o.span_points)));
     std::vector<Vector2d> q;
     q.reserve(out.inliers / stride + 1);
     std::size_t k = 0;
@@ -303,7 +313,7 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
   }
   out.normal = arr(nn);
   out.d = dd;
-  out.found = out.inliers >= o.min_inliers;
+  out.found = out.inliers >= min_inliers;
   return out;
 }
 
@@ -317,7 +327,7 @@ std::optional<double> lowest_level(const PointCloud& c, const std::vector<int>& 
     hi = std::max(hi, h);
   }
   const auto bins = static_cast<std::size_t>(std::floor((hi - lo) / bin)) + 1;
-  if (bins > 100000) return std::nullopt;  // a wild outlier; no meaningful histogram
+  if (bins > kMaxLevelBins) return std::nullopt;  // a wild outlier; no meaningful histogram
   std::vector<double> count(bins, 0.0), sum(bins, 0.0);
   for (int i : points) {
     const double h = up.dot(at(c, i));
@@ -640,13 +650,15 @@ struct TopFace {
 TopFace top_face(const PointCloud& c, const std::vector<int>& comp, const Vector3d& n, double d,
                  const PlaneObjectsOptions& o) {
   TopFace f;
-  if (comp.size() < 2 * o.min_points) return f;
+  if (static_cast<std::int64_t>(comp.size()) < 2 * o.min_points) return f;
   RansacOptions ro;
-  ro.axis = n;
   ro.threshold = o.stack_threshold;
   ro.min_inliers = o.min_points;
-  ro.seed = comp.size();
-  f.plane = ransac_plane(c, comp, ro);
+  ro.seed = static_cast<std::int64_t>(comp.size());  // deterministic per cluster
+  PlaneConstraint parallel;
+  parallel.axis = n;
+  parallel.axis_tolerance_deg = o.top_face_tolerance_deg;
+  f.plane = ransac_plane(c, comp, ro, parallel);
   if (!f.plane.found) return f;
   Vector3d mean = Vector3d::Zero();
   std::size_t k = 0;
@@ -667,9 +679,10 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
   Vector3d e1, e2;
   plane_basis(n, e1, e2);
   // Convex hull of the plane's inliers, in plane coordinates.
-  // The hull needs few points: every hull_stride-th inlier, at most ~4000.
+  // The hull needs few points: every hull_stride-th inlier, at most ~hull_points.
   const std::size_t hull_stride =
-      std::max<std::size_t>(static_cast<std::size_t>(std::max(1, o.hull_stride)), plane.inliers / 4000);
+      std::max<std::size_t>(static_cast<std::size_t>(std::max(1, o.hull_stride)),
+                            plane.inliers / static_cast<std::size_t>(std::max<std::int64_t>(1, o.hull_points)));
   std::vector<Vector2d> in2;
   std::size_t seen = 0;
   for (int i : c.valid) {
@@ -716,7 +729,7 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
     std::optional<double> top;  ///< level of a flat top face above the plane
   };
   std::vector<Found> found;
-  for (auto& comp : grid_components(c, mask, o.max_gap, o.min_points)) {
+  for (auto& comp : grid_components(c, mask, o.max_gap, static_cast<std::size_t>(o.min_points))) {
     TopFace face = top_face(c, comp, n, plane.d, o);
     if (face.plane.found && o.stack_min_height > 0 && face.plane.span[1] >= o.stack_min_span &&
         face.level >= o.stack_min_height) {
@@ -727,7 +740,7 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
         const double h = tn.dot(at(c, i)) + top.d;
         on[i] = !top.inlier_mask[i] && h >= o.min_height && h <= o.max_height;
       }
-      auto parts = grid_components(c, on, o.max_gap, o.min_points, &comp);
+      auto parts = grid_components(c, on, o.max_gap, static_cast<std::size_t>(o.min_points), &comp);
       if (!parts.empty()) {
         for (auto& part : parts) {
           const TopFace pf = top_face(c, part, tn, top.d, o);
@@ -749,6 +762,88 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
   }
   out.target = target_nearest_axis(out.objects);
   return out;
+}
+
+}  // namespace graspflow::perception
+
+// ---------------------------------------------------------------- parameters
+// The options structs are the nodes' parameter structs: each field named,
+// documented and range-checked once, here.
+
+namespace graspflow::perception {
+
+void CloudOptions::visit(ParamVisitor& v) {
+  v.field("min_range", min_range, "drop points nearer than this (m)", Limits::at_least(0));
+  v.field("max_range", max_range, "drop points farther than this (m)", Limits::at_least(0));
+  v.field("stride", stride, "keep every n-th pixel in u and v (decimation)", Limits::range(1, 16));
+}
+
+void RansacOptions::visit(ParamVisitor& v) {
+  v.field("threshold", threshold, "inlier distance to the plane (m)", Limits::range(1e-4, 0.5));
+  v.field("iterations", iterations, "at most this many hypotheses", Limits::range(1, 100000));
+  v.field("confidence", confidence, "adaptive stop: probability of having drawn an all-inlier sample",
+          Limits::range(0.0, 1.0));
+  v.field("sample_stride", sample_stride, "hypotheses from every n-th valid point", Limits::range(1, 64));
+  v.field("score_stride", score_stride, "score on every n-th valid point", Limits::range(1, 64));
+  v.field("max_score_points", max_score_points,
+          "... and on at most about this many (the best hypothesis is as clear on 4k points as on "
+          "300k; the final counts use every point; 0 = no cap)",
+          Limits::at_least(0));
+  v.field("min_inliers", min_inliers, "fewer inliers: no plane", Limits::at_least(3));
+  v.field("seed", seed, "random seed (mixed with the frame number: reproducible per frame)");
+  v.field("gravity_hypotheses", gravity_hypotheses,
+          "with gravity known, a third of the hypotheses horizontal (1 point) and a third vertical "
+          "(2 points); off by default (measured: occlusion 80 % 96.7 -> 100 % tabletop, but the pot "
+          "approach 96.7 -> 91.7 %: the counter wins more often)");
+  v.field("span_points", span_points, "the plane's in-plane extent from about this many inliers",
+          Limits::at_least(16));
+  v.field("curvature_tiles_u", curvature_tiles_u,
+          "curvature: image tiles across (one quadric per tile, median weighted by inliers)",
+          Limits::range(1, 64));
+  v.field("curvature_tiles_v", curvature_tiles_v, "curvature: image tiles down", Limits::range(1, 64));
+  v.field("curvature_tile_points", curvature_tile_points,
+          "curvature: each tile's quadric from about this many of its inliers", Limits::at_least(6));
+  v.field("curvature_min_points", curvature_min_points,
+          "curvature: tiles with fewer inliers are not measured", Limits::at_least(6));
+}
+
+void PlaneObjectsOptions::visit(ParamVisitor& v) {
+  v.field("min_height", min_height, "points nearer the plane are plane noise (m)", Limits::at_least(0));
+  v.field("max_height", max_height, "ignore points farther above the plane (m)", Limits::at_least(0));
+  v.field("max_gap", max_gap, "grid neighbours farther apart belong to different objects (m)",
+          Limits::at_least(1e-4));
+  v.field("min_points", min_points, "smaller clusters are dropped", Limits::at_least(1));
+  v.field("top_quantile", top_quantile,
+          "height quantile taken as the object's top when it has no flat top face",
+          Limits::range(0.5, 1.0));
+  v.field("hull_stride", hull_stride, "the plane's hull from every n-th inlier", Limits::range(1, 1000));
+  v.field("hull_points", hull_points, "... and from at most about this many", Limits::at_least(16));
+  v.field("isotropy", isotropy, "footprint minor/major above this: round, grasped across the view",
+          Limits::range(0.0, 1.0));
+  v.field("outer", outer, "grasp the outer end of protruding objects (knobs), not their middle");
+  v.field("stack_min_height", stack_min_height,
+          "a cluster topped by a horizontal plane this far above is a support (book, tray) for "
+          "what stands on it (m; 0 = off; the paper: 1.9 cm)",
+          Limits::at_least(0));
+  v.field("stack_min_span", stack_min_span, "... when that plane's inliers span this in-plane (m)",
+          Limits::at_least(0));
+  v.field("stack_threshold", stack_threshold, "inlier distance of a cluster's top-face plane (m)",
+          Limits::range(1e-4, 0.1));
+  v.field("top_face_tolerance_deg", top_face_tolerance_deg,
+          "a top face is within this angle of parallel to the plane", Limits::range(0, 45));
+  v.field("top_face_share", top_face_share,
+          "the top face gives the object's top when it holds this share of its points",
+          Limits::range(0.0, 1.0));
+  v.field("max_extent", max_extent,
+          "drop objects whose footprint is longer than this: not hand-sized (m; 0 = keep)",
+          Limits::at_least(0));
+  v.field("max_distance", max_distance,
+          "drop objects farther from the camera than this: out of reach (m; 0 = keep)",
+          Limits::at_least(0));
+  v.field("border_margin", border_margin,
+          "drop objects with a pixel this close to the border of the valid depth: cut, box "
+          "unreliable (px; 0 = keep)",
+          Limits::at_least(0));
 }
 
 }  // namespace graspflow::perception

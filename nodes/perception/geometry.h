@@ -10,14 +10,20 @@
 #include <optional>
 #include <vector>
 
+#include "graspflow/params.h"
 #include "perception/messages.h"
 
 namespace graspflow::perception {
 
+// Each options struct below is also its node's parameter struct: `visit`
+// names, documents and range-checks every field once (geometry.cc), and the
+// node passes it to the algorithm unchanged.
+
 struct CloudOptions {
   double min_range = 0.0;  ///< metres; points nearer are dropped
-  double max_range = 1e9;
+  double max_range = 1.2;
   int stride = 1;          ///< keep every stride-th pixel in u and v
+  void visit(ParamVisitor& v);
 };
 
 /// Back-projects valid, unflagged pixels (z > 0, finite, flags == 0) to 3D.
@@ -29,28 +35,43 @@ struct RansacOptions {
   double confidence = 0.999;  ///< stop once a better plane is this unlikely (adaptive RANSAC)
   int sample_stride = 3;      ///< hypotheses drawn from every n-th valid point
   int score_stride = 4;       ///< hypotheses scored on every n-th valid point ...
-  std::size_t max_score_points = 4096;  ///< ... but on at most about this many (large images)
-  std::size_t min_inliers = 200;
-  std::uint64_t seed = 1;
-  /// When set (unit), only planes whose normal is within axis_tolerance_deg of
-  /// it are hypothesised (a horizontal support: axis = up).
-  std::optional<Eigen::Vector3d> axis;
-  double axis_tolerance_deg = 10.0;
-  /// Gravity hint ("up", unit; ignored with `axis`): every third hypothesis is
+  std::int64_t max_score_points = 4096;  ///< ... but on at most about this many (large images)
+  std::int64_t min_inliers = 200;
+  std::int64_t seed = 1;      ///< the ransac_plane node mixes in the frame number
+  /// Gravity hint (the node sets `up` from gravity): every third hypothesis is
   /// horizontal through one sampled point and every third vertical through
   /// two, so that a table with few visible points (80 % hidden: ~1 % of
   /// 3-point samples are all on it) is still hit. The least-squares refit
   /// takes the normal from the data, not from the hint.
+  bool gravity_hypotheses = false;
+  // Shape of the plane (PlaneEstimate::span, ::curvature).
+  std::int64_t span_points = 1024;  ///< in-plane extent from about this many inliers
+  int curvature_tiles_u = 5;        ///< curvature: one quadric per image tile, in a u x v grid
+  int curvature_tiles_v = 4;
+  std::int64_t curvature_tile_points = 128;  ///< ... fitted to about this many of a tile's inliers
+  std::int64_t curvature_min_points = 30;    ///< ... tiles with fewer inliers say nothing
+  void visit(ParamVisitor& v);
+};
+
+/// What a RANSAC run may assume beyond the data (set by the caller, not a
+/// parameter): a required normal direction, or gravity for hypotheses.
+struct PlaneConstraint {
+  /// When set (unit), only planes whose normal is within axis_tolerance_deg of
+  /// it are hypothesised (a horizontal support: axis = up).
+  std::optional<Eigen::Vector3d> axis;
+  double axis_tolerance_deg = 10.0;
+  /// "Up" (unit; ignored with `axis`), used when options.gravity_hypotheses.
   std::optional<Eigen::Vector3d> up;
 };
 
 /// Most prominent plane by RANSAC, refined by least squares over its inliers;
 /// inliers/outliers counted over all valid points. `found` is false when the
 /// cloud is too small or no plane reaches min_inliers.
-PlaneEstimate ransac_plane(const PointCloud& cloud, const RansacOptions& options);
+PlaneEstimate ransac_plane(const PointCloud& cloud, const RansacOptions& options,
+                           const PlaneConstraint& constraint = {});
 /// The same over a subset of the cloud's valid points (indices into points).
 PlaneEstimate ransac_plane(const PointCloud& cloud, const std::vector<int>& points,
-                           const RansacOptions& options);
+                           const RansacOptions& options, const PlaneConstraint& constraint = {});
 
 /// The lowest horizontal surface among `points`: their heights h = up . p in
 /// bins of `bin` metres; a level is a local-maximum bin that, with its two
@@ -118,18 +139,20 @@ struct PlaneObjectsOptions {
   double min_height = 0.012;   ///< above the plane (m): lower points are plane noise
   double max_height = 0.35;
   double max_gap = 0.02;       ///< grid neighbours farther apart split objects
-  std::size_t min_points = 25;
+  std::int64_t min_points = 25;
   double top_quantile = 0.95;  ///< of heights, taken as the object top (robust to noise)
-  int hull_stride = 7;         ///< hull from every n-th inlier
+  int hull_stride = 7;         ///< hull from every n-th inlier ...
+  std::int64_t hull_points = 4000;  ///< ... and from at most about this many
   double isotropy = 0.75;      ///< footprint minor/major above this: a round object
   bool outer = false;          ///< grasp the outer part (protruding objects)
-  // Stacked planes: a cluster topped by a horizontal plane (within 10 degrees
-  // of the main one) at least stack_min_height above it, its inliers spanning
-  // stack_min_span in-plane, with clusters standing on it, is a support (a
-  // book, a tray) and those clusters are the objects. 0 = off.
-  double stack_min_height = 0.019;  ///< the paper separates stacked planes from 1.9 cm
+  // Stacked planes: a cluster topped by a horizontal plane (within
+  // top_face_tolerance_deg of the main one) at least stack_min_height above
+  // it, its inliers spanning stack_min_span in-plane, with clusters standing
+  // on it, is a support (a book, a tray) and those clusters are the objects.
+  double stack_min_height = 0.019;  ///< the paper separates stacked planes from 1.9 cm; 0 = off
   double stack_min_span = 0.08;
-  double stack_threshold = 0.006;   ///< inlier distance of the support's plane (m)
+  double stack_threshold = 0.006;   ///< inlier distance of a top face's plane (m)
+  double top_face_tolerance_deg = 10.0;  ///< a top face is this parallel to the plane
   /// A cluster's top is the fitted level of its flat top face when that face
   /// holds this share of its points (else the top_quantile of its heights).
   double top_face_share = 0.3;
@@ -137,6 +160,7 @@ struct PlaneObjectsOptions {
   double max_extent = 0.0;     ///< footprint longer than this (m): not hand-sized
   double max_distance = 0.0;   ///< centre farther from the camera (m): out of reach
   int border_margin = 0;       ///< a pixel this close to the border of the valid depth (px): cut
+  void visit(ParamVisitor& v);
 };
 
 /// The paper's tabletop analysis: the plane's inlier hull extruded along the

@@ -116,8 +116,8 @@ struct DetectedObject {
   std::vector<int> pixels;             ///< cloud pixel indices (for drawing)
 };
 
+/// The objects a mode's analyser found (the mode is the frame's: FrameRecord::mode).
 struct Objects {
-  std::string mode;                    ///< the analyser that produced them
   std::vector<DetectedObject> objects;
   int target = -1;                     ///< object the hand most likely goes for, -1 none
 };

@@ -11,6 +11,7 @@ using Eigen::Vector3d;
 std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstimate& plane,
                                            const Gravity& g, const HandleOptions& o) {
   if (c.valid.empty()) return std::nullopt;
+  const auto min_points = static_cast<std::size_t>(o.min_points);
   // "Above a plane": only a horizontal plane can support. When the most
   // prominent plane is horizontal it is the support; otherwise (say it is the
   // pot's own side) the support is the lowest horizontal level among the other
@@ -25,7 +26,7 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
     rest.reserve(c.valid.size());
     for (int i : c.valid)
       if (!plane.found || !plane.inlier_mask[i]) rest.push_back(i);
-    if (const auto level = lowest_level(c, rest, up, o.level_bin, o.min_points))
+    if (const auto level = lowest_level(c, rest, up, o.level_bin, min_points, o.level_contrast))
       support.emplace(up, -*level);
   }
   // Everything at least min_height above the support (the most prominent
@@ -56,29 +57,43 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
   for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = mask[i] && !body[i];
   const Vector3d up = g.known ? -Vector3d(g.down[0], g.down[1], g.down[2]) : Vector3d(0, -1, 0);
   std::optional<HandleCandidate> best;
-  for (const auto& comp : grid_components(c, mask, o.max_gap, o.min_points)) {
-    DetectedObject obj = object_by_pca(c, comp, up);
+  for (auto& comp : grid_components(c, mask, o.max_gap, min_points)) {
+    const DetectedObject obj = object_by_pca(c, comp, up);
     const double middle = std::max(obj.extent[1], 1e-3);
     if (obj.extent[0] / middle < o.min_elongation || middle > o.max_width) continue;
     const double fraction = static_cast<double>(comp.size()) / static_cast<double>(c.valid.size());
     if (fraction < o.min_fraction) continue;
-    if (!best || fraction > best->fraction) best = HandleCandidate{std::move(obj), fraction};
+    if (!best || fraction > best->fraction) {
+      best = HandleCandidate{};
+      best->pixels = std::move(comp);
+      best->fraction = fraction;
+    }
   }
   if (!best) return best;
+  best->above = std::move(above);
+  best->up = {up.x(), up.y(), up.z()};
+  // The opening also ate the handle's root (the body grew back over it): the
+  // box may run on over the above-support points up to the opening's reach
+  // beyond the thin part's ends, within half a gap of its tube.
+  best->reach = o.thin;
+  best->tube = o.max_gap / 2;
+  return best;
+}
+
+DetectedObject handle_box(const PointCloud& c, const HandleCandidate& h) {
+  const Vector3d up(h.up[0], h.up[1], h.up[2]);
   // The cross-section from the thin part alone (a square one: only the front
-  // is seen). The opening also ate the handle's root (the body grew back over
-  // it): its length runs over the above-support points inside the handle's
-  // tube, up to the opening's reach beyond its ends.
-  best->object = object_by_pca(c, best->object.pixels, up, true);
-  const DetectedObject& f = best->object;
+  // is seen); its length runs over the above-support points inside the
+  // handle's tube.
+  DetectedObject f = object_by_pca(c, h.pixels, up, true);
   const Vector3d centre(f.centroid[0], f.centroid[1], f.centroid[2]);
   const Vector3d major(f.axes[0][0], f.axes[0][1], f.axes[0][2]);
-  const double tube = 0.5 * std::max(f.extent[1], f.extent[2]) + o.max_gap / 2;
-  const double reach = 0.5 * f.extent[0] + o.thin;
+  const double tube = 0.5 * std::max(f.extent[1], f.extent[2]) + h.tube;
+  const double reach = 0.5 * f.extent[0] + h.reach;
   double lo = -0.5 * f.extent[0], hi = 0.5 * f.extent[0];
   std::vector<int> grown;
   for (int i : c.valid) {
-    if (!above[i]) continue;
+    if (!h.above[i]) continue;
     const Vector3d q = Vector3d(c.points[i][0], c.points[i][1], c.points[i][2]) - centre;
     const double along = q.dot(major);
     if (std::abs(along) > reach || (q - along * major).norm() > tube) continue;
@@ -86,10 +101,10 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
     lo = std::min(lo, along);
     hi = std::max(hi, along);
   }
-  stretch_major(best->object, lo, hi, up);
-  if (grown.size() > best->object.pixels.size()) best->object.pixels = std::move(grown);
-  best->object.points = best->object.pixels.size();
-  return best;
+  stretch_major(f, lo, hi, up);
+  if (grown.size() > f.pixels.size()) f.pixels = std::move(grown);
+  f.points = f.pixels.size();
+  return f;
 }
 
 void ProminenceParams::visit(ParamVisitor& v) {
@@ -106,22 +121,23 @@ bool ProminenceParams::prominent(const PlaneEstimate& p) const {
          p.curvature <= max_curvature;
 }
 
-void HandleParams::visit(ParamVisitor& v) {
-  v.field("min_height", min_height, "handle at least this far above the plane (m)", Limits::at_least(0));
+void HandleOptions::visit(ParamVisitor& v) {
+  v.field("min_height", min_height, "handle at least this far above the support (m)", Limits::at_least(0));
+  v.field("max_gap", max_gap, "grid neighbours farther apart split candidates (m)", Limits::at_least(1e-4));
+  v.field("min_points", min_points, "smaller candidates are dropped", Limits::at_least(1));
   v.field("max_width", max_width, "handle's middle extent at most (m)", Limits::at_least(0));
   v.field("thin", thin, "parts thinner than this in the image (m) are handle candidates",
           Limits::at_least(0.001));
   v.field("min_elongation", min_elongation, "major / middle extent at least", Limits::at_least(1));
   v.field("min_fraction", min_fraction, "handle's share of valid points at least", Limits::range(0, 1));
-}
-HandleOptions HandleParams::options() const {
-  HandleOptions o;
-  o.min_height = min_height;
-  o.max_width = max_width;
-  o.thin = thin;
-  o.min_elongation = min_elongation;
-  o.min_fraction = min_fraction;
-  return o;
+  v.field("confident_fraction", confident_fraction,
+          "confidence 1 from this share of the valid points up (linear below)", Limits::range(1e-6, 1));
+  v.field("level_bin", level_bin, "height bins when looking for the support's level (m)",
+          Limits::at_least(1e-4));
+  v.field("level_contrast", level_contrast,
+          "a support level's bin holds this many times the points of the bins 2 away (a wall "
+          "spreads evenly over heights)",
+          Limits::at_least(1));
 }
 
 GRASPFLOW_REGISTER_MODE(TabletopMode);
@@ -130,41 +146,34 @@ GRASPFLOW_REGISTER_MODE(DoorknobMode);
 ModeSpec PotHandleMode::spec() {
   return ModeSpec("pot_handle",
                   "No prominent plane, and a prominent elongated cluster with a small minor "
-                  "axis, above a plane but not supported by it.")
-      .input(kPlane)
-      .input(kCloud)
-      .input(kGravity);
+                  "axis, above a plane but not supported by it; hands the handle to its branch.");
 }
-std::optional<double> PotHandleMode::score(const Context& ctx) const {
-  const PlaneEstimate& p = ctx.get(kPlane);
+std::optional<double> PotHandleMode::score(Context& ctx) const {
+  const PlaneEstimate& p = ctx.get(kPorts.plane);
   if (p_.plane.prominent(p)) return std::nullopt;
-  const Gravity* g = ctx.get_if(kGravity);
-  const auto h = find_handle(ctx.get(kCloud), p, g ? *g : Gravity{}, p_.handle.options());
+  const Gravity* g = ctx.get_if(kPorts.gravity);
+  auto h = find_handle(ctx.get(kPorts.cloud), p, g ? *g : Gravity{}, p_.handle);
   if (!h) return std::nullopt;
-  return std::min(1.0, h->fraction / (4 * p_.handle.min_fraction));
+  const double confidence = std::min(1.0, h->fraction / p_.handle.confident_fraction);
+  ctx.put(kPorts.handle, std::move(*h));
+  return confidence;
 }
 GRASPFLOW_REGISTER_MODE(PotHandleMode);
 
 NodeSpec HandleObjectNode::spec() {
   return NodeSpec("handle_object",
-                  "Pot-handle analysis: the elongated cluster's PCA axes, box and grasp points "
-                  "along its minor axis parallel to the support.")
-      .input(kCloud)
-      .input(kPlane)
-      .input(kGravity)
-      .output(kObjects)
-      .concurrency(Concurrency::kUnlimited);
+                  "Pot-handle analysis: the handle's PCA axes, box and grasp points along its "
+                  "minor axis parallel to the support, from the pot_handle rule's evidence.")
+      .concurrency(Concurrency::kUnlimited)
+      .example(R"(- id: handle
+  type: handle_object
+  inputs: {cloud: cloud/cloud, handle: gate/pot_handle.handle})");
 }
 void HandleObjectNode::process(Context& ctx) {
-  const HandleOptions o = p_.options();
-  const Gravity* g = ctx.get_if(kGravity);
   Objects out;
-  out.mode = "pot_handle";
-  if (auto h = find_handle(ctx.get(kCloud), ctx.get(kPlane), g ? *g : Gravity{}, o)) {
-    out.objects.push_back(std::move(h->object));
-    out.target = 0;
-  }
-  ctx.put(kObjects, std::move(out));
+  out.objects.push_back(handle_box(ctx.get(kPorts.cloud), ctx.get(kPorts.handle)));
+  out.target = 0;
+  ctx.put(kPorts.objects, std::move(out));
 }
 GRASPFLOW_REGISTER_NODE(HandleObjectNode);
 

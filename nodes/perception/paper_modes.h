@@ -10,7 +10,14 @@
 // max_curvature (ours: the side of a pot is locally flat enough for RANSAC but
 // small and curved).
 // Confidence: inliers / (inliers + outliers) for the plane modes; the
-// handle's share of the valid points (scaled) for pot_handle.
+// handle's share of the valid points, reaching 1 at `confident_fraction`, for
+// pot_handle.
+//
+// The pot_handle rule finds the handle while scoring and hands it to its
+// branch as evidence (`handle`); the branch's handle_object node only fits the
+// box. In a graph (graphs/paper.yaml):
+//
+//   pot_handle: {subgraph: modes/pot_handle.yaml}   # its `handle` input is the rule's evidence
 #pragma once
 
 #include <optional>
@@ -20,25 +27,50 @@
 
 namespace graspflow::perception {
 
+/// What the handle test found: the thin, elongated part, and what the box
+/// fit needs to grow it back over its root.
+struct HandleCandidate {
+  std::vector<int> pixels;         ///< the thin part's pixels
+  double fraction = 0.0;           ///< its share of the valid points
+  std::vector<std::uint8_t> above; ///< per pixel: above the support (candidates for its root)
+  Vec3 up{0, -1, 0};               ///< up in the camera frame (gravity, or the image's up)
+  double reach = 0.0;              ///< the root may extend this far beyond the thin part's ends (m)
+  double tube = 0.0;               ///< ... within this distance of its axis (m)
+};
+
+}  // namespace graspflow::perception
+
+GRASPFLOW_MESSAGE(graspflow::perception::HandleCandidate, "HandleCandidate");
+
+namespace graspflow::perception {
+
+}  // namespace graspflow::perception
+
+namespace graspflow::perception {
+
 struct HandleOptions {
-  double min_height = 0.05;       ///< above the plane (m), when a plane is known
-  double max_gap = 0.015;
-  std::size_t min_points = 40;
+  double min_height = 0.05;       ///< above the support (m), when one is known
+  double max_gap = 0.015;         ///< grid neighbours farther apart split candidates (m)
+  std::int64_t min_points = 40;
   double min_elongation = 2.5;    ///< major / middle extent
   double max_width = 0.06;        ///< middle extent (m): "a small minor axis"
   double thin = 0.035;            ///< parts thinner than this (m) in the image are candidates
   double min_fraction = 0.02;     ///< of the valid points: "prominent"
+  double confident_fraction = 0.08;  ///< the rule's confidence is 1 from this share up
   double level_bin = 0.01;        ///< height bins (m) when looking for the support's level
+  double level_contrast = 2.0;    ///< a level's bin holds this many times the bins 2 away
+  void visit(ParamVisitor& v);
 };
 
-struct HandleCandidate {
-  DetectedObject object;
-  double fraction = 0.0;
-};
-
-/// The most prominent elongated cluster that is not supported by the plane.
+/// The most prominent thin, elongated part that is not supported by the
+/// plane (nullopt: none).
 std::optional<HandleCandidate> find_handle(const PointCloud& cloud, const PlaneEstimate& plane,
                                            const Gravity& gravity, const HandleOptions& options);
+
+/// The handle's box and grasp points: PCA axes of the thin part with a
+/// square cross-section (only its front is seen), its length stretched over
+/// the root the opening removed.
+DetectedObject handle_box(const PointCloud& cloud, const HandleCandidate& candidate);
 
 /// Parameters of a plane's prominence, shared by the plane modes and pot_handle.
 struct ProminenceParams {
@@ -49,23 +81,20 @@ struct ProminenceParams {
   bool prominent(const PlaneEstimate& p) const;
 };
 
-/// Parameters of the handle test, shared by the pot_handle rule and analyser.
-struct HandleParams {
-  double min_height = 0.05, max_width = 0.06, thin = 0.035, min_elongation = 2.5, min_fraction = 0.02;
-  void visit(ParamVisitor& v);
-  HandleOptions options() const;
+/// Ports of the plane mode rules.
+struct PlaneModePorts {
+  Input<PlaneEstimate> plane{"plane", "most prominent plane, classified"};
 };
 
 /// A prominent plane of one orientation (tabletop: horizontal; doorknob: vertical).
 template <class Kind>
-class PlaneModeRule final : public ModeRule {
+class PlaneModeRule final : public ModeRule, public WithPorts<PlaneModePorts> {
  public:
-  static constexpr Input<PlaneEstimate> kPlane{"plane", "most prominent plane, classified"};
   using Params = ProminenceParams;
-  static ModeSpec spec() { return ModeSpec(Kind::kName, Kind::kDoc).input(kPlane); }
+  static ModeSpec spec() { return ModeSpec(Kind::kName, Kind::kDoc); }
   explicit PlaneModeRule(const Params& p) : p_(p) {}
-  std::optional<double> score(const Context& ctx) const override {
-    const PlaneEstimate& p = ctx.get(kPlane);
+  std::optional<double> score(Context& ctx) const override {
+    const PlaneEstimate& p = ctx.get(kPorts.plane);
     if (!p_.prominent(p) || p.orientation != Kind::kOrientation) return std::nullopt;
     return 1.0 / (1.0 + p.ratio());
   }
@@ -88,14 +117,18 @@ struct DoorknobKind {
 using TabletopMode = PlaneModeRule<TabletopKind>;
 using DoorknobMode = PlaneModeRule<DoorknobKind>;
 
-class PotHandleMode final : public ModeRule {
+/// Ports of PotHandleMode.
+struct PotHandleModePorts {
+  Input<PlaneEstimate> plane{"plane", "most prominent plane, classified"};
+  Input<PointCloud> cloud{"cloud", "organized cloud"};
+  OptionalInput<Gravity> gravity{"gravity", "gravity, if known"};
+  Output<HandleCandidate> handle{"handle", "the handle found while scoring"};
+};
+class PotHandleMode final : public ModeRule, public WithPorts<PotHandleModePorts> {
  public:
-  static constexpr Input<PlaneEstimate> kPlane{"plane", "most prominent plane, classified"};
-  static constexpr Input<PointCloud> kCloud{"cloud", "organized cloud"};
-  static constexpr OptionalInput<Gravity> kGravity{"gravity", "gravity, if known"};
   struct Params {
     ProminenceParams plane;  ///< a plane this prominent rules the pot test out
-    HandleParams handle;
+    HandleOptions handle;
     void visit(ParamVisitor& v) {
       plane.visit(v);
       handle.visit(v);
@@ -103,26 +136,25 @@ class PotHandleMode final : public ModeRule {
   };
   static ModeSpec spec();
   explicit PotHandleMode(const Params& p) : p_(p) {}
-  std::optional<double> score(const Context& ctx) const override;
+  std::optional<double> score(Context& ctx) const override;
 
  private:
   Params p_;
 };
 
+/// Ports of HandleObjectNode.
+struct HandleObjectPorts {
+  Input<PointCloud> cloud{"cloud", "organized cloud"};
+  Input<HandleCandidate> handle{"handle", "the pot_handle rule's evidence"};
+  Output<Objects> objects{"objects", "the handle (1 object)"};
+};
 /// Analyser of the pot-handle branch: the handle's axes, box and grasp points.
-class HandleObjectNode final : public Node {
+class HandleObjectNode final : public Node, public WithPorts<HandleObjectPorts> {
  public:
-  static constexpr Input<PointCloud> kCloud{"cloud", "organized cloud"};
-  static constexpr Input<PlaneEstimate> kPlane{"plane", "most prominent plane"};
-  static constexpr OptionalInput<Gravity> kGravity{"gravity", "gravity, if known"};
-  static constexpr Output<Objects> kObjects{"objects", "the handle (0 or 1 object)"};
-  using Params = HandleParams;
+  using Params = NoParams;
   static NodeSpec spec();
-  explicit HandleObjectNode(const Params& p) : p_(p) {}
+  explicit HandleObjectNode(const Params&) {}
   void process(Context& ctx) override;
-
- private:
-  Params p_;
 };
 
 }  // namespace graspflow::perception

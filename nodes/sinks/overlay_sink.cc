@@ -109,18 +109,19 @@ NodeSpec OverlayPngNode::spec() {
   return NodeSpec("overlay_png",
                   "Writes Fig. 1-style PNGs: plane red, objects blue, boxes white, grasp points "
                   "pink; frame_NNNNNN_MODE.png.")
-      .input(kCloud)
-      .input(kPlane)
-      .input(kObjects);
+      .example(R"(- id: overlay
+  type: overlay_png
+  inputs: {cloud: cloud/cloud, plane: plane/plane, objects: gate/objects}
+  params: {dir: out/overlay, every: 10, scale: 3})");
 }
 
 OverlayPngNode::OverlayPngNode(const Params& p) : p_(p) { std::filesystem::create_directories(p_.dir); }
 
 void OverlayPngNode::consume(const FrameRecord& r, Context& ctx) {
   if (r.frame % static_cast<std::uint64_t>(p_.every) != 0) return;
-  const PointCloud* cloud = ctx.get_if(kCloud);
+  const PointCloud* cloud = ctx.get_if(kPorts.cloud);
   if (cloud == nullptr || cloud->width == 0) return;  // dropped or failed before the cloud
-  const RgbImage img = draw_overlay(*cloud, ctx.get_if(kPlane), ctx.get_if(kObjects), p_.scale);
+  const RgbImage img = draw_overlay(*cloud, ctx.get_if(kPorts.plane), ctx.get_if(kPorts.objects), p_.scale);
   sources::write_png_rgb(
       (std::filesystem::path(p_.dir) / fmt::format("frame_{:06d}_{}.png", r.frame, r.mode)).string(),
       img.width, img.height, img.rgb);

@@ -5,7 +5,7 @@
 // Example config:
 //   - id: overlay
 //     type: overlay_png
-//     inputs: {cloud: cloud/cloud, plane: plane/plane, objects: objects/objects}
+//     inputs: {cloud: cloud/cloud, plane: plane/plane, objects: gate/objects}
 //     params: {dir: out/overlay, every: 10, scale: 3}
 #pragma once
 
@@ -28,11 +28,14 @@ struct RgbImage {
 RgbImage draw_overlay(const PointCloud& cloud, const PlaneEstimate* plane, const Objects* objects,
                       int scale);
 
-class OverlayPngNode final : public SinkNode {
+/// Ports of OverlayPngNode.
+struct OverlayPngPorts {
+  OptionalInput<PointCloud> cloud{"cloud", "the organized cloud"};
+  OptionalInput<PlaneEstimate> plane{"plane", "plane inliers drawn red"};
+  OptionalInput<Objects> objects{"objects", "objects blue, boxes white, grasp pink"};
+};
+class OverlayPngNode final : public SinkNode, public WithPorts<OverlayPngPorts> {
  public:
-  static constexpr OptionalInput<PointCloud> kCloud{"cloud", "the organized cloud"};
-  static constexpr OptionalInput<PlaneEstimate> kPlane{"plane", "plane inliers drawn red"};
-  static constexpr OptionalInput<Objects> kObjects{"objects", "objects blue, boxes white, grasp pink"};
   struct Params {
     std::string dir = "out/overlay";
     std::int64_t every = 1;

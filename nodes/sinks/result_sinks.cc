@@ -72,9 +72,6 @@ NodeSpec JsonlSinkNode::spec() {
   return NodeSpec("jsonl_sink",
                   "Writes the result stream: one JSON line per frame, in frame order, for "
                   "every outcome (DESIGN 4.2). `graspflow run --output` sets its path.")
-      .input(kValue)
-      .input(kPlane)
-      .input(kObjects)
       .example(R"(- id: results
   type: jsonl_sink
   inputs: {value: source/value}
@@ -95,8 +92,8 @@ JsonlSinkNode::~JsonlSinkNode() { close(); }
 
 void JsonlSinkNode::consume(const FrameRecord& record, Context& ctx) {
   if (file_ == nullptr) throw std::runtime_error("jsonl_sink: file already closed");
-  const std::string line = format_result_line(record, ctx.get_if(kValue), ctx.get_if(kPlane),
-                                              ctx.get_if(kObjects)) +
+  const std::string line = format_result_line(record, ctx.get_if(kPorts.value), ctx.get_if(kPorts.plane),
+                                              ctx.get_if(kPorts.objects)) +
                            "\n";
   if (std::fwrite(line.data(), 1, line.size(), file_) != line.size())
     throw std::runtime_error("jsonl_sink: write to '" + params_.path +
@@ -117,7 +114,9 @@ void ConsoleSinkNode::Params::visit(ParamVisitor& v) {
 }
 
 NodeSpec ConsoleSinkNode::spec() {
-  return NodeSpec("console_sink", "Logs fps, frames per mode and drops once per interval.");
+  return NodeSpec("console_sink", "Logs fps, frames per mode and drops once per interval.")
+      .example(R"(- id: console
+  type: console_sink)");
 }
 
 void ConsoleSinkNode::consume(const FrameRecord& record, Context&) {

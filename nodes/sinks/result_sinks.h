@@ -26,11 +26,14 @@ std::string format_result_line(const FrameRecord& record, const Scalar* value,
                                const PlaneEstimate* plane = nullptr,
                                const Objects* objects = nullptr);
 
-class JsonlSinkNode final : public SinkNode {
+/// Ports of JsonlSinkNode.
+struct JsonlSinkPorts {
+  OptionalInput<Scalar> value{"value", "optional: written as field \"value\""};
+  OptionalInput<PlaneEstimate> plane{"plane", "optional: the \"plane\" field"};
+  OptionalInput<Objects> objects{"objects", "optional: \"objects\" and \"target\""};
+};
+class JsonlSinkNode final : public SinkNode, public WithPorts<JsonlSinkPorts> {
  public:
-  static constexpr OptionalInput<Scalar> kValue{"value", "optional: written as field \"value\""};
-  static constexpr OptionalInput<PlaneEstimate> kPlane{"plane", "optional: the \"plane\" field"};
-  static constexpr OptionalInput<Objects> kObjects{"objects", "optional: \"objects\" and \"target\""};
   struct Params {
     std::string path = "results.jsonl";
     bool flush_each_frame = false;
@@ -48,7 +51,7 @@ class JsonlSinkNode final : public SinkNode {
 };
 
 /// Logs fps, frames per mode and drops at most once per interval.
-class ConsoleSinkNode final : public SinkNode {
+class ConsoleSinkNode final : public SinkNode, public WithPorts<NoPorts> {
  public:
   struct Params {
     double interval_s = 1.0;

@@ -36,9 +36,6 @@ NodeSpec SimSourceNode::spec() {
   return NodeSpec("sim_source",
                   "Simulated wrist camera: ray-cast ToF depth with the paper's noise, "
                   "accelerometer + gyro, and ground truth, along the scene's trajectory.")
-      .output(kDepth)
-      .output(kImu)
-      .output(kTruth)
       .concurrency(Concurrency::kSerial)
       .example(R"(- id: source
   type: sim_source
@@ -63,9 +60,9 @@ bool SimSourceNode::pull(Context& ctx) {
   if (params_.realtime) pacer_.wait(i, static_cast<double>(index) / sim_->camera().rate_hz);
   SimFrame f = sim_->frame(index);
   ctx.set_stamp(f.stamp);
-  ctx.put(kDepth, std::move(f.depth));
-  ctx.put(kImu, std::move(f.imu));
-  ctx.put(kTruth, std::move(f.truth));
+  ctx.put(kPorts.depth, std::move(f.depth));
+  ctx.put(kPorts.imu, std::move(f.imu));
+  ctx.put(kPorts.truth, std::move(f.truth));
   return true;
 }
 GRASPFLOW_REGISTER_NODE(SimSourceNode);
@@ -94,10 +91,10 @@ NodeSpec TumSourceNode::spec() {
   return NodeSpec("tum_source",
                   "Reads a depth sequence in the TUM RGB-D layout (DESIGN 4.1); reader for "
                   "`--input FOLDER`. A frame whose PNG is bad fails alone; the stream goes on.")
-      .output(kDepth)
-      .output(kImu)
-      .output(kTruth)
-      .concurrency(Concurrency::kSerial);
+      .concurrency(Concurrency::kSerial)
+      .example(R"(- id: source
+  type: tum_source
+  params: {path: tests/data/tum_table3})");
 }
 
 TumSourceNode::TumSourceNode(const Params& p) : params_(p) {
@@ -119,14 +116,14 @@ bool TumSourceNode::pull(Context& ctx) {
   const TumDepthEntry& e = seq_.depth[i];
   ctx.set_stamp(e.stamp);
   if (params_.realtime) pacer_.wait(i, e.stamp - seq_.depth[0].stamp);
-  if (!seq_.truth.empty()) ctx.put(kTruth, seq_.truth[i]);
+  if (!seq_.truth.empty()) ctx.put(kPorts.truth, seq_.truth[i]);
   if (auto imu = tum_imu_at(seq_, e.stamp, params_.max_accel_gap)) {
-    ctx.put(kImu, *imu);
+    ctx.put(kPorts.imu, *imu);
   } else if (!seq_.accel.empty()) {
     ++imu_gaps_;
   }
   try {
-    ctx.put(kDepth, read_tum_depth(seq_, i));
+    ctx.put(kPorts.depth, read_tum_depth(seq_, i));
   } catch (const std::exception& ex) {
     throw NodeError(ex.what());  // this frame fails; the next pull goes on
   }
@@ -153,10 +150,11 @@ NodeSpec PcdSourceNode::spec() {
   return NodeSpec("pcd_source",
                   "Reads PCD files (organized or not) as depth frames; reader for "
                   "`--input FILE.pcd|FOLDER`. PCD has no IMU: gravity comes from a parameter.")
-      .output(kDepth)
-      .output(kImu)
-      .output(kTruth)
-      .concurrency(Concurrency::kSerial);
+      .concurrency(Concurrency::kSerial)
+      .example(R"(- id: source
+  type: pcd_source
+  params: {path: tests/data/real/frame_20121214T142255.814212.pcd,
+           gravity: [-0.0693, 0.6900, 0.7205]})");
 }
 
 bool PcdSourceNode::accepts_input(const std::string& path) {
@@ -187,13 +185,13 @@ bool PcdSourceNode::pull(Context& ctx) {
     ImuSample s;  // at rest the accelerometer reads 9.81 m/s^2 opposite to gravity
     for (int k = 0; k < 3; ++k) s.accel[k] = -9.81 * (*down_)[k];
     s.stamp = ctx.stamp();
-    ctx.put(kImu, s);
+    ctx.put(kPorts.imu, s);
   }
   PcdLoadOptions options;
   options.unorganized_camera = {params_.width, params_.height, params_.fx, params_.fy,
                                 params_.cx,    params_.cy,     0.0,        1e9};
   try {
-    ctx.put(kDepth, load_pcd_frame(files_[i], options));
+    ctx.put(kPorts.depth, load_pcd_frame(files_[i], options));
   } catch (const std::exception& ex) {
     throw NodeError(ex.what());
   }

@@ -23,10 +23,11 @@
 
 namespace graspflow::sources {
 
+/// Ports of every depth source (sim_source, tum_source, pcd_source).
 struct SourcePorts {
-  static constexpr Output<DepthFrame> kDepth{"depth", "range image (metres, 0 = invalid)"};
-  static constexpr Output<ImuSample> kImu{"imu", "accelerometer (+gyro); absent when unknown"};
-  static constexpr Output<GroundTruth> kTruth{"truth", "ground truth, when known"};
+  Output<DepthFrame> depth{"depth", "range image (metres, 0 = invalid)"};
+  Output<ImuSample> imu{"imu", "accelerometer (+gyro); absent when unknown"};
+  Output<GroundTruth> truth{"truth", "ground truth, when known"};
 };
 
 /// Paces a live source: sleeps until `offset_s` after the first frame was pulled.
@@ -38,7 +39,7 @@ class Pacer {
   std::chrono::steady_clock::time_point start_{};
 };
 
-class SimSourceNode final : public SourceNode, public SourcePorts {
+class SimSourceNode final : public SourceNode, public WithPorts<SourcePorts> {
  public:
   struct Params {
     std::string scene = "configs/scenes/table_objects.yaml";
@@ -61,7 +62,7 @@ class SimSourceNode final : public SourceNode, public SourcePorts {
   Pacer pacer_;
 };
 
-class TumSourceNode final : public SourceNode, public SourcePorts {
+class TumSourceNode final : public SourceNode, public WithPorts<SourcePorts> {
  public:
   struct Params {
     std::string path;
@@ -86,7 +87,7 @@ class TumSourceNode final : public SourceNode, public SourcePorts {
   Pacer pacer_;
 };
 
-class PcdSourceNode final : public SourceNode, public SourcePorts {
+class PcdSourceNode final : public SourceNode, public WithPorts<SourcePorts> {
  public:
   struct Params {
     std::string path;

@@ -2,23 +2,32 @@
 // an analyser subgraph. This header is the scoring-rule half; the graph file
 // names the subgraph (see README, "Writing a plug-in mode").
 //
-//   class BandMode final : public graspflow::ModeRule {
+//   struct BandPorts {
+//     graspflow::Input<graspflow::Scalar> value{"value", "the gate's input of that name"};
+//     graspflow::Output<graspflow::Scalar> excess{"excess", "evidence: how far inside the band"};
+//   };
+//   class BandMode final : public graspflow::ModeRule, public graspflow::WithPorts<BandPorts> {
 //    public:
-//     static constexpr graspflow::Input<graspflow::Scalar> kValue{"value"};
 //     struct Params { double min = 0, max = 1; void visit(graspflow::ParamVisitor& v); };
 //     static graspflow::ModeSpec spec() {
-//       return graspflow::ModeSpec("band", "value inside [min, max)").input(kValue);
+//       return graspflow::ModeSpec("band", "value inside [min, max)");
 //     }
 //     explicit BandMode(const Params& p) : p_(p) {}
-//     std::optional<double> score(const graspflow::Context& ctx) const override {
-//       double v = ctx.get(kValue).value;
+//     std::optional<double> score(graspflow::Context& ctx) const override {
+//       double v = ctx.get(kPorts.value).value;
 //       if (v < p_.min || v >= p_.max) return std::nullopt;
+//       ctx.put(kPorts.excess, graspflow::Scalar{v - p_.min});   // for the branch
 //       return 1.0;
 //     }
 //    private:
 //     Params p_;
 //   };
 //   GRASPFLOW_REGISTER_MODE(BandMode);
+//
+// A rule's inputs are gate inputs (by name). Its outputs are its evidence:
+// what it found while scoring, handed to the chosen branch so the branch does
+// not compute it again; a branch's subgraph input of the same name is bound
+// to it without being listed.
 #pragma once
 
 #include <optional>
@@ -28,19 +37,21 @@
 namespace graspflow {
 
 /// A mode's scoring rule. `score` returns the confidence in [0, 1] that the
-/// frame belongs to this mode, or nullopt when the mode does not apply. The
-/// gate picks the applicable mode with the highest confidence (ties: the
-/// first in the gate's list). Must be pure: it is called concurrently.
+/// frame belongs to this mode, or nullopt when the mode does not apply; it may
+/// put evidence on its outputs. The gate picks the applicable mode with the
+/// highest confidence (ties: the first in the gate's list) and keeps only
+/// that rule's evidence. Must be pure: it is called concurrently.
 class ModeRule {
  public:
   virtual ~ModeRule() = default;
-  virtual std::optional<double> score(const Context& ctx) const = 0;
+  virtual std::optional<double> score(Context& ctx) const = 0;
 };
 
 namespace detail {
 
 template <class M>
 concept RegistrableMode = std::is_base_of_v<ModeRule, M> && ParamStruct<typename M::Params> &&
+    std::is_aggregate_v<typename M::Ports> &&
     std::is_constructible_v<M, const typename M::Params&> && requires {
       { M::spec() } -> std::same_as<ModeSpec>;
     };
@@ -48,8 +59,12 @@ concept RegistrableMode = std::is_base_of_v<ModeRule, M> && ParamStruct<typename
 template <class M>
 ModeType make_mode_type() {
   using P = typename M::Params;
+  ModeSpec spec = M::spec();
+  const PortLists ports = port_lists<typename M::Ports>();
+  for (const PortSpec& p : ports.inputs) spec.add_input(p);
+  for (const PortSpec& p : ports.outputs) spec.add_output(p);
   return ModeType{
-      M::spec(),
+      std::move(spec),
       ParamAccess{[](ParamVisitor& v) {
         P p;
         p.visit(v);
@@ -60,7 +75,8 @@ ModeType make_mode_type() {
         if (!ok()) return nullptr;
         return std::make_unique<M>(p);
       },
-      {}};
+      {},
+      check_ports(ports)};
 }
 
 }  // namespace detail
@@ -69,7 +85,8 @@ ModeType make_mode_type() {
 /// Registers a mode rule. Put it right after the class, in its .cc file.
 #define GRASPFLOW_REGISTER_MODE(CLASS)                                                   \
   static_assert(::graspflow::detail::RegistrableMode<CLASS>,                             \
-                #CLASS " must derive from graspflow::ModeRule, have a Params struct "    \
+                #CLASS " must derive from graspflow::ModeRule, have a Ports struct, "   \
+                       "a Params struct "                                               \
                        "with visit(ParamVisitor&), a constructor from const Params& "    \
                        "and static ModeSpec spec()");                                    \
   static const ::graspflow::detail::ModeRegistrar GRASPFLOW_CONCAT(graspflow_mode_reg_, \

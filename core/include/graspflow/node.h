@@ -1,25 +1,29 @@
 // The node contract: typed ports, a parameter struct and a concurrency,
 // declared in one place beside the class and registered with one macro.
 //
-//   class ScaleNode final : public graspflow::Node {
+//   struct ScalePorts {                       // the ports: one member each
+//     graspflow::Input<graspflow::Scalar> in{"in", "value to scale"};
+//     graspflow::Output<graspflow::Scalar> out{"out", "scaled value"};
+//   };
+//   class ScaleNode final : public graspflow::Node, public graspflow::WithPorts<ScalePorts> {
 //    public:
-//     static constexpr graspflow::Input<graspflow::Scalar> kIn{"in", "value to scale"};
-//     static constexpr graspflow::Output<graspflow::Scalar> kOut{"out", "scaled value"};
 //     struct Params { double factor = 2.0; void visit(graspflow::ParamVisitor& v) {...} };
 //     static graspflow::NodeSpec spec() {
 //       return graspflow::NodeSpec("scale", "Multiplies a scalar.")
-//           .input(kIn).output(kOut).concurrency(graspflow::Concurrency::kUnlimited);
+//           .concurrency(graspflow::Concurrency::kUnlimited);
 //     }
 //     explicit ScaleNode(const Params& p) : params_(p) {}
 //     void process(graspflow::Context& ctx) override {
-//       ctx.put(kOut, graspflow::Scalar{ctx.get(kIn).value * params_.factor});
+//       ctx.put(kPorts.out, graspflow::Scalar{ctx.get(kPorts.in).value * params_.factor});
 //     }
 //    private:
 //     Params params_;
 //   };
 //   GRASPFLOW_REGISTER_NODE(ScaleNode);
 //
-// Bodies use the typed port handles (kIn, kOut), never strings.
+// The port list is the Ports struct's members (the registry enumerates them),
+// so there is no second list to forget. Bodies use the typed handles, never
+// strings.
 #pragma once
 
 #include <cstdint>
@@ -32,6 +36,7 @@
 
 #include "graspflow/message.h"
 #include "graspflow/params.h"
+#include "graspflow/ports.h"
 
 namespace graspflow {
 
@@ -47,64 +52,11 @@ enum class NodeKind {
   kGate,     ///< the mode gate (built in)
 };
 
-template <Message T>
-struct Input {
-  const char* name;
-  const char* doc = "";
-  bool required = true;
-};
-
-/// An input that may be absent for a frame (unconnected, or its producer did
-/// not run because it sits in a mode branch that was not chosen).
-template <Message T>
-struct OptionalInput {
-  const char* name;
-  const char* doc = "";
-};
-
-template <Message T>
-struct Output {
-  const char* name;
-  const char* doc = "";
-};
-
-struct PortSpec {
-  const char* key = nullptr;  ///< identity of the handle (its name literal)
-  std::string name;
-  std::string type;  ///< MessageTraits<T>::kName
-  std::string doc;
-  bool required = true;
-};
-
-/// The PortSpec of a typed port handle.
-template <Message T>
-PortSpec port_spec(const Input<T>& p) {
-  return {p.name, p.name, MessageTraits<T>::kName, p.doc, p.required};
-}
-template <Message T>
-PortSpec port_spec(const OptionalInput<T>& p) {
-  return {p.name, p.name, MessageTraits<T>::kName, p.doc, false};
-}
-template <Message T>
-PortSpec port_spec(const Output<T>& p) {
-  return {p.name, p.name, MessageTraits<T>::kName, p.doc, true};
-}
-
 /// Everything the framework knows of a node type besides its factory.
 class NodeSpec {
  public:
   NodeSpec(std::string type, std::string doc) : type_(std::move(type)), doc_(std::move(doc)) {}
 
-  template <class Port>
-  NodeSpec& input(const Port& port) {
-    inputs_.push_back(port_spec(port));
-    return *this;
-  }
-  template <Message T>
-  NodeSpec& output(const Output<T>& port) {
-    outputs_.push_back(port_spec(port));
-    return *this;
-  }
   NodeSpec& concurrency(Concurrency c) {
     concurrency_ = c;
     return *this;
@@ -114,7 +66,8 @@ class NodeSpec {
     example_ = std::move(yaml);
     return *this;
   }
-  // Used by the framework for built-in kinds and dynamic ports (the gate).
+  // Used by the framework: the registry adds the ports of a node's Ports
+  // struct; the gate's ports are made from its modes.
   NodeSpec& kind(NodeKind k) {
     kind_ = k;
     return *this;
@@ -199,12 +152,6 @@ class Context {
   template <Message T>
   void put(const Output<T>& port, std::shared_ptr<const T> value) {
     write(port.name, std::move(value));
-  }
-
-  /// Reads an input by name (used by mode rules, whose inputs are the gate's).
-  template <Message T>
-  const T* get_named(const char* name) const {
-    return static_cast<const T*>(read(name));
   }
 
  private:

@@ -30,27 +30,37 @@ struct NodeType {
   std::function<std::unique_ptr<Node>(ParamVisitor& apply, const std::function<bool()>& ok)>
       create;
   std::string origin;  ///< "builtin" or the plug-in path
+  /// Problems found in the contract at registration (repeated or empty port
+  /// names); a type with any cannot be built, and `graspflow nodes` shows them.
+  std::vector<std::string> contract_errors;
   /// Readers only: does this source read `path`? (used by --input)
   std::function<bool(const std::string&)> accepts_input;
 };
 
-/// A mode rule's contract: name, the gate inputs it reads, its parameters.
+/// A mode rule's contract: name, doc; the registry adds the gate inputs it
+/// reads (the inputs of its Ports struct) and the evidence it hands to the
+/// chosen branch (its outputs).
 class ModeSpec {
  public:
   ModeSpec(std::string name, std::string doc) : name_(std::move(name)), doc_(std::move(doc)) {}
-  template <class Port>
-  ModeSpec& input(const Port& port) {
-    inputs_.push_back(port_spec(port));
+  ModeSpec& add_input(PortSpec p) {
+    inputs_.push_back(std::move(p));
+    return *this;
+  }
+  ModeSpec& add_output(PortSpec p) {
+    outputs_.push_back(std::move(p));
     return *this;
   }
   const std::string& name() const { return name_; }
   const std::string& doc() const { return doc_; }
   const std::vector<PortSpec>& inputs() const { return inputs_; }
+  const std::vector<PortSpec>& outputs() const { return outputs_; }
 
  private:
   std::string name_;
   std::string doc_;
   std::vector<PortSpec> inputs_;
+  std::vector<PortSpec> outputs_;
 };
 
 struct ModeType {
@@ -59,6 +69,7 @@ struct ModeType {
   std::function<std::unique_ptr<ModeRule>(ParamVisitor& apply, const std::function<bool()>& ok)>
       create;
   std::string origin;
+  std::vector<std::string> contract_errors;  ///< as NodeType::contract_errors
 };
 
 /// Process-wide registry. Registration happens at static-initialisation time
@@ -87,6 +98,7 @@ namespace detail {
 
 template <class N>
 concept RegistrableNode = std::is_base_of_v<Node, N> && ParamStruct<typename N::Params> &&
+    std::is_aggregate_v<typename N::Ports> &&
     std::is_constructible_v<N, const typename N::Params&> && requires {
       { N::spec() } -> std::same_as<NodeSpec>;
     };
@@ -95,6 +107,9 @@ template <class N>
 NodeType make_node_type() {
   using P = typename N::Params;
   NodeSpec spec = N::spec();
+  const PortLists ports = port_lists<typename N::Ports>();
+  for (const PortSpec& p : ports.inputs) spec.add_input(p);
+  for (const PortSpec& p : ports.outputs) spec.add_output(p);
   if constexpr (std::is_base_of_v<SourceNode, N>) spec.kind(NodeKind::kSource);
   if constexpr (std::is_base_of_v<SinkNode, N>) spec.kind(NodeKind::kSink);
   return NodeType{
@@ -110,6 +125,7 @@ NodeType make_node_type() {
         return std::make_unique<N>(p);
       },
       {},
+      check_ports(ports),
       {}};
 }
 
@@ -139,7 +155,8 @@ struct ModeRegistrar {
 /// Registers a node class. Put it right after the class, in its .cc file.
 #define GRASPFLOW_REGISTER_NODE(CLASS)                                                   \
   static_assert(::graspflow::detail::RegistrableNode<CLASS>,                             \
-                #CLASS " must derive from graspflow::Node, have a Params struct with "   \
+                #CLASS " must derive from graspflow::Node, have a Ports struct (derive " \
+                       "from graspflow::WithPorts<P>), a Params struct with "            \
                        "visit(ParamVisitor&), a constructor from const Params& and "     \
                        "static NodeSpec spec()");                                        \
   static const ::graspflow::detail::NodeRegistrar GRASPFLOW_CONCAT(graspflow_node_reg_, \
