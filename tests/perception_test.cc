@@ -442,6 +442,7 @@ TEST(Overlay, DrawsPlaneObjectsBoxesAndGraspPoints) {
 struct ModeRun {
   std::vector<std::string> modes;
   std::vector<double> grasp_err_mm;  ///< per matched ground-truth object
+  double recall = 0.0;               ///< ground-truth objects matched / all
 };
 
 // Records `frames` of a scene, runs the paper graph on the recording, and
@@ -469,7 +470,9 @@ ModeRun run_paper_on(const std::string& scene, int every, std::uint64_t seed) {
     evaluator.add(r, v.get<Objects>("gate/objects"), v.get<GroundTruth>("source/truth"));
   };
   Graph::load(kPaper, load).run(options);
-  out.grasp_err_mm = evaluator.finish().grasp_error_mm;
+  const auto report = evaluator.finish();
+  out.grasp_err_mm = report.grasp_error_mm;
+  out.recall = report.recall();
   return out;
 }
 
@@ -486,8 +489,15 @@ TEST(PaperGraph, TabletopOnTheEraserApproach) {
 }
 
 TEST(PaperGraph, TabletopOnACrowdedTable) {
+  // Every 10th of 120 frames (seed 5): measured recall 93 %, grasp error median
+  // 19.1 mm (the whole sequence, docs/results.md: 97 %, 17.7 mm; round objects
+  // are seen from the front only, their centres ~2 cm near).
   const ModeRun r = run_paper_on("crowded_table", 10, 5);
+  ASSERT_EQ(r.modes.size(), 12u);
   for (const auto& m : r.modes) EXPECT_EQ(m, "tabletop");
+  EXPECT_GE(r.recall, 0.9);
+  ASSERT_GE(r.grasp_err_mm.size(), 20u);
+  EXPECT_LT(median(r.grasp_err_mm), 25.0);
 }
 
 TEST(PaperGraph, DoorknobOnALever) {
@@ -500,8 +510,13 @@ TEST(PaperGraph, DoorknobOnALever) {
 }
 
 TEST(PaperGraph, DoorknobOnARoundKnob) {
+  // Every 8th of 120 frames (seed 7): measured recall 67 % (the knob is missed
+  // in the farthest frames: few points), grasp error median 9.4 mm.
   const ModeRun r = run_paper_on("door_knob", 8, 7);
+  ASSERT_EQ(r.modes.size(), 15u);
   for (const auto& m : r.modes) EXPECT_EQ(m, "doorknob");
+  EXPECT_GE(r.recall, 0.6);
+  ASSERT_GE(r.grasp_err_mm.size(), 9u);
   EXPECT_LT(median(r.grasp_err_mm), 15.0);  // measured 9.4 mm median on 120 frames
 }
 

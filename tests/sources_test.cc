@@ -22,6 +22,13 @@
 namespace graspflow::test {
 namespace {
 
+// Pixels with a depth (metres > 0).
+std::size_t valid_pixels(const DepthFrame& f) {
+  std::size_t n = 0;
+  for (float d : f.depth) n += d > 0.0f;
+  return n;
+}
+
 using ::testing::HasSubstr;
 using namespace graspflow::sources;
 using Eigen::Vector3d;
@@ -204,7 +211,7 @@ TEST(NoiseModel, InvalidPixelsAreFlagged) {
     DepthFrame out;
     out.camera = cam.intrinsics;
     Simulator::add_noise(m, s, ideal, 1, 0, out);
-    EXPECT_EQ(out.valid_count(), 0u);
+    EXPECT_EQ(valid_pixels(out), 0u);
     for (auto f : out.flags) ASSERT_EQ(f, kPixelOutOfRange);
   }
   // A box edge makes flying pixels; a reflective top saturates some pixels.
@@ -377,7 +384,7 @@ TEST(Record, EveryShippedSceneRendersWithEveryCamera) {
     for (const auto& c : fs::directory_iterator(kConfigs + "/cameras")) {
       const Simulator sim(s, load_camera(c.path().string()), 1);
       const SimFrame f = sim.frame(sim.frames() - 1);
-      EXPECT_GT(f.depth.valid_count(), f.depth.depth.size() / 5) << e.path() << " " << c.path();
+      EXPECT_GT(valid_pixels(f.depth), f.depth.depth.size() / 5) << e.path() << " " << c.path();
       EXPECT_EQ(f.truth.mode, s.mode);
       if (s.support >= 0) {  // the hidden share of the support is measured
         EXPECT_GE(f.truth.support_hidden, 0.0) << e.path();
@@ -604,7 +611,7 @@ TEST(PcdReader, RealFramesLoadWithTheRightSizeAndIntrinsics) {
     const DepthFrame f = load_pcd_frame(kReal + "/" + name, {});
     EXPECT_EQ(f.camera.width, 640) << name;
     EXPECT_EQ(f.camera.height, 480) << name;
-    EXPECT_EQ(f.valid_count(), valid) << name;  // NaN points are invalid pixels
+    EXPECT_EQ(valid_pixels(f), valid) << name;  // NaN points are invalid pixels
     EXPECT_NEAR(f.camera.fx, 525, 15) << name;   // a Kinect-class camera
     EXPECT_NEAR(f.camera.cx, 319.5, 5) << name;
   }
@@ -668,7 +675,7 @@ TEST(PcdReader, CorruptOrMissingFiles) {
                            "COUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\n"
                            "DATA ascii\n0 0 1\nnan nan nan\n0.1 0 1\n");
   const DepthFrame f = load_pcd_frame((dir / "nan.pcd").string(), {});
-  EXPECT_EQ(f.valid_count(), 2u);
+  EXPECT_EQ(valid_pixels(f), 2u);
   EXPECT_FLOAT_EQ(f.at(320, 240), 1.0f);  // (0,0,1) with fx=525, cx=319.5 rounds to u=320
 }
 

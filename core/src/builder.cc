@@ -233,12 +233,7 @@ class Builder {
     for (const std::string& mode : gate->names()) {
       for (const auto& [key, target] : g_.aliases) {
         if (key.first != mode) continue;
-        std::pair<std::string, std::string> at = target;
-        for (int depth = 0; depth < 64; ++depth) {
-          auto next = g_.aliases.find(at);
-          if (next == g_.aliases.end()) break;
-          at = next->second;
-        }
+        const PortRef at = follow_aliases(g_.aliases, target);
         auto it = g_.index.find(at.first);
         if (it == g_.index.end()) continue;  // reported where the alias is used
         const RtNode& producer = g_.nodes[it->second];

@@ -40,11 +40,7 @@ const void* FrameValues::find(const std::string& ref, const char* type) const {
   std::string node_id = ref.substr(0, slash);
   std::string port = ref.substr(slash + 1);
   // Module outputs ("tabletop/result") are aliases of inner ports; follow them.
-  for (int depth = 0; depth < 64; ++depth) {
-    auto alias = impl_.g.aliases.find({node_id, port});
-    if (alias == impl_.g.aliases.end()) break;
-    std::tie(node_id, port) = alias->second;
-  }
+  std::tie(node_id, port) = detail::follow_aliases(impl_.g.aliases, {node_id, port});
   auto it = impl_.g.index.find(node_id);
   if (it == impl_.g.index.end())
     throw std::invalid_argument("FrameValues: no node for '" + ref + "'");
@@ -548,18 +544,9 @@ std::unique_ptr<Graph::Impl> load_file(const std::string& path, const LoadOption
     diags.push_back({SourceLocation{path, 0, 0}, "", "graph file not found"});
     return nullptr;
   }
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::ParserException& e) {
-    diags.push_back({SourceLocation{path, e.mark.line + 1, e.mark.column + 1}, "",
-                     "YAML syntax error: " + e.msg});
-    return nullptr;
-  } catch (const std::exception& e) {
-    diags.push_back({SourceLocation{path, 0, 0}, "", std::string("cannot read: ") + e.what()});
-    return nullptr;
-  }
-  return build(root, path, options, diags);
+  const std::optional<YAML::Node> root = detail::parse_yaml(path, diags);
+  if (!root) return nullptr;
+  return build(*root, path, options, diags);
 }
 
 }  // namespace
@@ -580,15 +567,9 @@ Graph Graph::from_string(const std::string& yaml, const LoadOptions& options,
                          const std::string& base_dir) {
   std::vector<Diagnostic> diags;
   const std::string file = (std::filesystem::path(base_dir) / "<string>").string();
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::ParserException& e) {
-    diags.push_back({SourceLocation{file, e.mark.line + 1, e.mark.column + 1}, "",
-                     "YAML syntax error: " + e.msg});
-    throw GraphError(std::move(diags));
-  }
-  auto impl = build(root, file, options, diags);
+  const std::optional<YAML::Node> root = detail::parse_yaml(file, diags, "", &yaml);
+  if (!root) throw GraphError(std::move(diags));
+  auto impl = build(*root, file, options, diags);
   if (!diags.empty()) throw GraphError(std::move(diags));
   return Graph(std::move(impl));
 }

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -141,6 +142,18 @@ class ParamDocCollector final : public ParamVisitor {
 
 SourceLocation location_of(const YAML::Node& node, const std::string& file);
 
+/// Parses a YAML file (or, with `text`, a string standing for `file`); a
+/// syntax error or an unreadable file becomes one diagnostic naming the place,
+/// attributed to `node` (may be empty), and nullopt is returned.
+std::optional<YAML::Node> parse_yaml(const std::string& file, std::vector<Diagnostic>& diagnostics,
+                                     const std::string& node = "",
+                                     const std::string* text = nullptr);
+
+/// A module output's (instance, port) -> the port that produces it; nested
+/// modules chain aliases, followed here to the end.
+using PortRef = std::pair<std::string, std::string>;
+PortRef follow_aliases(const std::map<PortRef, PortRef>& aliases, PortRef at);
+
 /// A YAML mapping as parameter values, each with where it was written.
 std::map<std::string, YamlParamReader::Value> param_values(const YAML::Node& map,
                                                            const std::string& file);
@@ -198,7 +211,6 @@ struct GraphDecl {
   std::vector<NodeDecl> nodes;
   std::map<std::pair<std::string, std::string>, Ref> aliases;  ///< module outputs
   std::vector<ModuleInputCheck> module_inputs;
-  std::vector<std::string> plugins;
 };
 
 /// Reads a graph file (and its subgraphs, plug-ins) into declarations.

@@ -111,7 +111,6 @@ class Reader {
       const std::string path = resolve_path(p.as<std::string>(""), file);
       try {
         load_plugin(path);
-        out_.plugins.push_back(path);
       } catch (const std::exception& e) {
         error(location_of(p, file), "", e.what());
       }
@@ -342,17 +341,9 @@ class Reader {
       error(where, instance_id, "subgraph '" + path + "' includes itself");
       return;
     }
-    YAML::Node root;
-    try {
-      root = YAML::LoadFile(path);
-    } catch (const YAML::ParserException& e) {
-      error(SourceLocation{path, e.mark.line + 1, e.mark.column + 1}, instance_id,
-            "YAML syntax error: " + e.msg);
-      return;
-    } catch (const std::exception& e) {
-      error(where, instance_id, std::string("cannot read subgraph: ") + e.what());
-      return;
-    }
+    const std::optional<YAML::Node> parsed = parse_yaml(path, diags_, instance_id);
+    if (!parsed) return;
+    const YAML::Node& root = *parsed;
     if (!root.IsMap()) {
       error(SourceLocation{path, 1, 1}, instance_id, "a subgraph file must be a mapping");
       return;
@@ -507,15 +498,10 @@ class Reader {
   }
 
   // Module outputs are aliases of inner ports; nested modules chain them.
-  void resolve(Ref& ref) {
-    for (int depth = 0; depth < 64; ++depth) {
-      auto it = out_.aliases.find({ref.node, ref.port});
-      if (it == out_.aliases.end()) return;
-      ref.node = it->second.node;
-      ref.port = it->second.port;
-    }
-  }
   void resolve_aliases() {
+    std::map<PortRef, PortRef> aliases;
+    for (const auto& [key, ref] : out_.aliases) aliases[key] = {ref.node, ref.port};
+    auto resolve = [&](Ref& ref) { std::tie(ref.node, ref.port) = follow_aliases(aliases, {ref.node, ref.port}); };
     for (auto& n : out_.nodes)
       for (auto& [_, ref] : n.inputs) resolve(ref);
     for (auto& m : out_.module_inputs) resolve(m.bound);
@@ -529,6 +515,28 @@ class Reader {
 };
 
 }  // namespace
+
+std::optional<YAML::Node> parse_yaml(const std::string& file, std::vector<Diagnostic>& diagnostics,
+                                     const std::string& node, const std::string* text) {
+  try {
+    return text != nullptr ? YAML::Load(*text) : YAML::LoadFile(file);
+  } catch (const YAML::ParserException& e) {
+    diagnostics.push_back({SourceLocation{file, e.mark.line + 1, e.mark.column + 1}, node,
+                           "YAML syntax error: " + e.msg});
+  } catch (const std::exception& e) {
+    diagnostics.push_back({SourceLocation{file, 0, 0}, node, std::string("cannot read: ") + e.what()});
+  }
+  return std::nullopt;
+}
+
+PortRef follow_aliases(const std::map<PortRef, PortRef>& aliases, PortRef at) {
+  for (std::size_t depth = 0; depth <= aliases.size(); ++depth) {  // a chain visits each alias once
+    auto next = aliases.find(at);
+    if (next == aliases.end()) break;
+    at = next->second;
+  }
+  return at;
+}
 
 GraphDecl read_graph(const YAML::Node& root, const std::string& file, const LoadOptions& options,
                      std::vector<Diagnostic>& diagnostics) {

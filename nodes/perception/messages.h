@@ -41,11 +41,6 @@ struct DepthFrame {
   std::string origin;                ///< file or scene the frame came from
 
   float at(int u, int v) const { return depth[static_cast<std::size_t>(v) * camera.width + u]; }
-  std::size_t valid_count() const {
-    std::size_t n = 0;
-    for (float d : depth) n += d > 0.0f;
-    return n;
-  }
 };
 
 /// One accelerometer (+ gyro) reading matched to a depth frame.
