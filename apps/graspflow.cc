@@ -23,11 +23,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "builtin.h"
+#include "builtin/builtin.h"
 #include "graspflow/graph.h"
 #include "eval_command.h"
 #include "write_file.h"
-#include "sources/record.h"
+#include "sim/record.h"
 
 namespace {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "sources/simulator.h"
+#include "sim/simulator.h"
 
 namespace graspflow::bench {
 

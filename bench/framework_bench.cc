@@ -6,8 +6,8 @@
 
 #include <string>
 
-#include "builtin.h"
-#include "demo/scalar_nodes.h"
+#include "builtin/builtin.h"
+#include "builtin/scalar_nodes.h"
 #include "graspflow/graph.h"
 
 namespace {

@@ -19,7 +19,7 @@
 #include <map>
 #include <string>
 
-#include "perception/geometry.h"
+#include "perception/perception.h"
 #include "bench_frames.h"
 
 namespace {

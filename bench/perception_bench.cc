@@ -6,8 +6,8 @@
 
 #include <string>
 
-#include "perception/geometry.h"
-#include "perception/paper_modes.h"
+#include "perception/perception.h"
+#include "builtin/paper_modes.h"
 #include "bench_frames.h"
 
 namespace {

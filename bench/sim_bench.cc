@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "sources/simulator.h"
+#include "sim/simulator.h"
 
 namespace {
 

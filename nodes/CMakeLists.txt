@@ -1,47 +1,90 @@
-# graspflow_nodes: the built-in node types and mode rules. Shared, so their
-# static registrars run when the library is loaded.
-add_library(graspflow_nodes SHARED
-  builtin.cc
+# The libraries under nodes/, one job each, bottom to top (docs/architecture.md):
+#
+#   graspflow_messages    message types (header only)
+#   graspflow_perception  the perception algorithms, free of the framework; installed
+#   graspflow_io          file formats: 16-bit PNG, TUM sequences, PCD, camera files
+#   graspflow_sim         the depth + IMU simulator and `record`
+#   graspflow_nodes       the built-in node types and mode rules (registered)
+#   graspflow_eval        evaluation, suites, plots: linked by apps and tests only
+# All libraries share the include root nodes/: "perception/ransac.h", "io/png16.h".
+set(nodes_include $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes>)
+
+function(graspflow_library name)
+  add_library(${name} SHARED ${ARGN})
+  graspflow_target_options(${name})
+  target_include_directories(${name} PUBLIC ${nodes_include})
+  string(REPLACE "graspflow_" "" short ${name})
+  add_library(graspflow::${short} ALIAS ${name})
+  set_target_properties(${name} PROPERTIES EXPORT_NAME ${short}
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+  install(TARGETS ${name} EXPORT graspflowTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endfunction()
+
+add_library(graspflow_messages INTERFACE)
+add_library(graspflow::messages ALIAS graspflow_messages)
+target_include_directories(graspflow_messages INTERFACE ${nodes_include})
+target_link_libraries(graspflow_messages INTERFACE graspflow_core_headers)
+set_target_properties(graspflow_messages PROPERTIES EXPORT_NAME messages)
+install(TARGETS graspflow_messages EXPORT graspflowTargets)
+
+graspflow_library(graspflow_perception
+  perception/boxes.cc
+  perception/cloud.cc
+  perception/grid.cc
+  perception/handle.cc
+  perception/hull.cc
+  perception/ransac.cc
+  perception/support.cc
+  perception/tabletop.cc)
+target_link_libraries(graspflow_perception PUBLIC graspflow_messages Eigen3::Eigen)
+
+graspflow_library(graspflow_io
+  io/camera_model.cc
+  io/pcd_frame.cc
+  io/png16.cc
+  io/tum_sequence.cc)
+target_link_libraries(graspflow_io PUBLIC graspflow_messages yaml-cpp
+  PRIVATE PNG::PNG nlohmann_json::nlohmann_json ${PCL_LIBRARIES})
+target_include_directories(graspflow_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(graspflow_io PRIVATE ${PCL_DEFINITIONS}
+  GRASPFLOW_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}"
+  GRASPFLOW_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/graspflow")
+
+graspflow_library(graspflow_sim
+  sim/record.cc
+  sim/scene.cc
+  sim/simulator.cc)
+target_link_libraries(graspflow_sim PUBLIC graspflow_io graspflow_messages Eigen3::Eigen
+  PRIVATE fmt::fmt)
+
+# Shared, so their static registrars run when the library is loaded.
+graspflow_library(graspflow_nodes
+  builtin/builtin.cc
+  builtin/depth_stats.cc
+  builtin/overlay_sink.cc
+  builtin/paper_modes.cc
+  builtin/perception_nodes.cc
+  builtin/result_sinks.cc
+  builtin/scalar_band_mode.cc
+  builtin/scalar_nodes.cc
+  builtin/source_nodes.cc)
+target_link_libraries(graspflow_nodes
+  PUBLIC graspflow_core graspflow_messages graspflow_perception graspflow_io graspflow_sim
+  PRIVATE spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json PNG::PNG)
+
+graspflow_library(graspflow_eval
   eval/evaluation.cc
   eval/noise.cc
   eval/plot.cc
-  eval/suite.cc
-  demo/scalar_band_mode.cc
-  demo/scalar_nodes.cc
-  perception/depth_stats.cc
-  perception/geometry.cc
-  perception/paper_modes.cc
-  perception/perception_nodes.cc
-  sinks/overlay_sink.cc
-  sinks/result_sinks.cc
-  sources/camera_model.cc
-  sources/pcd_frame.cc
-  sources/png16.cc
-  sources/record.cc
-  sources/scene.cc
-  sources/simulator.cc
-  sources/source_nodes.cc
-  sources/tum_sequence.cc)
-add_library(graspflow::nodes ALIAS graspflow_nodes)
-graspflow_target_options(graspflow_nodes)
-target_include_directories(graspflow_nodes PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes>)
-target_link_libraries(graspflow_nodes
-  PUBLIC graspflow_core
-  PRIVATE spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json yaml-cpp PNG::PNG
-          ${PCL_LIBRARIES})
-target_link_libraries(graspflow_nodes PUBLIC Eigen3::Eigen)
-target_include_directories(graspflow_nodes SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(graspflow_nodes PRIVATE ${PCL_DEFINITIONS}
-  GRASPFLOW_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}"
-  GRASPFLOW_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/graspflow")
-set_target_properties(graspflow_nodes PROPERTIES EXPORT_NAME nodes
-  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
-install(TARGETS graspflow_nodes EXPORT graspflowTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(FILES builtin.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes)
-install(FILES demo/scalar_nodes.h demo/scalar_band_mode.h
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes/demo)
-install(FILES sinks/result_sinks.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes/sinks)
-install(FILES perception/messages.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes/perception)
+  eval/suite.cc)
+target_link_libraries(graspflow_eval
+  PUBLIC graspflow_core graspflow_messages graspflow_perception graspflow_sim
+  PRIVATE fmt::fmt nlohmann_json::nlohmann_json yaml-cpp)
+
+install(FILES builtin/builtin.h builtin/scalar_nodes.h builtin/scalar_band_mode.h
+              builtin/result_sinks.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes/builtin)
+install(FILES messages/messages.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes/messages)
+install(DIRECTORY perception/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/graspflow/nodes/perception
+        FILES_MATCHING PATTERN "*.h")

@@ -1,5 +1,11 @@
 include(GoogleTest)
 
+# Node types for the tests only (fault injection): not in the production registry.
+add_library(graspflow_test_nodes SHARED support/test_nodes.cc)
+graspflow_target_options(graspflow_test_nodes)
+target_include_directories(graspflow_test_nodes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(graspflow_test_nodes PUBLIC graspflow_core)
+
 add_executable(graspflow_tests
   cli_test.cc
   eval_test.cc
@@ -10,7 +16,8 @@ add_executable(graspflow_tests
   sources_test.cc
   validation_test.cc)
 graspflow_target_options(graspflow_tests)
-target_link_libraries(graspflow_tests PRIVATE graspflow_core graspflow_nodes GTest::gtest_main
+target_link_libraries(graspflow_tests PRIVATE graspflow_core graspflow_nodes graspflow_eval
+                      graspflow_test_nodes GTest::gtest_main
                       GTest::gmock nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen)
 target_include_directories(graspflow_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(graspflow_tests PRIVATE
@@ -32,7 +39,7 @@ set_tests_properties(example_plugin_build PROPERTIES FIXTURES_SETUP example_plug
 add_executable(graspflow_plugin_tests plugin_test.cc)
 graspflow_target_options(graspflow_plugin_tests)
 target_link_libraries(graspflow_plugin_tests PRIVATE graspflow_core graspflow_nodes
-                      GTest::gtest_main GTest::gmock)
+                      graspflow_test_nodes GTest::gtest_main GTest::gmock)
 target_include_directories(graspflow_plugin_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(graspflow_plugin_tests PRIVATE
   GRASPFLOW_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

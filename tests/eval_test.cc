@@ -12,8 +12,8 @@
 #include "eval/noise.h"
 #include "eval/plot.h"
 #include "eval/suite.h"
-#include "sources/record.h"
-#include "sources/yaml_util.h"
+#include "sim/record.h"
+#include "io/yaml_util.h"
 #include "support/command.h"
 
 namespace graspflow::test {

@@ -11,12 +11,12 @@
 #include <set>
 #include <nlohmann/json.hpp>
 
-#include "demo/scalar_band_mode.h"
-#include "demo/scalar_nodes.h"
+#include "builtin/scalar_band_mode.h"
+#include "builtin/scalar_nodes.h"
 #include "graspflow/graph.h"
 #include "graspflow/registry.h"
 #include "graspflow/testing.h"
-#include "sinks/result_sinks.h"
+#include "builtin/result_sinks.h"
 
 namespace graspflow::test {
 namespace {

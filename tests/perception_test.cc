@@ -11,12 +11,12 @@
 #include <random>
 
 #include "eval/evaluation.h"
-#include "perception/geometry.h"
-#include "perception/paper_modes.h"
-#include "sinks/overlay_sink.h"
-#include "sources/record.h"
-#include "sources/simulator.h"
-#include "sources/tum_sequence.h"
+#include "perception/perception.h"
+#include "builtin/paper_modes.h"
+#include "builtin/overlay_sink.h"
+#include "sim/record.h"
+#include "sim/simulator.h"
+#include "io/tum_sequence.h"
 #include "support/graph_harness.h"
 
 namespace graspflow::test {

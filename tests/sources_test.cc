@@ -11,12 +11,12 @@
 #include <numeric>
 
 #include "graspflow/testing.h"
-#include "sources/pcd_frame.h"
-#include "sources/png16.h"
-#include "sources/record.h"
-#include "sources/simulator.h"
-#include "sources/tum_sequence.h"
-#include "sources/yaml_util.h"
+#include "io/pcd_frame.h"
+#include "io/png16.h"
+#include "sim/record.h"
+#include "sim/simulator.h"
+#include "io/tum_sequence.h"
+#include "io/yaml_util.h"
 #include "support/graph_harness.h"
 
 namespace graspflow::test {

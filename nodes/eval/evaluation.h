@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "graspflow/node.h"
-#include "perception/messages.h"
+#include "messages/messages.h"
 
 namespace graspflow::eval {
 

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "perception/geometry.h"
-#include "sources/simulator.h"
+#include "perception/perception.h"
+#include "sim/simulator.h"
 
 namespace graspflow::eval {
 

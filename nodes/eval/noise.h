@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "sources/camera_model.h"
+#include "io/camera_model.h"
 
 namespace graspflow::eval {
 

@@ -8,8 +8,8 @@
 #include "eval/noise.h"
 #include "eval/plot.h"
 #include "graspflow/graph.h"
-#include "sources/record.h"
-#include "sources/yaml_util.h"
+#include "sim/record.h"
+#include "io/yaml_util.h"
 
 namespace graspflow::eval {
 namespace fs = std::filesystem;

@@ -9,13 +9,15 @@
 #include <string>
 #include <vector>
 
-#include "builtin.h"
+#include "builtin/builtin.h"
+#include "support/test_nodes.h"
 #include "graspflow/graph.h"
 
 namespace graspflow::test {
 
 // Keeps the built-in node library linked into every test binary.
 inline const char* const kBuiltinNodes = graspflow::nodes::builtin_library();
+inline const char* const kTestNodes = graspflow::test::test_nodes_library();
 
 /// True when some diagnostic's message contains `text`.
 inline bool any_message(const std::vector<Diagnostic>& diags, const std::string& text) {

@@ -1,0 +1,62 @@
+#include "builtin/paper_modes.h"
+
+#include <cmath>
+
+#include "graspflow/registry.h"
+
+namespace graspflow::perception {
+
+using Eigen::Vector3d;
+
+void ProminenceParams::visit(ParamVisitor& v) {
+  v.field("max_ratio", max_ratio, "plane prominent when outliers/inliers is below this",
+          Limits::at_least(0));
+  v.field("min_span", min_span, "... and its inliers span at least this in-plane (m)",
+          Limits::at_least(0));
+  v.field("max_curvature", max_curvature,
+          "... and its inliers bend by at most this (1/m): a pot's side is not a door",
+          Limits::at_least(0));
+}
+bool ProminenceParams::prominent(const PlaneEstimate& p) const {
+  return p.found && p.ratio() < max_ratio && p.span[1] >= min_span &&
+         p.curvature <= max_curvature;
+}
+
+GRASPFLOW_REGISTER_MODE(TabletopMode);
+GRASPFLOW_REGISTER_MODE(DoorknobMode);
+
+ModeSpec PotHandleMode::spec() {
+  return ModeSpec("pot_handle",
+                  "No prominent plane, and a prominent elongated cluster with a small minor "
+                  "axis, above a plane but not supported by it; hands the handle to its branch.");
+}
+std::optional<double> PotHandleMode::score(Context& ctx) const {
+  const PlaneEstimate& p = ctx.get(kPorts.plane);
+  if (p_.plane.prominent(p)) return std::nullopt;
+  const Gravity* g = ctx.get_if(kPorts.gravity);
+  auto h = find_handle(ctx.get(kPorts.cloud), p, g ? *g : Gravity{}, p_.handle);
+  if (!h) return std::nullopt;
+  const double confidence = std::min(1.0, h->fraction / p_.handle.confident_fraction);
+  ctx.put(kPorts.handle, std::move(*h));
+  return confidence;
+}
+GRASPFLOW_REGISTER_MODE(PotHandleMode);
+
+NodeSpec HandleObjectNode::spec() {
+  return NodeSpec("handle_object",
+                  "Pot-handle analysis: the handle's PCA axes, box and grasp points along its "
+                  "minor axis parallel to the support, from the pot_handle rule's evidence.")
+      .concurrency(Concurrency::kUnlimited)
+      .example(R"(- id: handle
+  type: handle_object
+  inputs: {cloud: cloud/cloud, handle: gate/pot_handle.handle})");
+}
+void HandleObjectNode::process(Context& ctx) {
+  Objects out;
+  out.objects.push_back(handle_box(ctx.get(kPorts.cloud), ctx.get(kPorts.handle)));
+  out.target = 0;
+  ctx.put(kPorts.objects, std::move(out));
+}
+GRASPFLOW_REGISTER_NODE(HandleObjectNode);
+
+}  // namespace graspflow::perception

@@ -1,0 +1,116 @@
+// The paper's modes as plug-in mode rules, and the pot-handle analysis.
+//
+//   tabletop:   a prominent horizontal plane (outliers/inliers below max_ratio)
+//   doorknob:   a prominent vertical plane
+//   pot_handle: no prominent plane, and a prominent elongated cluster with a
+//               small minor axis, more than min_height above the plane and not
+//               supported by it
+// A plane is prominent when outliers/inliers < max_ratio (the paper's rule) and its
+// inliers span at least min_span in both in-plane directions and bend by at most
+// max_curvature (ours: the side of a pot is locally flat enough for RANSAC but
+// small and curved).
+// Confidence: inliers / (inliers + outliers) for the plane modes; the
+// handle's share of the valid points, reaching 1 at `confident_fraction`, for
+// pot_handle.
+//
+// The pot_handle rule finds the handle while scoring and hands it to its
+// branch as evidence (`handle`); the branch's handle_object node only fits the
+// box. In a graph (graphs/paper.yaml):
+//
+//   pot_handle: {subgraph: modes/pot_handle.yaml}   # its `handle` input is the rule's evidence
+#pragma once
+
+#include <optional>
+
+#include "perception/handle.h"
+#include "perception/ransac.h"
+#include "graspflow/mode.h"
+
+namespace graspflow::perception {
+
+/// Parameters of a plane's prominence, shared by the plane modes and pot_handle.
+struct ProminenceParams {
+  double max_ratio = 6.0;  ///< prominent when outliers / inliers is below this (80 % hidden: ~5)
+  double min_span = 0.12;  ///< ... and the inliers span at least this in-plane (m)
+  double max_curvature = 6.5;  ///< ... and bend by at most this (1/m; 6.5 = radius 15 cm)
+  void visit(ParamVisitor& v);
+  bool prominent(const PlaneEstimate& p) const;
+};
+
+/// Ports of the plane mode rules.
+struct PlaneModePorts {
+  Input<PlaneEstimate> plane{"plane", "most prominent plane, classified"};
+};
+
+/// A prominent plane of one orientation (tabletop: horizontal; doorknob: vertical).
+template <class Kind>
+class PlaneModeRule final : public ModeRule, public WithPorts<PlaneModePorts> {
+ public:
+  using Params = ProminenceParams;
+  static ModeSpec spec() { return ModeSpec(Kind::kName, Kind::kDoc); }
+  explicit PlaneModeRule(const Params& p) : p_(p) {}
+  std::optional<double> score(Context& ctx) const override {
+    const PlaneEstimate& p = ctx.get(kPorts.plane);
+    if (!p_.prominent(p) || p.orientation != Kind::kOrientation) return std::nullopt;
+    return 1.0 / (1.0 + p.ratio());
+  }
+
+ private:
+  Params p_;
+};
+
+struct TabletopKind {
+  static constexpr const char* kName = "tabletop";
+  static constexpr const char* kOrientation = "horizontal";
+  static constexpr const char* kDoc = "A prominent horizontal plane: objects rest on a table.";
+};
+struct DoorknobKind {
+  static constexpr const char* kName = "doorknob";
+  static constexpr const char* kOrientation = "vertical";
+  static constexpr const char* kDoc =
+      "A prominent vertical plane: a knob or handle protrudes from it.";
+};
+using TabletopMode = PlaneModeRule<TabletopKind>;
+using DoorknobMode = PlaneModeRule<DoorknobKind>;
+
+/// Ports of PotHandleMode.
+struct PotHandleModePorts {
+  Input<PlaneEstimate> plane{"plane", "most prominent plane, classified"};
+  Input<PointCloud> cloud{"cloud", "organized cloud"};
+  OptionalInput<Gravity> gravity{"gravity", "gravity, if known"};
+  Output<HandleCandidate> handle{"handle", "the handle found while scoring"};
+};
+class PotHandleMode final : public ModeRule, public WithPorts<PotHandleModePorts> {
+ public:
+  struct Params {
+    ProminenceParams plane;  ///< a plane this prominent rules the pot test out
+    HandleOptions handle;
+    void visit(ParamVisitor& v) {
+      plane.visit(v);
+      handle.visit(v);
+    }
+  };
+  static ModeSpec spec();
+  explicit PotHandleMode(const Params& p) : p_(p) {}
+  std::optional<double> score(Context& ctx) const override;
+
+ private:
+  Params p_;
+};
+
+/// Ports of HandleObjectNode.
+struct HandleObjectPorts {
+  Input<PointCloud> cloud{"cloud", "organized cloud"};
+  Input<HandleCandidate> handle{"handle", "the pot_handle rule's evidence"};
+  Output<Objects> objects{"objects", "the handle (1 object)"};
+};
+/// Analyser of the pot-handle branch: the handle's axes, box and grasp points.
+class HandleObjectNode final : public Node, public WithPorts<HandleObjectPorts> {
+ public:
+  using Params = NoParams;
+  static NodeSpec spec();
+  explicit HandleObjectNode(const Params&) {}
+  void process(Context& ctx) override;
+};
+
+}  // namespace graspflow::perception

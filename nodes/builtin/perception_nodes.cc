@@ -1,0 +1,117 @@
+#include "builtin/perception_nodes.h"
+
+#include <cmath>
+
+#include "graspflow/registry.h"
+
+namespace graspflow::perception {
+
+NodeSpec RangeToCloudNode::spec() {
+  return NodeSpec("range_to_cloud",
+                  "Range image -> organized point cloud, dropping flagged and invalid pixels.")
+      .concurrency(Concurrency::kUnlimited)
+      .example(R"(- id: cloud
+  type: range_to_cloud
+  inputs: {depth: source/depth}
+  params: {max_range: 1.0})");
+}
+void RangeToCloudNode::process(Context& ctx) {
+  ctx.put(kPorts.cloud, cloud_from_depth(ctx.get(kPorts.depth), p_));
+}
+GRASPFLOW_REGISTER_NODE(RangeToCloudNode);
+
+void GravityNode::Params::visit(ParamVisitor& v) {
+  v.field("smoothing", smoothing, "low-pass weight of the newest sample (1 = raw)",
+          Limits::range(0.001, 1.0));
+  v.field("fixed", fixed, "gravity (down, camera frame) when there is no IMU; [0,0,0] = unknown");
+  v.field("min_accel", min_accel,
+          "a filtered specific force weaker than this is no gravity (free fall, a zeroed IMU; "
+          "m/s^2, at rest ~9.81)",
+          Limits::range(0.0, 9.0));
+}
+NodeSpec GravityNode::spec() {
+  return NodeSpec("gravity",
+                  "Gravity in the camera frame: low-pass filtered accelerometer rotated by "
+                  "imu_to_camera (down = -specific force), or a fixed vector.")
+      .concurrency(Concurrency::kSerial)
+      .example(R"(- id: gravity
+  type: gravity
+  inputs: {imu: source/imu}
+  params: {smoothing: 0.3})");
+}
+void GravityNode::process(Context& ctx) {
+  Gravity g;
+  if (const ImuSample* s = ctx.get_if(kPorts.imu)) {
+    Vec3 f{};  // specific force in the camera frame
+    for (int r = 0; r < 3; ++r)
+      f[r] = s->imu_to_camera[r * 3] * s->accel[0] + s->imu_to_camera[r * 3 + 1] * s->accel[1] +
+             s->imu_to_camera[r * 3 + 2] * s->accel[2];
+    if (std::isfinite(f[0]) && std::isfinite(f[1]) && std::isfinite(f[2])) {
+      for (int k = 0; k < 3; ++k)
+        filtered_[k] = have_ ? (1 - p_.smoothing) * filtered_[k] + p_.smoothing * f[k] : f[k];
+      have_ = true;
+    }
+  }
+  const double n = std::sqrt(filtered_[0] * filtered_[0] + filtered_[1] * filtered_[1] +
+                             filtered_[2] * filtered_[2]);
+  if (have_ && n > p_.min_accel) {
+    for (int k = 0; k < 3; ++k) g.down[k] = -filtered_[k] / n;
+    g.known = true;
+    g.source = "imu";
+  } else {
+    const auto& f = p_.fixed;
+    const double m = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    if (m > 0) {
+      for (int k = 0; k < 3; ++k) g.down[k] = f[k] / m;
+      g.known = true;
+      g.source = "parameter";
+    }
+  }
+  ctx.put(kPorts.gravity, g);
+}
+GRASPFLOW_REGISTER_NODE(GravityNode);
+
+void RansacPlaneNode::Params::visit(ParamVisitor& v) {
+  RansacOptions::visit(v);
+  v.field("orientation_tolerance_deg", orientation_tolerance_deg,
+          "horizontal / vertical within this angle", Limits::range(0, 45));
+}
+NodeSpec RansacPlaneNode::spec() {
+  return NodeSpec("ransac_plane",
+                  "Most prominent plane (RANSAC, least-squares refined; inlier and outlier "
+                  "counts, in-plane span, curvature) and its orientation against gravity.")
+      .concurrency(Concurrency::kUnlimited)
+      .example(R"(- id: plane
+  type: ransac_plane
+  inputs: {cloud: cloud/cloud, gravity: gravity/gravity}
+  params: {threshold: 0.012, iterations: 150, seed: 1})");
+}
+void RansacPlaneNode::process(Context& ctx) {
+  RansacOptions o = p_;
+  // Seeded per frame: reproducible, and independent of thread scheduling.
+  o.seed = static_cast<std::int64_t>(static_cast<std::uint64_t>(p_.seed) * 1000003ull + ctx.frame());
+  const Gravity* g = ctx.get_if(kPorts.gravity);
+  PlaneConstraint k;
+  if (g != nullptr && g->known) k.up = -Eigen::Vector3d(g->down[0], g->down[1], g->down[2]).normalized();
+  PlaneEstimate plane = ransac_plane(ctx.get(kPorts.cloud), o, k);
+  classify_orientation(plane, g ? *g : Gravity{}, p_.orientation_tolerance_deg);
+  ctx.put(kPorts.plane, std::move(plane));
+}
+GRASPFLOW_REGISTER_NODE(RansacPlaneNode);
+
+NodeSpec PlaneObjectsNode::spec() {
+  return NodeSpec("plane_objects",
+                  "Objects on (or protruding from) the plane: inlier hull extruded into a prism, "
+                  "grid clustering, in-plane PCA boxes, grasp points on the minor axis.")
+      .concurrency(Concurrency::kUnlimited)
+      .example(R"(- id: segment
+  type: plane_objects
+  inputs: {cloud: cloud/cloud, plane: plane/plane}
+  params: {min_height: 0.012, max_gap: 0.02, min_points: 25})");
+}
+void PlaneObjectsNode::process(Context& ctx) {
+  ctx.put(kPorts.objects, objects_on_plane(ctx.get(kPorts.cloud), ctx.get(kPorts.plane), p_));
+}
+GRASPFLOW_REGISTER_NODE(PlaneObjectsNode);
+
+}  // namespace graspflow::perception

@@ -1,0 +1,155 @@
+#include "builtin/result_sinks.h"
+
+#include <spdlog/spdlog.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "graspflow/registry.h"
+
+namespace graspflow::sinks {
+
+namespace {
+nlohmann::ordered_json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+}
+nlohmann::ordered_json vec(const Vec3& v) {
+  return {finite_or_null(v[0]), finite_or_null(v[1]), finite_or_null(v[2])};
+}
+}  // namespace
+
+std::string format_result_line(const FrameRecord& r, const Scalar* value,
+                               const PlaneEstimate* plane, const Objects* objects) {
+  // Keys are emitted in the documented order (ordered_json keeps insertion order).
+  nlohmann::ordered_json j;
+  j["frame"] = r.frame;
+  j["stamp"] = r.stamp;
+  j["mode"] = r.mode;
+  j["outcome"] = to_string(r.outcome);
+  j["confidence"] = r.confidence;
+  if (plane != nullptr && plane->found) {
+    j["plane"] = {{"normal", vec(plane->normal)}, {"d", finite_or_null(plane->d)},
+                  {"inliers", plane->inliers}, {"outliers", plane->outliers},
+                  {"orientation", plane->orientation},
+                  {"span", {finite_or_null(plane->span[0]), finite_or_null(plane->span[1])}},
+                  {"curvature", finite_or_null(plane->curvature)}};
+  } else {
+    j["plane"] = nullptr;
+  }
+  j["objects"] = nlohmann::ordered_json::array();
+  if (objects != nullptr) {
+    for (const auto& o : objects->objects) {
+      nlohmann::ordered_json obj;
+      obj["centroid"] = vec(o.centroid);
+      obj["axes"] = {vec(o.axes[0]), vec(o.axes[1]), vec(o.axes[2])};
+      obj["extent"] = vec(o.extent);
+      obj["points"] = o.points;
+      obj["grasp"] = {vec(o.grasp[0]), vec(o.grasp[1])};
+      j["objects"].push_back(std::move(obj));
+    }
+  }
+  if (objects != nullptr && objects->target >= 0) j["target"] = objects->target;
+  else j["target"] = nullptr;
+  j["latency_ms"] = std::round(r.latency_ms * 1000.0) / 1000.0;
+  if (!r.failed_node.empty()) j["failed_node"] = r.failed_node;
+  if (!r.error.empty()) j["error"] = r.error;
+  if (value != nullptr) {
+    if (std::isfinite(value->value)) j["value"] = value->value;
+    else j["value"] = nullptr;
+  }
+  return j.dump();
+}
+
+void JsonlSinkNode::Params::visit(ParamVisitor& v) {
+  v.field("path", path, "output file (JSON Lines, one line per frame); parent dirs are created");
+  v.field("flush_each_frame", flush_each_frame, "flush after every line (for tail -f)");
+}
+
+NodeSpec JsonlSinkNode::spec() {
+  return NodeSpec("jsonl_sink",
+                  "Writes the result stream: one JSON line per frame, in frame order, for "
+                  "every outcome (DESIGN 4.2). `graspflow run --output` sets its path.")
+      .example(R"(- id: results
+  type: jsonl_sink
+  inputs: {value: source/value}
+  params: {path: results.jsonl})");
+}
+
+JsonlSinkNode::JsonlSinkNode(const Params& p) : params_(p) {
+  const std::filesystem::path path(params_.path);
+  std::error_code ec;
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
+  file_ = std::fopen(params_.path.c_str(), "w");
+  if (file_ == nullptr)
+    throw std::runtime_error("jsonl_sink: cannot open '" + params_.path +
+                             "' for writing: " + std::strerror(errno));
+}
+
+JsonlSinkNode::~JsonlSinkNode() { close(); }
+
+void JsonlSinkNode::consume(const FrameRecord& record, Context& ctx) {
+  if (file_ == nullptr) throw std::runtime_error("jsonl_sink: file already closed");
+  const std::string line = format_result_line(record, ctx.get_if(kPorts.value), ctx.get_if(kPorts.plane),
+                                              ctx.get_if(kPorts.objects)) +
+                           "\n";
+  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size())
+    throw std::runtime_error("jsonl_sink: write to '" + params_.path +
+                             "' failed: " + std::strerror(errno));
+  if (params_.flush_each_frame) std::fflush(file_);
+}
+
+void JsonlSinkNode::close() {
+  if (file_ == nullptr) return;
+  if (std::fclose(file_) != 0)
+    spdlog::error("jsonl_sink: closing '{}' failed: {}", params_.path, std::strerror(errno));
+  file_ = nullptr;
+}
+GRASPFLOW_REGISTER_NODE(JsonlSinkNode);
+
+void ConsoleSinkNode::Params::visit(ParamVisitor& v) {
+  v.field("interval_s", interval_s, "seconds between lines", Limits::range(0.01, 3600));
+}
+
+NodeSpec ConsoleSinkNode::spec() {
+  return NodeSpec("console_sink", "Logs fps, frames per mode and drops once per interval.")
+      .example(R"(- id: console
+  type: console_sink)");
+}
+
+void ConsoleSinkNode::consume(const FrameRecord& record, Context&) {
+  const auto now = std::chrono::steady_clock::now();
+  if (frames_ == 0) start_ = last_ = now;
+  ++frames_;
+  ++since_last_;
+  if (record.outcome == Outcome::kDropped) ++dropped_;
+  if (record.outcome == Outcome::kFailed) ++failed_;
+  ++per_mode_[record.mode];
+  const double since = std::chrono::duration<double>(now - last_).count();
+  if (since >= params_.interval_s) {
+    print(since);
+    last_ = now;
+    since_last_ = 0;
+  }
+}
+
+void ConsoleSinkNode::print(double seconds) {
+  std::string modes;
+  for (const auto& [mode, n] : per_mode_) modes += " " + mode + "=" + std::to_string(n);
+  spdlog::info("{:.1f} fps | frames {} |{} | dropped {} failed {}",
+               seconds > 0 ? static_cast<double>(since_last_) / seconds : 0.0, frames_, modes,
+               dropped_, failed_);
+}
+
+void ConsoleSinkNode::close() {
+  if (frames_ == 0) return;
+  const double total =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  since_last_ = frames_;
+  print(total);
+}
+GRASPFLOW_REGISTER_NODE(ConsoleSinkNode);
+
+}  // namespace graspflow::sinks

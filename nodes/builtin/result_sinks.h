@@ -1,0 +1,73 @@
+// Sinks: the JSONL result stream (DESIGN 4.2) and a once-a-second console line.
+//
+// Example config:
+//   - id: results
+//     type: jsonl_sink
+//     params: {path: out/results.jsonl}
+//   - id: console
+//     type: console_sink
+#pragma once
+
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "graspflow/node.h"
+#include "messages/messages.h"
+
+namespace graspflow::sinks {
+
+/// One result line (without newline) in the fixed DESIGN 4.2 shape. `plane`
+/// and `objects` may be null (written as null / [] / target null); `value`
+/// (optional) is written as the extra field "value".
+std::string format_result_line(const FrameRecord& record, const Scalar* value,
+                               const PlaneEstimate* plane = nullptr,
+                               const Objects* objects = nullptr);
+
+/// Ports of JsonlSinkNode.
+struct JsonlSinkPorts {
+  OptionalInput<Scalar> value{"value", "optional: written as field \"value\""};
+  OptionalInput<PlaneEstimate> plane{"plane", "optional: the \"plane\" field"};
+  OptionalInput<Objects> objects{"objects", "optional: \"objects\" and \"target\""};
+};
+class JsonlSinkNode final : public SinkNode, public WithPorts<JsonlSinkPorts> {
+ public:
+  struct Params {
+    std::string path = "results.jsonl";
+    bool flush_each_frame = false;
+    void visit(ParamVisitor& v);
+  };
+  static NodeSpec spec();
+  explicit JsonlSinkNode(const Params& p);
+  ~JsonlSinkNode() override;
+  void consume(const FrameRecord& record, Context& ctx) override;
+  void close() override;
+
+ private:
+  Params params_;
+  std::FILE* file_ = nullptr;
+};
+
+/// Logs fps, frames per mode and drops at most once per interval.
+class ConsoleSinkNode final : public SinkNode, public WithPorts<NoPorts> {
+ public:
+  struct Params {
+    double interval_s = 1.0;
+    void visit(ParamVisitor& v);
+  };
+  static NodeSpec spec();
+  explicit ConsoleSinkNode(const Params& p) : params_(p) {}
+  void consume(const FrameRecord& record, Context& ctx) override;
+  void close() override;
+
+ private:
+  void print(double seconds);
+  Params params_;
+  std::chrono::steady_clock::time_point start_{}, last_{};
+  std::uint64_t frames_ = 0, since_last_ = 0, dropped_ = 0, failed_ = 0;
+  std::map<std::string, std::uint64_t> per_mode_;
+};
+
+}  // namespace graspflow::sinks

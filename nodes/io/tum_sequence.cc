@@ -1,0 +1,270 @@
+#include "io/tum_sequence.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "io/png16.h"
+#include "io/yaml_util.h"
+
+namespace graspflow::sources {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string at_line(const std::string& file, int line) { return file + ":" + std::to_string(line); }
+
+bool finite3(const Vec3& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+
+void read_camera_yaml(const std::string& path, TumSequence& seq) {
+  const YAML::Node root = load_yaml_file(path, "camera");
+  if (!root.IsMap()) throw ConfigError(path + ": camera.yaml must be a mapping");
+  check_keys(root,
+             {"name", "width", "height", "fx", "fy", "cx", "cy", "depth_scale", "imu_to_camera",
+              "min_range", "max_range", "rate_hz"},
+             path, "camera.yaml");
+  CameraIntrinsics& c = seq.camera;
+  c.width = read_value<int>(root, "width", c.width, path);
+  c.height = read_value<int>(root, "height", c.height, path);
+  c.fx = read_value<double>(root, "fx", c.fx, path);
+  c.fy = read_value<double>(root, "fy", c.fy, path);
+  c.cx = read_value<double>(root, "cx", c.cx, path);
+  c.cy = read_value<double>(root, "cy", c.cy, path);
+  c.min_range = read_value<double>(root, "min_range", c.min_range, path);
+  c.max_range = read_value<double>(root, "max_range", c.max_range, path);
+  seq.depth_scale = read_value<double>(root, "depth_scale", seq.depth_scale, path);
+  if (c.width <= 0 || c.height <= 0 || !(c.fx > 0) || !(c.fy > 0) || !(seq.depth_scale > 0))
+    throw ConfigError(path + ": width, height, fx, fy and depth_scale must be positive");
+  if (root["imu_to_camera"]) {
+    const auto v = read_value<std::vector<double>>(root, "imu_to_camera", {}, path);
+    if (v.size() != 9) throw ConfigError(where(root["imu_to_camera"], path) + ": needs 9 numbers");
+    std::copy(v.begin(), v.end(), seq.imu_to_camera.begin());
+  }
+  seq.has_camera_file = true;
+}
+
+// Splits a data line into fields; returns false for comments and blank lines.
+bool fields_of(const std::string& raw, std::vector<std::string>& out) {
+  out.clear();
+  std::string line = raw;
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  const auto first = line.find_first_not_of(" \t");
+  if (first == std::string::npos || line[first] == '#') return false;
+  std::istringstream in(line);
+  std::string f;
+  while (in >> f) out.push_back(f);
+  return true;
+}
+
+double number(const std::string& text, const std::string& where_text) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    throw ConfigError(where_text + ": '" + text + "' is not a number");
+  }
+  if (used != text.size()) throw ConfigError(where_text + ": '" + text + "' is not a number");
+  if (!std::isfinite(v)) throw ConfigError(where_text + ": value '" + text + "' is not finite");
+  return v;
+}
+
+Vec3 vec3_json(const nlohmann::json& j, const std::string& where_text) {
+  if (!j.is_array() || j.size() != 3) throw ConfigError(where_text + ": expected [x, y, z]");
+  Vec3 v{};
+  for (int i = 0; i < 3; ++i) {
+    if (!j[i].is_number()) throw ConfigError(where_text + ": expected numbers in [x, y, z]");
+    v[i] = j[i].get<double>();
+  }
+  if (!finite3(v)) throw ConfigError(where_text + ": non-finite coordinate");
+  return v;
+}
+
+}  // namespace
+
+bool is_tum_folder(const std::string& path) {
+  std::error_code ec;
+  return fs::is_directory(path, ec) && fs::exists(fs::path(path) / "depth.txt", ec);
+}
+
+TumSequence open_tum(const std::string& dir, const CameraIntrinsics& fallback,
+                     double fallback_depth_scale) {
+  TumSequence seq;
+  seq.dir = dir;
+  seq.camera = fallback;
+  seq.depth_scale = fallback_depth_scale;
+  if (!fs::is_directory(dir)) throw ConfigError(dir + ": not a folder");
+  const std::string cam = (fs::path(dir) / "camera.yaml").string();
+  if (fs::exists(cam)) read_camera_yaml(cam, seq);
+
+  // depth.txt: "timestamp depth/NAME.png", strictly increasing timestamps.
+  const std::string depth_txt = (fs::path(dir) / "depth.txt").string();
+  std::ifstream depth(depth_txt);
+  if (!depth) throw ConfigError(depth_txt + ": cannot open (is this a TUM-layout folder?)");
+  std::string line;
+  std::vector<std::string> f;
+  for (int n = 1; std::getline(depth, line); ++n) {
+    if (!fields_of(line, f)) continue;
+    if (f.size() != 2)
+      throw ConfigError(at_line(depth_txt, n) + ": expected 'timestamp depth/NAME.png'");
+    const double stamp = number(f[0], at_line(depth_txt, n));
+    if (!seq.depth.empty() && stamp <= seq.depth.back().stamp)
+      throw ConfigError(at_line(depth_txt, n) + ": timestamp " + f[0] +
+                        (stamp == seq.depth.back().stamp ? " is duplicated" : " is out of order") +
+                        " (previous: line " + std::to_string(seq.depth.back().line) + ")");
+    seq.depth.push_back({stamp, f[1], n});
+  }
+  if (seq.depth.empty()) throw ConfigError(depth_txt + ": no frames listed");
+
+  // accelerometer.txt: "timestamp ax ay az", increasing, finite.
+  const std::string accel_txt = (fs::path(dir) / "accelerometer.txt").string();
+  if (fs::exists(accel_txt)) {
+    std::ifstream accel(accel_txt);
+    for (int n = 1; std::getline(accel, line); ++n) {
+      if (!fields_of(line, f)) continue;
+      if (f.size() != 4) throw ConfigError(at_line(accel_txt, n) + ": expected 'timestamp ax ay az'");
+      TumAccelEntry e;
+      e.stamp = number(f[0], at_line(accel_txt, n));
+      for (int i = 0; i < 3; ++i) e.accel[i] = number(f[i + 1], at_line(accel_txt, n));
+      if (!seq.accel.empty() && e.stamp <= seq.accel.back().stamp)
+        throw ConfigError(at_line(accel_txt, n) + ": timestamp out of order or duplicated");
+      seq.accel.push_back(e);
+    }
+  }
+
+  // groundtruth.jsonl: one line per depth frame.
+  const std::string gt = (fs::path(dir) / "groundtruth.jsonl").string();
+  if (fs::exists(gt)) {
+    std::ifstream in(gt);
+    for (int n = 1; std::getline(in, line); ++n) {
+      if (line.empty()) continue;
+      seq.truth.push_back(parse_truth_line(line, at_line(gt, n)));
+    }
+    if (seq.truth.size() != seq.depth.size())
+      throw ConfigError(gt + ": " + std::to_string(seq.truth.size()) + " lines for " +
+                        std::to_string(seq.depth.size()) + " depth frames");
+  }
+  return seq;
+}
+
+DepthFrame read_tum_depth(const TumSequence& seq, std::size_t i) {
+  const TumDepthEntry& e = seq.depth.at(i);
+  const std::string path = (fs::path(seq.dir) / e.png).string();
+  if (!fs::exists(path))
+    throw std::runtime_error(path + ": missing (listed at depth.txt:" + std::to_string(e.line) + ")");
+  const Gray16Image img = read_png16(path);
+  if (img.width != seq.camera.width || img.height != seq.camera.height)
+    throw std::runtime_error(fmt::format("{}: image is {}x{} but the camera is {}x{}{}", path,
+                                         img.width, img.height, seq.camera.width,
+                                         seq.camera.height,
+                                         seq.has_camera_file ? " (camera.yaml)" : " (parameters)"));
+  DepthFrame frame;
+  frame.camera = seq.camera;
+  frame.origin = path;
+  frame.depth.resize(img.pixels.size());
+  frame.flags.resize(img.pixels.size());
+  const float inv = static_cast<float>(1.0 / seq.depth_scale);
+  for (std::size_t k = 0; k < img.pixels.size(); ++k) {
+    frame.depth[k] = static_cast<float>(img.pixels[k]) * inv;
+    frame.flags[k] = img.pixels[k] == 0 ? kPixelNoReturn : kPixelValid;
+  }
+  return frame;
+}
+
+std::optional<ImuSample> tum_imu_at(const TumSequence& seq, double stamp, double max_gap) {
+  if (seq.accel.empty()) return std::nullopt;
+  auto it = std::lower_bound(seq.accel.begin(), seq.accel.end(), stamp,
+                             [](const TumAccelEntry& e, double s) { return e.stamp < s; });
+  const TumAccelEntry* best = nullptr;
+  if (it != seq.accel.end()) best = &*it;
+  if (it != seq.accel.begin() &&
+      (best == nullptr || std::abs((it - 1)->stamp - stamp) < std::abs(best->stamp - stamp)))
+    best = &*(it - 1);
+  if (best == nullptr || std::abs(best->stamp - stamp) > max_gap) return std::nullopt;
+  ImuSample s;
+  s.stamp = best->stamp;
+  s.accel = best->accel;
+  s.imu_to_camera = seq.imu_to_camera;
+  return s;
+}
+
+std::string format_truth_line(std::uint64_t frame, double stamp, const GroundTruth& truth) {
+  nlohmann::ordered_json j;
+  j["frame"] = frame;
+  j["stamp"] = stamp;
+  j["mode"] = truth.mode;
+  j["objects"] = nlohmann::ordered_json::array();
+  for (const auto& o : truth.objects) {
+    nlohmann::ordered_json obj;
+    obj["centroid"] = o.centroid;
+    obj["grasp"] = {o.grasp[0], o.grasp[1]};
+    obj["name"] = o.name;
+    obj["visible_pixels"] = o.visible_pixels;
+    j["objects"].push_back(obj);
+  }
+  if (truth.support_hidden >= 0) j["support_hidden"] = truth.support_hidden;
+  return j.dump();
+}
+
+GroundTruth parse_truth_line(const std::string& line, const std::string& where_text) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(line);
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(where_text + ": not valid JSON: " + e.what());
+  }
+  GroundTruth gt;
+  if (!j.contains("mode") || !j["mode"].is_string())
+    throw ConfigError(where_text + ": missing 'mode'");
+  gt.mode = j["mode"].get<std::string>();
+  if (j.contains("objects")) {
+    for (const auto& o : j["objects"]) {
+      GroundTruthObject obj;
+      if (!o.contains("centroid") || !o.contains("grasp") || !o["grasp"].is_array() ||
+          o["grasp"].size() != 2)
+        throw ConfigError(where_text + ": an object needs 'centroid' and two 'grasp' points");
+      obj.centroid = vec3_json(o["centroid"], where_text);
+      obj.grasp = {vec3_json(o["grasp"][0], where_text), vec3_json(o["grasp"][1], where_text)};
+      if (o.contains("name") && o["name"].is_string()) obj.name = o["name"].get<std::string>();
+      if (o.contains("visible_pixels") && o["visible_pixels"].is_number_integer())
+        obj.visible_pixels = o["visible_pixels"].get<int>();
+      gt.objects.push_back(obj);
+    }
+  }
+  if (j.contains("support_hidden") && j["support_hidden"].is_number())
+    gt.support_hidden = j["support_hidden"].get<double>();
+  return gt;
+}
+
+std::string write_tum_depth(const std::string& dir, std::uint64_t index, double stamp,
+                            const DepthFrame& frame, double depth_scale) {
+  const std::string name = fmt::format("depth/{:06d}.png", index);
+  Gray16Image img;
+  img.width = frame.camera.width;
+  img.height = frame.camera.height;
+  img.pixels.resize(frame.depth.size());
+  for (std::size_t k = 0; k < frame.depth.size(); ++k) {
+    const double q = std::round(static_cast<double>(frame.depth[k]) * depth_scale);
+    const bool valid = std::isfinite(frame.depth[k]) && frame.depth[k] > 0 &&
+                       (frame.flags.empty() || frame.flags[k] == kPixelValid);
+    img.pixels[k] = valid ? static_cast<std::uint16_t>(std::clamp(q, 1.0, 65535.0)) : 0;
+  }
+  write_png16((fs::path(dir) / name).string(), img);
+  return fmt::format("{:.6f} {}", stamp, name);
+}
+
+std::string format_tum_camera(const CameraIntrinsics& c, double depth_scale, const Mat3& r,
+                              double rate_hz) {
+  return fmt::format(
+      "width: {}\nheight: {}\nfx: {}\nfy: {}\ncx: {}\ncy: {}\ndepth_scale: {}\n"
+      "min_range: {}\nmax_range: {}\nrate_hz: {}\nimu_to_camera: [{}, {}, {}, {}, {}, {}, {}, {}, {}]\n",
+      c.width, c.height, c.fx, c.fy, c.cx, c.cy, depth_scale, c.min_range, c.max_range, rate_hz,
+      r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8]);
+}
+
+}  // namespace graspflow::sources

@@ -1,0 +1,67 @@
+// Depth sequences on disk in the TUM RGB-D layout (DESIGN 4.1): reading,
+// writing, accelerometer matching and ground truth (DESIGN 4.3).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/camera_model.h"
+#include "messages/messages.h"
+
+namespace graspflow::sources {
+
+struct TumDepthEntry {
+  double stamp = 0.0;
+  std::string png;  ///< path relative to the sequence folder
+  int line = 0;     ///< line in depth.txt
+};
+
+struct TumAccelEntry {
+  double stamp = 0.0;
+  Vec3 accel{0, 0, 0};
+};
+
+struct TumSequence {
+  std::string dir;
+  CameraIntrinsics camera;
+  double depth_scale = 5000.0;
+  Mat3 imu_to_camera{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  bool has_camera_file = false;
+  std::vector<TumDepthEntry> depth;
+  std::vector<TumAccelEntry> accel;  ///< empty: no accelerometer.txt
+  std::vector<GroundTruth> truth;    ///< per depth frame; empty: no groundtruth.jsonl
+};
+
+/// Opens a sequence folder: parses depth.txt, accelerometer.txt, camera.yaml
+/// and groundtruth.jsonl, checking order, duplicates and values. Throws
+/// ConfigError naming the file and line. `fallback` gives the intrinsics
+/// when there is no camera.yaml.
+TumSequence open_tum(const std::string& dir, const CameraIntrinsics& fallback,
+                     double fallback_depth_scale);
+
+/// Reads depth frame i (metres; 0 = invalid). Throws std::runtime_error naming
+/// the PNG when it is missing, unreadable, of the wrong format or size.
+DepthFrame read_tum_depth(const TumSequence& seq, std::size_t i);
+
+/// The accelerometer sample nearest to `stamp`, or nullopt when there is none
+/// within `max_gap` seconds.
+std::optional<ImuSample> tum_imu_at(const TumSequence& seq, double stamp, double max_gap);
+
+/// Ground truth as one JSON line (DESIGN 4.3) and back.
+std::string format_truth_line(std::uint64_t frame, double stamp, const GroundTruth& truth);
+GroundTruth parse_truth_line(const std::string& line, const std::string& where);
+
+/// Writes one frame into an open sequence folder (depth/NNNNNN.png) and
+/// returns its depth.txt line. Depth is quantised to 1/depth_scale metres.
+std::string write_tum_depth(const std::string& dir, std::uint64_t index, double stamp,
+                            const DepthFrame& frame, double depth_scale);
+
+/// camera.yaml text for a sequence.
+std::string format_tum_camera(const CameraIntrinsics& camera, double depth_scale,
+                              const Mat3& imu_to_camera, double rate_hz);
+
+/// Is `path` a folder in the TUM layout (has depth.txt)?
+bool is_tum_folder(const std::string& path);
+
+}  // namespace graspflow::sources

@@ -1,0 +1,133 @@
+#include "perception/handle.h"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+
+#include "perception/boxes.h"
+#include "perception/grid.h"
+#include "perception/support.h"
+
+namespace graspflow::perception {
+
+using Eigen::Vector3d;
+
+std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstimate& plane,
+                                           const Gravity& g, const HandleOptions& o) {
+  if (c.valid.empty()) return std::nullopt;
+  const auto min_points = static_cast<std::size_t>(o.min_points);
+  // "Above a plane": only a horizontal plane can support. When the most
+  // prominent plane is horizontal it is the support; otherwise (say it is the
+  // pot's own side) the support is the lowest horizontal level among the other
+  // points (the counter), found from their heights. The side of a pot gives
+  // points at every height; a horizontal surface gives a peak.
+  std::optional<std::pair<Vector3d, double>> support;  // n . p + d = height above it
+  if (plane.found && plane.orientation == "horizontal") {
+    support.emplace(Vector3d(plane.normal[0], plane.normal[1], plane.normal[2]), plane.d);
+  } else if (g.known) {
+    const Vector3d up = -Vector3d(g.down[0], g.down[1], g.down[2]).normalized();
+    std::vector<int> rest;
+    rest.reserve(c.valid.size());
+    for (int i : c.valid)
+      if (!plane.found || !plane.inlier_mask[i]) rest.push_back(i);
+    if (const auto level = lowest_level(c, rest, up, o.level_bin, min_points, o.level_contrast))
+      support.emplace(up, -*level);
+  }
+  // Everything at least min_height above the support (the most prominent
+  // plane's inliers included: a pot's curved side holds the handle's root).
+  std::vector<std::uint8_t> above(c.points.size(), 0);
+  for (int i : c.valid) {
+    if (support) {
+      const Vector3d p = Vector3d(c.points[i][0], c.points[i][1], c.points[i][2]);
+      if (support->first.dot(p) + support->second < o.min_height) continue;  // on, near or below it
+    }
+    above[i] = 1;
+  }
+  std::vector<std::uint8_t> mask = above;
+  // Thin parts: what an opening (erode, then dilate) removes that is thinner
+  // than `thin` (in pixels at the median depth). A pot's body survives it; its
+  // handle (1.4 cm thick seen from the side, 2.8 cm wide from above) does not.
+  // Single-pixel holes (saturated pixels) are closed first.
+  std::vector<float> depths;
+  for (int i : c.valid)
+    if (mask[i]) depths.push_back(c.points[i][2]);
+  if (depths.empty()) return std::nullopt;
+  std::nth_element(depths.begin(), depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 2), depths.end());
+  const double z = depths[depths.size() / 2];
+  const int r = std::max(1, static_cast<int>(std::ceil(0.5 * o.thin * c.camera.fx / z)));
+  const int w = c.width, h = c.height;
+  const std::vector<std::uint8_t> closed = erode(dilate(mask, w, h, 1), w, h, 1);
+  const std::vector<std::uint8_t> body = dilate(erode(closed, w, h, r), w, h, r);
+  for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = mask[i] && !body[i];
+  const Vector3d up = g.known ? -Vector3d(g.down[0], g.down[1], g.down[2]) : Vector3d(0, -1, 0);
+  std::optional<HandleCandidate> best;
+  for (auto& comp : grid_components(c, mask, o.max_gap, min_points)) {
+    const DetectedObject obj = object_by_pca(c, comp, up);
+    const double middle = std::max(obj.extent[1], 1e-3);
+    if (obj.extent[0] / middle < o.min_elongation || middle > o.max_width) continue;
+    const double fraction = static_cast<double>(comp.size()) / static_cast<double>(c.valid.size());
+    if (fraction < o.min_fraction) continue;
+    if (!best || fraction > best->fraction) {
+      best = HandleCandidate{};
+      best->pixels = std::move(comp);
+      best->fraction = fraction;
+    }
+  }
+  if (!best) return best;
+  best->above = std::move(above);
+  best->up = {up.x(), up.y(), up.z()};
+  // The opening also ate the handle's root (the body grew back over it): the
+  // box may run on over the above-support points up to the opening's reach
+  // beyond the thin part's ends, within half a gap of its tube.
+  best->reach = o.thin;
+  best->tube = o.max_gap / 2;
+  return best;
+}
+
+DetectedObject handle_box(const PointCloud& c, const HandleCandidate& h) {
+  const Vector3d up(h.up[0], h.up[1], h.up[2]);
+  // The cross-section from the thin part alone (a square one: only the front
+  // is seen); its length runs over the above-support points inside the
+  // handle's tube.
+  DetectedObject f = object_by_pca(c, h.pixels, up, true);
+  const Vector3d centre(f.centroid[0], f.centroid[1], f.centroid[2]);
+  const Vector3d major(f.axes[0][0], f.axes[0][1], f.axes[0][2]);
+  const double tube = 0.5 * std::max(f.extent[1], f.extent[2]) + h.tube;
+  const double reach = 0.5 * f.extent[0] + h.reach;
+  double lo = -0.5 * f.extent[0], hi = 0.5 * f.extent[0];
+  std::vector<int> grown;
+  for (int i : c.valid) {
+    if (!h.above[i]) continue;
+    const Vector3d q = Vector3d(c.points[i][0], c.points[i][1], c.points[i][2]) - centre;
+    const double along = q.dot(major);
+    if (std::abs(along) > reach || (q - along * major).norm() > tube) continue;
+    grown.push_back(i);
+    lo = std::min(lo, along);
+    hi = std::max(hi, along);
+  }
+  stretch_major(f, lo, hi, up);
+  if (grown.size() > f.pixels.size()) f.pixels = std::move(grown);
+  f.points = f.pixels.size();
+  return f;
+}
+
+void HandleOptions::visit(ParamVisitor& v) {
+  v.field("min_height", min_height, "handle at least this far above the support (m)", Limits::at_least(0));
+  v.field("max_gap", max_gap, "grid neighbours farther apart split candidates (m)", Limits::at_least(1e-4));
+  v.field("min_points", min_points, "smaller candidates are dropped", Limits::at_least(1));
+  v.field("max_width", max_width, "handle's middle extent at most (m)", Limits::at_least(0));
+  v.field("thin", thin, "parts thinner than this in the image (m) are handle candidates",
+          Limits::at_least(0.001));
+  v.field("min_elongation", min_elongation, "major / middle extent at least", Limits::at_least(1));
+  v.field("min_fraction", min_fraction, "handle's share of valid points at least", Limits::range(0, 1));
+  v.field("confident_fraction", confident_fraction,
+          "confidence 1 from this share of the valid points up (linear below)", Limits::range(1e-6, 1));
+  v.field("level_bin", level_bin, "height bins when looking for the support's level (m)",
+          Limits::at_least(1e-4));
+  v.field("level_contrast", level_contrast,
+          "a support level's bin holds this many times the points of the bins 2 away (a wall "
+          "spreads evenly over heights)",
+          Limits::at_least(1));
+}
+
+}  // namespace graspflow::perception

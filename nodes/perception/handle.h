@@ -1,0 +1,60 @@
+// The pot-handle test and box: the thin, elongated part of what stands above
+// the support (an opening in the image removes the pot's body), and the
+// handle's box grown back over its root.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "graspflow/params.h"
+#include "messages/messages.h"
+
+namespace graspflow::perception {
+
+/// What the handle test found: the thin, elongated part, and what the box
+/// fit needs to grow it back over its root.
+struct HandleCandidate {
+  std::vector<int> pixels;         ///< the thin part's pixels
+  double fraction = 0.0;           ///< its share of the valid points
+  std::vector<std::uint8_t> above; ///< per pixel: above the support (candidates for its root)
+  Vec3 up{0, -1, 0};               ///< up in the camera frame (gravity, or the image's up)
+  double reach = 0.0;              ///< the root may extend this far beyond the thin part's ends (m)
+  double tube = 0.0;               ///< ... within this distance of its axis (m)
+};
+
+}  // namespace graspflow::perception
+
+GRASPFLOW_MESSAGE(graspflow::perception::HandleCandidate, "HandleCandidate");
+
+namespace graspflow::perception {
+
+}  // namespace graspflow::perception
+
+namespace graspflow::perception {
+
+struct HandleOptions {
+  double min_height = 0.05;       ///< above the support (m), when one is known
+  double max_gap = 0.015;         ///< grid neighbours farther apart split candidates (m)
+  std::int64_t min_points = 40;
+  double min_elongation = 2.5;    ///< major / middle extent
+  double max_width = 0.06;        ///< middle extent (m): "a small minor axis"
+  double thin = 0.035;            ///< parts thinner than this (m) in the image are candidates
+  double min_fraction = 0.02;     ///< of the valid points: "prominent"
+  double confident_fraction = 0.08;  ///< the rule's confidence is 1 from this share up
+  double level_bin = 0.01;        ///< height bins (m) when looking for the support's level
+  double level_contrast = 2.0;    ///< a level's bin holds this many times the bins 2 away
+  void visit(ParamVisitor& v);
+};
+
+/// The most prominent thin, elongated part that is not supported by the
+/// plane (nullopt: none).
+std::optional<HandleCandidate> find_handle(const PointCloud& cloud, const PlaneEstimate& plane,
+                                           const Gravity& gravity, const HandleOptions& options);
+
+/// The handle's box and grasp points: PCA axes of the thin part with a
+/// square cross-section (only its front is seen), its length stretched over
+/// the root the opening removed.
+DetectedObject handle_box(const PointCloud& cloud, const HandleCandidate& candidate);
+
+}  // namespace graspflow::perception

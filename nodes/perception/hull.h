@@ -1,0 +1,18 @@
+// Convex hulls of 2D point sets.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "graspflow/params.h"
+#include "messages/messages.h"
+
+namespace graspflow::perception {
+
+/// Convex hull (counter-clockwise) of 2D points; monotone chain.
+std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points);
+bool inside_convex(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p);
+
+}  // namespace graspflow::perception

@@ -1,0 +1,305 @@
+#include "perception/ransac.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+#include "perception/boxes.h"
+#include "perception/detail.h"
+
+namespace graspflow::perception {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+using detail::arr;
+using detail::at;
+using detail::principal_axes_2d;
+
+namespace {
+// A curvature tile whose inliers span less than this across (relative to
+// along) is a strip: a strip says nothing about the bend across it.
+constexpr double kMinTileAspect = 0.25;
+}  // namespace
+
+namespace {
+
+// Largest principal curvature (1/m) of points on a plane: the residuals
+// h = n.p + d fitted by a quadric h = a u^2 + b uv + c v^2 + e u + f v + g over
+// the in-plane coordinates. Flat gives ~0 whatever the noise; the band of a
+// cylinder of radius r inside the threshold gives ~1/r. nullopt when the
+// points do not span two dimensions.
+std::optional<double> quadric_curvature(const std::vector<Vector3d>& pts, const Vector3d& n,
+                                        double d, const Vector3d& e1, const Vector3d& e2) {
+  using Vector6d = Eigen::Matrix<double, 6, 1>;
+  if (pts.size() < 12) return std::nullopt;
+  Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
+  Vector6d atb = Vector6d::Zero();
+  const Vector2d ref(e1.dot(pts[0]), e2.dot(pts[0]));
+  std::vector<Vector2d> q;
+  q.reserve(pts.size());
+  for (const Vector3d& p : pts) {
+    q.emplace_back(Vector2d(e1.dot(p), e2.dot(p)) - ref);  // well-conditioned sums
+    const Vector2d& x = q.back();
+    const Vector6d row(x.x() * x.x(), x.x() * x.y(), x.y() * x.y(), x.x(), x.y(), 1.0);
+    ata += row * row.transpose();
+    atb += row * (n.dot(p) + d);
+  }
+  // A line of points (a thin strip) says nothing about the bend across it.
+  const auto [major, minor] = principal_axes_2d(q);
+  double lo = 1e30, hi = -1e30, lo2 = 1e30, hi2 = -1e30;
+  for (const auto& x : q) {
+    lo = std::min(lo, major.dot(x)), hi = std::max(hi, major.dot(x));
+    lo2 = std::min(lo2, minor.dot(x)), hi2 = std::max(hi2, minor.dot(x));
+  }
+  if (hi2 - lo2 < kMinTileAspect * (hi - lo)) return std::nullopt;
+  const Vector6d x = ata.ldlt().solve(atb);
+  if (!x.allFinite()) return std::nullopt;
+  Eigen::Matrix2d hess;
+  hess << 2 * x[0], x[1], x[1], 2 * x[2];
+  const Eigen::Vector2d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(hess).eigenvalues();
+  return std::max(std::abs(ev[0]), std::abs(ev[1]));
+}
+
+// Curvature of a plane's inliers, measured locally: one quadric per image tile
+// (by default a 5 x 4 grid of tiles, at most ~128 points each), combined as the median
+// weighted by the tiles' inlier counts. Local, so that a curved patch is seen
+// even when flat coplanar scraps (a counter's front edge in line with the side
+// of a pot) share the plane. Flat planes measure 0.1-2 /m (up to ~6 seen at a
+// grazing angle, where the ToF wiggling error ripples them); a pot of radius
+// 10 cm measures 7-20.
+double plane_curvature(const PointCloud& c, const std::vector<int>& points, const std::vector<std::uint8_t>& mask,
+                       const Vector3d& n, double d, const Vector3d& e1, const Vector3d& e2,
+                       const RansacOptions& o) {
+  const int kCols = std::max(1, o.curvature_tiles_u), kRows = std::max(1, o.curvature_tiles_v);
+  std::vector<std::vector<int>> tiles(static_cast<std::size_t>(kCols * kRows));
+  const bool organized = c.width > 0 && c.height > 0;  // else one tile
+  for (int i : points) {
+    if (!mask[i]) continue;
+    if (!organized) {
+      tiles[0].push_back(i);
+      continue;
+    }
+    const int u = i % c.width, v = i / c.width;
+    tiles[static_cast<std::size_t>((v * kRows / c.height) * kCols + u * kCols / c.width)].push_back(i);
+  }
+
+  std::vector<std::pair<double, std::size_t>> found;  // curvature, weight
+  std::vector<Vector3d> pts;
+  for (const auto& tile : tiles) {
+    if (static_cast<std::int64_t>(tile.size()) < o.curvature_min_points) continue;
+    const std::size_t stride =
+        std::max<std::size_t>(1, tile.size() / static_cast<std::size_t>(std::max<std::int64_t>(1, o.curvature_tile_points)));
+    pts.clear();
+    for (std::size_t k = 0; k < tile.size(); k += stride) pts.push_back(at(c, tile[k]));
+    if (auto k = quadric_curvature(pts, n, d, e1, e2)) found.emplace_back(std::abs(*k), tile.size());
+  }
+  if (found.empty()) return 0.0;
+  std::sort(found.begin(), found.end());
+  std::size_t total = 0, acc = 0;
+  for (const auto& f : found) total += f.second;
+  for (const auto& f : found) {
+    acc += f.second;
+    if (2 * acc >= total) return f.first;
+  }
+  return found.back().first;
+}
+
+}  // namespace
+
+PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o, const PlaneConstraint& hint) {
+  return ransac_plane(c, c.valid, o, hint);
+}
+
+PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, const RansacOptions& o,
+                           const PlaneConstraint& hint) {
+  PlaneEstimate out;
+  out.inlier_mask.assign(c.points.size(), 0);
+  const std::size_t n = points.size();
+  const auto min_inliers = static_cast<std::size_t>(std::max<std::int64_t>(0, o.min_inliers));
+  if (n < std::max<std::size_t>(3, min_inliers)) {
+    out.outliers = n;
+    return out;
+  }
+  std::vector<int> pool;
+  for (std::size_t i = 0; i < n; i += std::max(1, o.sample_stride)) pool.push_back(points[i]);
+  std::mt19937_64 rng(static_cast<std::uint64_t>(o.seed));
+  std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
+  // Score on a bounded sample: the best hypothesis is as clear on 4k points as
+  // on 300k, and the final counts below use every point anyway.
+  const int score_stride = static_cast<int>(std::max<std::size_t>(
+      {1, static_cast<std::size_t>(std::max(1, o.score_stride)),
+       o.max_score_points > 0 ? n / static_cast<std::size_t>(o.max_score_points) : 1}));
+  std::size_t best_score = 0;
+  Vector3d best_n = Vector3d::UnitZ();
+  double best_d = 0;
+  // Adaptive: after each better hypothesis with inlier share w, the trials
+  // needed to draw one all-inlier sample with probability `confidence` are
+  // log(1 - confidence) / log(1 - w^3).
+  const std::size_t scored = (n + score_stride - 1) / score_stride;
+  int needed = o.iterations;
+  const double axis_cos = std::cos(hint.axis_tolerance_deg * std::numbers::pi / 180.0);
+  const std::optional<Vector3d> up = o.gravity_hypotheses ? hint.up : std::nullopt;
+  for (int it = 0; it < std::min(o.iterations, needed); ++it) {
+    const int kind = up && !hint.axis ? it % 3 : 0;  // 0: three points, 1: horizontal, 2: vertical
+    const Vector3d a = at(c, pool[pick(rng)]);
+    Vector3d nn;
+    if (kind == 1) {
+      nn = *up;
+    } else {
+      const Vector3d b = at(c, pool[pick(rng)]);
+      nn = kind == 2 ? Vector3d((b - a).cross(*up)) : Vector3d((b - a).cross(at(c, pool[pick(rng)]) - a));
+    }
+    const double len = nn.norm();
+    if (len < 1e-9) continue;
+    nn /= len;
+    if (hint.axis && std::abs(nn.dot(*hint.axis)) < axis_cos) continue;
+    const double dd = -nn.dot(a);
+    std::size_t score = 0;
+    for (std::size_t k = 0; k < n; k += score_stride) {
+      const auto& p = c.points[points[k]];
+      score += std::abs(nn.x() * p[0] + nn.y() * p[1] + nn.z() * p[2] + dd) < o.threshold;
+    }
+    if (score > best_score) {
+      best_score = score;
+      best_n = nn;
+      best_d = dd;
+      const double w = static_cast<double>(score) / static_cast<double>(scored);
+      const double miss = 1.0 - w * w * w;
+      if (miss <= 1e-12) {
+        needed = it + 1;
+      } else if (o.confidence < 1.0) {
+        needed = static_cast<int>(std::ceil(std::log(1.0 - o.confidence) / std::log(miss)));
+      }
+    }
+  }
+  // Refine by least squares on all inliers (moments accumulated in one pass,
+  // about a reference point to keep the sums well conditioned), then recount.
+  auto refit = [&](const Vector3d& nn0, double dd0, Vector3d& nn1, double& dd1) {
+    Vector3d ref = Vector3d::Zero(), sum = Vector3d::Zero();
+    Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
+    std::size_t count = 0;
+    for (int i : points) {
+      const Vector3d p = at(c, i);
+      if (std::abs(nn0.dot(p) + dd0) >= o.threshold) continue;
+      if (count == 0) ref = p;
+      const Vector3d q = p - ref;
+      sum += q;
+      sq += q * q.transpose();
+      ++count;
+    }
+    if (count < 3) return std::size_t{0};
+    const Vector3d mean = sum / static_cast<double>(count);
+    const Eigen::Matrix3d cov = sq / static_cast<double>(count) - mean * mean.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    if (es.info() != Eigen::Success) return std::size_t{0};
+    nn1 = es.eigenvectors().col(0).normalized();
+    dd1 = -nn1.dot(mean + ref);
+    return count;
+  };
+  auto support = [&](const Vector3d& nn0, double dd0) {
+    std::size_t count = 0;
+    for (int i : points) count += std::abs(nn0.dot(at(c, i)) + dd0) < o.threshold;
+    return count;
+  };
+  Vector3d nn = best_n;
+  double dd = best_d;
+  Vector3d refined_n;
+  double refined_d = 0;
+  const std::size_t before = refit(best_n, best_d, refined_n, refined_d);
+  // Keep the refinement only when it does not lose support.
+  if (before > 0 && support(refined_n, refined_d) >= before) {
+    nn = refined_n;
+    dd = refined_d;
+  }
+  if (dd < 0) {  // orient the normal towards the camera (origin on the positive side)
+    nn = -nn;
+    dd = -dd;
+  }
+  for (int i : points) {
+    if (std::abs(nn.dot(at(c, i)) + dd) < o.threshold) {
+      out.inlier_mask[i] = 1;
+      ++out.inliers;
+    }
+  }
+  out.outliers = n - out.inliers;
+  // Shape of the plane: the in-plane extent of its inliers (2D PCA over about a
+  // thousand of them), so that a small flat patch is not taken for a table or
+  // a door, and its curvature, measured locally per image tile, so that the
+  // side of a pot is not either (even with a counter's front edge in line with
+  // it). Extent over all inliers, not the largest connected patch: a table 80 %
+  // hidden by clutter shows only fragments between the objects.
+  if (out.inliers >= 3) {
+    Vector3d e1, e2;
+    plane_basis(nn, e1, e2);
+    out.curvature = plane_curvature(c, points, out.inlier_mask, nn, dd, e1, e2, o);
+    const std::size_t stride =
+        std::max<std::size_t>(1, out.inliers / static_cast<std::size_t>(std::max<std::int64_t>(1, o.span_points)));
+    std::vector<Vector2d> q;
+    q.reserve(out.inliers / stride + 1);
+    std::size_t k = 0;
+    for (int i : points)
+      if (out.inlier_mask[i] && (k++ % stride) == 0) q.emplace_back(e1.dot(at(c, i)), e2.dot(at(c, i)));
+    const auto [major, minor] = principal_axes_2d(q);
+    for (int a = 0; a < 2; ++a) {
+      const Vector2d axis = a == 0 ? major : minor;
+      double lo = 1e30, hi = -1e30;
+      for (const auto& p : q) {
+        lo = std::min(lo, axis.dot(p));
+        hi = std::max(hi, axis.dot(p));
+      }
+      out.span[a] = hi - lo;
+    }
+  }
+  out.normal = arr(nn);
+  out.d = dd;
+  out.found = out.inliers >= min_inliers;
+  return out;
+}
+
+void classify_orientation(PlaneEstimate& plane, const Gravity& g, double tol) {
+  if (!plane.found || !g.known) {
+    plane.orientation = plane.found ? "unknown" : "none";
+    plane.angle_to_gravity_deg = -1;
+    return;
+  }
+  const Vector3d n(plane.normal[0], plane.normal[1], plane.normal[2]);
+  const Vector3d up = -Vector3d(g.down[0], g.down[1], g.down[2]).normalized();
+  const double angle = std::acos(std::clamp(std::abs(n.dot(up)), 0.0, 1.0)) * 180.0 / std::numbers::pi;
+  plane.angle_to_gravity_deg = angle;
+  plane.orientation = angle <= tol ? "horizontal" : (angle >= 90.0 - tol ? "vertical" : "oblique");
+}
+
+void RansacOptions::visit(ParamVisitor& v) {
+  v.field("threshold", threshold, "inlier distance to the plane (m)", Limits::range(1e-4, 0.5));
+  v.field("iterations", iterations, "at most this many hypotheses", Limits::range(1, 100000));
+  v.field("confidence", confidence, "adaptive stop: probability of having drawn an all-inlier sample",
+          Limits::range(0.0, 1.0));
+  v.field("sample_stride", sample_stride, "hypotheses from every n-th valid point", Limits::range(1, 64));
+  v.field("score_stride", score_stride, "score on every n-th valid point", Limits::range(1, 64));
+  v.field("max_score_points", max_score_points,
+          "... and on at most about this many (the best hypothesis is as clear on 4k points as on "
+          "300k; the final counts use every point; 0 = no cap)",
+          Limits::at_least(0));
+  v.field("min_inliers", min_inliers, "fewer inliers: no plane", Limits::at_least(3));
+  v.field("seed", seed, "random seed (mixed with the frame number: reproducible per frame)");
+  v.field("gravity_hypotheses", gravity_hypotheses,
+          "with gravity known, a third of the hypotheses horizontal (1 point) and a third vertical "
+          "(2 points); off by default (measured: occlusion 80 % 96.7 -> 100 % tabletop, but the pot "
+          "approach 96.7 -> 91.7 %: the counter wins more often)");
+  v.field("span_points", span_points, "the plane's in-plane extent from about this many inliers",
+          Limits::at_least(16));
+  v.field("curvature_tiles_u", curvature_tiles_u,
+          "curvature: image tiles across (one quadric per tile, median weighted by inliers)",
+          Limits::range(1, 64));
+  v.field("curvature_tiles_v", curvature_tiles_v, "curvature: image tiles down", Limits::range(1, 64));
+  v.field("curvature_tile_points", curvature_tile_points,
+          "curvature: each tile's quadric from about this many of its inliers", Limits::at_least(6));
+  v.field("curvature_min_points", curvature_min_points,
+          "curvature: tiles with fewer inliers are not measured", Limits::at_least(6));
+}
+
+}  // namespace graspflow::perception

@@ -1,0 +1,64 @@
+// The most prominent plane: RANSAC with least-squares refinement, its
+// in-plane span and curvature (is it a door or the side of a pot?), and its
+// orientation against gravity.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "graspflow/params.h"
+#include "messages/messages.h"
+
+namespace graspflow::perception {
+
+struct RansacOptions {
+  double threshold = 0.012;   ///< inlier distance (m)
+  int iterations = 150;       ///< at most this many hypotheses
+  double confidence = 0.999;  ///< stop once a better plane is this unlikely (adaptive RANSAC)
+  int sample_stride = 3;      ///< hypotheses drawn from every n-th valid point
+  int score_stride = 4;       ///< hypotheses scored on every n-th valid point ...
+  std::int64_t max_score_points = 4096;  ///< ... but on at most about this many (large images)
+  std::int64_t min_inliers = 200;
+  std::int64_t seed = 1;      ///< the ransac_plane node mixes in the frame number
+  /// Gravity hint (the node sets `up` from gravity): every third hypothesis is
+  /// horizontal through one sampled point and every third vertical through
+  /// two, so that a table with few visible points (80 % hidden: ~1 % of
+  /// 3-point samples are all on it) is still hit. The least-squares refit
+  /// takes the normal from the data, not from the hint.
+  bool gravity_hypotheses = false;
+  // Shape of the plane (PlaneEstimate::span, ::curvature).
+  std::int64_t span_points = 1024;  ///< in-plane extent from about this many inliers
+  int curvature_tiles_u = 5;        ///< curvature: one quadric per image tile, in a u x v grid
+  int curvature_tiles_v = 4;
+  std::int64_t curvature_tile_points = 128;  ///< ... fitted to about this many of a tile's inliers
+  std::int64_t curvature_min_points = 30;    ///< ... tiles with fewer inliers say nothing
+  void visit(ParamVisitor& v);
+};
+
+/// What a RANSAC run may assume beyond the data (set by the caller, not a
+/// parameter): a required normal direction, or gravity for hypotheses.
+struct PlaneConstraint {
+  /// When set (unit), only planes whose normal is within axis_tolerance_deg of
+  /// it are hypothesised (a horizontal support: axis = up).
+  std::optional<Eigen::Vector3d> axis;
+  double axis_tolerance_deg = 10.0;
+  /// "Up" (unit; ignored with `axis`), used when options.gravity_hypotheses.
+  std::optional<Eigen::Vector3d> up;
+};
+
+/// Most prominent plane by RANSAC, refined by least squares over its inliers;
+/// inliers/outliers counted over all valid points. `found` is false when the
+/// cloud is too small or no plane reaches min_inliers.
+PlaneEstimate ransac_plane(const PointCloud& cloud, const RansacOptions& options,
+                           const PlaneConstraint& constraint = {});
+/// The same over a subset of the cloud's valid points (indices into points).
+PlaneEstimate ransac_plane(const PointCloud& cloud, const std::vector<int>& points,
+                           const RansacOptions& options, const PlaneConstraint& constraint = {});
+
+/// Fills orientation and angle_to_gravity_deg: horizontal when the normal is
+/// within tolerance of "up", vertical when within tolerance of 90 degrees.
+void classify_orientation(PlaneEstimate& plane, const Gravity& gravity, double tolerance_deg);
+
+}  // namespace graspflow::perception

@@ -1,0 +1,188 @@
+#include "perception/tabletop.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+#include "perception/detail.h"
+#include "perception/grid.h"
+#include "perception/hull.h"
+
+namespace graspflow::perception {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+using detail::arr;
+using detail::at;
+
+namespace {
+
+// The flat top face of a cluster on the plane (n, d): a RANSAC plane within 10
+// degrees of the plane's orientation, its level (height above the plane, at
+// its inliers' centre of mass), and whether it holds top_face_share of them.
+struct TopFace {
+  PlaneEstimate plane;
+  double level = 0.0;
+  bool share_ok = false;
+};
+TopFace top_face(const PointCloud& c, const std::vector<int>& comp, const Vector3d& n, double d,
+                 const PlaneObjectsOptions& o) {
+  TopFace f;
+  if (static_cast<std::int64_t>(comp.size()) < 2 * o.min_points) return f;
+  RansacOptions ro;
+  ro.threshold = o.stack_threshold;
+  ro.min_inliers = o.min_points;
+  ro.seed = static_cast<std::int64_t>(comp.size());  // deterministic per cluster
+  PlaneConstraint parallel;
+  parallel.axis = n;
+  parallel.axis_tolerance_deg = o.top_face_tolerance_deg;
+  f.plane = ransac_plane(c, comp, ro, parallel);
+  if (!f.plane.found) return f;
+  Vector3d mean = Vector3d::Zero();
+  std::size_t k = 0;
+  for (int i : comp)
+    if (f.plane.inlier_mask[i]) mean += at(c, i), ++k;
+  mean /= static_cast<double>(std::max<std::size_t>(k, 1));
+  f.level = n.dot(mean) + d;
+  f.share_ok = static_cast<double>(f.plane.inliers) >= o.top_face_share * static_cast<double>(comp.size());
+  return f;
+}
+
+}  // namespace
+
+Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const PlaneObjectsOptions& o) {
+  Objects out;
+  if (!plane.found) return out;
+  const Vector3d n(plane.normal[0], plane.normal[1], plane.normal[2]);
+  Vector3d e1, e2;
+  plane_basis(n, e1, e2);
+  // Convex hull of the plane's inliers, in plane coordinates.
+  // The hull needs few points: every hull_stride-th inlier, at most ~hull_points.
+  const std::size_t hull_stride =
+      std::max<std::size_t>(static_cast<std::size_t>(std::max(1, o.hull_stride)),
+                            plane.inliers / static_cast<std::size_t>(std::max<std::int64_t>(1, o.hull_points)));
+  std::vector<Vector2d> in2;
+  std::size_t seen = 0;
+  for (int i : c.valid) {
+    if (!plane.inlier_mask[i]) continue;
+    if (seen++ % hull_stride != 0) continue;
+    const Vector3d p = at(c, i);
+    in2.emplace_back(e1.dot(p), e2.dot(p));
+  }
+  const std::vector<Vector2d> hull = convex_hull(std::move(in2));
+  // The prism: above the plane, below max_height, inside the hull.
+  std::vector<std::uint8_t> mask(c.points.size(), 0);
+  for (int i : c.valid) {
+    if (plane.inlier_mask[i]) continue;
+    const Vector3d p = at(c, i);
+    const double h = n.dot(p) + plane.d;
+    if (h < o.min_height || h > o.max_height) continue;
+    if (!inside_convex(hull, {e1.dot(p), e2.dot(p)})) continue;
+    mask[i] = 1;
+  }
+  // The border is that of the depth data's field of view: the bounding box of
+  // the valid pixels (registered Kinect-class frames have empty margins).
+  int u0 = c.width, u1 = -1, v0 = c.height, v1 = -1;
+  if (o.border_margin > 0) {
+    for (int i : c.valid) {
+      const int u = i % c.width, v = i / c.width;
+      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+    }
+  }
+  auto cut = [&](const std::vector<int>& comp) {
+    const int m = o.border_margin;
+    for (int i : comp) {
+      const int u = i % c.width, v = i / c.width;
+      if (u < u0 + m || v < v0 + m || u > u1 - m || v > v1 - m) return true;
+    }
+    return false;
+  };
+  // Stacked planes (the paper: a book on a table is a plane of its own from
+  // 1.9 cm up): a cluster whose top is a wide horizontal plane at least
+  // stack_min_height above is a support; what stands on it are the objects.
+  struct Found {
+    std::vector<int> pixels;
+    Vector3d n;
+    double d;
+    std::optional<double> top;  ///< level of a flat top face above the plane
+  };
+  std::vector<Found> found;
+  for (auto& comp : grid_components(c, mask, o.max_gap, static_cast<std::size_t>(o.min_points))) {
+    TopFace face = top_face(c, comp, n, plane.d, o);
+    if (face.plane.found && o.stack_min_height > 0 && face.plane.span[1] >= o.stack_min_span &&
+        face.level >= o.stack_min_height) {
+      const PlaneEstimate& top = face.plane;
+      const Vector3d tn(top.normal[0], top.normal[1], top.normal[2]);
+      std::vector<std::uint8_t> on(c.points.size(), 0);
+      for (int i : comp) {
+        const double h = tn.dot(at(c, i)) + top.d;
+        on[i] = !top.inlier_mask[i] && h >= o.min_height && h <= o.max_height;
+      }
+      auto parts = grid_components(c, on, o.max_gap, static_cast<std::size_t>(o.min_points), &comp);
+      if (!parts.empty()) {
+        for (auto& part : parts) {
+          const TopFace pf = top_face(c, part, tn, top.d, o);
+          found.push_back({std::move(part), tn, top.d, pf.share_ok ? std::optional(pf.level) : std::nullopt});
+        }
+        continue;
+      }
+    }
+    const std::optional<double> top_level = face.share_ok ? std::optional(face.level) : std::nullopt;
+    found.push_back({std::move(comp), n, plane.d, top_level});
+  }
+  for (const auto& [comp, fn, fd, ftop] : found) {
+    if (o.border_margin > 0 && cut(comp)) continue;
+    DetectedObject obj = object_on_plane(c, comp, fn, fd, o.top_quantile, o.isotropy, o.outer, ftop);
+    if (o.max_extent > 0 && obj.extent[0] > o.max_extent) continue;
+    if (o.max_distance > 0 && Vector3d(obj.centroid[0], obj.centroid[1], obj.centroid[2]).norm() > o.max_distance)
+      continue;
+    out.objects.push_back(std::move(obj));
+  }
+  out.target = target_nearest_axis(out.objects);
+  return out;
+}
+
+void PlaneObjectsOptions::visit(ParamVisitor& v) {
+  v.field("min_height", min_height, "points nearer the plane are plane noise (m)", Limits::at_least(0));
+  v.field("max_height", max_height, "ignore points farther above the plane (m)", Limits::at_least(0));
+  v.field("max_gap", max_gap, "grid neighbours farther apart belong to different objects (m)",
+          Limits::at_least(1e-4));
+  v.field("min_points", min_points, "smaller clusters are dropped", Limits::at_least(1));
+  v.field("top_quantile", top_quantile,
+          "height quantile taken as the object's top when it has no flat top face",
+          Limits::range(0.5, 1.0));
+  v.field("hull_stride", hull_stride, "the plane's hull from every n-th inlier", Limits::range(1, 1000));
+  v.field("hull_points", hull_points, "... and from at most about this many", Limits::at_least(16));
+  v.field("isotropy", isotropy, "footprint minor/major above this: round, grasped across the view",
+          Limits::range(0.0, 1.0));
+  v.field("outer", outer, "grasp the outer end of protruding objects (knobs), not their middle");
+  v.field("stack_min_height", stack_min_height,
+          "a cluster topped by a horizontal plane this far above is a support (book, tray) for "
+          "what stands on it (m; 0 = off; the paper: 1.9 cm)",
+          Limits::at_least(0));
+  v.field("stack_min_span", stack_min_span, "... when that plane's inliers span this in-plane (m)",
+          Limits::at_least(0));
+  v.field("stack_threshold", stack_threshold, "inlier distance of a cluster's top-face plane (m)",
+          Limits::range(1e-4, 0.1));
+  v.field("top_face_tolerance_deg", top_face_tolerance_deg,
+          "a top face is within this angle of parallel to the plane", Limits::range(0, 45));
+  v.field("top_face_share", top_face_share,
+          "the top face gives the object's top when it holds this share of its points",
+          Limits::range(0.0, 1.0));
+  v.field("max_extent", max_extent,
+          "drop objects whose footprint is longer than this: not hand-sized (m; 0 = keep)",
+          Limits::at_least(0));
+  v.field("max_distance", max_distance,
+          "drop objects farther from the camera than this: out of reach (m; 0 = keep)",
+          Limits::at_least(0));
+  v.field("border_margin", border_margin,
+          "drop objects with a pixel this close to the border of the valid depth: cut, box "
+          "unreliable (px; 0 = keep)",
+          Limits::at_least(0));
+}
+
+}  // namespace graspflow::perception

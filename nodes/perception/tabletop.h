@@ -1,0 +1,51 @@
+// The paper's tabletop analysis as a small pipeline over the algorithms
+// above: hull prism over the plane, grid clusters, stacked supports, boxes.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "graspflow/params.h"
+#include "messages/messages.h"
+#include "perception/boxes.h"
+#include "perception/ransac.h"
+
+namespace graspflow::perception {
+
+struct PlaneObjectsOptions {
+  double min_height = 0.012;   ///< above the plane (m): lower points are plane noise
+  double max_height = 0.35;
+  double max_gap = 0.02;       ///< grid neighbours farther apart split objects
+  std::int64_t min_points = 25;
+  double top_quantile = 0.95;  ///< of heights, taken as the object top (robust to noise)
+  int hull_stride = 7;         ///< hull from every n-th inlier ...
+  std::int64_t hull_points = 4000;  ///< ... and from at most about this many
+  double isotropy = 0.75;      ///< footprint minor/major above this: a round object
+  bool outer = false;          ///< grasp the outer part (protruding objects)
+  // Stacked planes: a cluster topped by a horizontal plane (within
+  // top_face_tolerance_deg of the main one) at least stack_min_height above
+  // it, its inliers spanning stack_min_span in-plane, with clusters standing
+  // on it, is a support (a book, a tray) and those clusters are the objects.
+  double stack_min_height = 0.019;  ///< the paper separates stacked planes from 1.9 cm; 0 = off
+  double stack_min_span = 0.08;
+  double stack_threshold = 0.006;   ///< inlier distance of a top face's plane (m)
+  double top_face_tolerance_deg = 10.0;  ///< a top face is this parallel to the plane
+  /// A cluster's top is the fitted level of its flat top face when that face
+  /// holds this share of its points (else the top_quantile of its heights).
+  double top_face_share = 0.3;
+  // Graspable candidates only (0 = no limit):
+  double max_extent = 0.0;     ///< footprint longer than this (m): not hand-sized
+  double max_distance = 0.0;   ///< centre farther from the camera (m): out of reach
+  int border_margin = 0;       ///< a pixel this close to the border of the valid depth (px): cut
+  void visit(ParamVisitor& v);
+};
+
+/// The paper's tabletop analysis: the plane's inlier hull extruded along the
+/// normal into a prism, the points inside clustered into objects, a box and
+/// grasp points per object, and the target (nearest the optical axis).
+Objects objects_on_plane(const PointCloud& cloud, const PlaneEstimate& plane,
+                         const PlaneObjectsOptions& options);
+
+}  // namespace graspflow::perception

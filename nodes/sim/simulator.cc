@@ -1,0 +1,279 @@
+#include "sim/simulator.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+namespace graspflow::sources {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+namespace {
+
+constexpr double kGravity = 9.81;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+std::uint64_t mix(std::uint64_t seed, std::uint64_t salt) {
+  std::uint64_t z = seed * 0x9E3779B97F4A7C15ull + salt + 0x632BE59BD9B4E019ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+double smoothstep(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return x * x * (3 - 2 * x);
+}
+
+Vec3 to_array(const Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+}  // namespace
+
+Matrix3d look_at(const Vector3d& eye, const Vector3d& target) {
+  const Vector3d z = (target - eye).normalized();
+  Vector3d up = Vector3d::UnitZ();
+  if (std::abs(z.dot(up)) > 0.999) up = Vector3d::UnitY();
+  const Vector3d x = z.cross(up).normalized();
+  const Vector3d y = z.cross(x);
+  Matrix3d r;
+  r.col(0) = x;
+  r.col(1) = y;
+  r.col(2) = z;
+  return r;
+}
+
+IdealRender render_ideal(const Scene& scene, const CameraIntrinsics& cam, const CameraPose& pose) {
+  IdealRender out;
+  out.width = cam.width;
+  out.height = cam.height;
+  const std::size_t n = static_cast<std::size_t>(cam.width) * cam.height;
+  out.depth.assign(n, 0.0);
+  out.primitive.assign(n, -1);
+  out.cos_incidence.assign(n, 0.0f);
+  for (int v = 0; v < cam.height; ++v) {
+    for (int u = 0; u < cam.width; ++u) {
+      const Vector3d ray_c((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
+      const Vector3d dir = (pose.rotation * ray_c).normalized();
+      Hit hit;
+      if (!cast_ray(scene, pose.position, dir, hit)) continue;
+      const std::size_t i = static_cast<std::size_t>(v) * cam.width + u;
+      // z depth = distance along the ray projected on the optical axis.
+      out.depth[i] = hit.t * dir.dot(pose.rotation.col(2));
+      out.primitive[i] = hit.primitive;
+      out.cos_incidence[i] = static_cast<float>(std::abs(hit.normal.dot(dir)));
+    }
+  }
+  return out;
+}
+
+std::array<Vector3d, 2> grasp_points(const SceneObject& o, const Vector3d& optical_axis) {
+  const Vector3d n = o.support_normal.normalized();
+  Vector3d axis;
+  double half;
+  const bool round_about_support =
+      o.round_axis >= 0 && std::abs(o.axes.col(o.round_axis).normalized().dot(n)) > 0.9;
+  if (round_about_support) {
+    // Every in-plane direction is a minor axis: grasp across the camera's view.
+    axis = n.cross(optical_axis);
+    if (axis.norm() < 1e-6) axis = n.cross(Vector3d::UnitX());
+    axis.normalize();
+    half = o.half_extents[(o.round_axis + 1) % 3];
+  } else {
+    // The two object axes most parallel to the plane; the shorter of them.
+    int best[2] = {-1, -1};
+    double score[3];
+    for (int a = 0; a < 3; ++a) score[a] = std::abs(o.axes.col(a).normalized().dot(n));
+    int order[3] = {0, 1, 2};
+    std::sort(order, order + 3, [&](int a, int b) { return score[a] < score[b]; });
+    best[0] = order[0];
+    best[1] = order[1];
+    const int minor = o.half_extents[best[0]] <= o.half_extents[best[1]] ? best[0] : best[1];
+    axis = o.axes.col(minor).normalized();
+    half = o.half_extents[minor];
+  }
+  return {o.centroid - axis * half, o.centroid + axis * half};
+}
+
+Simulator::Simulator(Scene scene, CameraModel camera, std::uint64_t seed)
+    : scene_(std::move(scene)), camera_(std::move(camera)), seed_(seed) {
+  std::mt19937_64 rng(mix(seed, 0xB1A5));
+  std::uniform_real_distribution<double> phase(0, 2 * std::numbers::pi);
+  tremor_phase_ = {phase(rng), phase(rng), phase(rng)};
+  std::normal_distribution<double> ab(0, camera_.imu.accel_bias_std), gb(0, camera_.imu.gyro_bias_std);
+  accel_bias_ = {ab(rng), ab(rng), ab(rng)};
+  gyro_bias_ = {gb(rng), gb(rng), gb(rng)};
+}
+
+Vector3d Simulator::position_at(double t) const {
+  const Trajectory& tr = scene_.trajectory;
+  const double s = smoothstep(t / std::max(duration(), 1e-9));
+  Vector3d p = tr.from + (tr.to - tr.from) * s;
+  // Hand tremor: three incommensurate sinusoids, seeded phases.
+  const double w = 2 * std::numbers::pi * tr.tremor_hz;
+  const double a = tr.tremor_mm * 1e-3;
+  p += a * Vector3d(std::sin(w * t + tremor_phase_.x()), std::sin(1.31 * w * t + tremor_phase_.y()),
+                    std::sin(0.77 * w * t + tremor_phase_.z()));
+  return p;
+}
+
+CameraPose Simulator::pose_at(double t) const {
+  const Trajectory& tr = scene_.trajectory;
+  CameraPose pose;
+  pose.position = position_at(t);
+  Matrix3d r = look_at(pose.position, tr.look_at);
+  const double roll =
+      tr.roll_deg * kDeg * std::sin(2 * std::numbers::pi * t / std::max(tr.roll_period_s, 1e-3));
+  // Pitch about the camera x axis, roll about its optical axis (both in the camera frame).
+  r = r * Eigen::AngleAxisd(-tr.pitch_deg * kDeg, Vector3d::UnitX()).toRotationMatrix() *
+      Eigen::AngleAxisd(roll, Vector3d::UnitZ()).toRotationMatrix();
+  pose.rotation = r;
+  return pose;
+}
+
+ImuSample Simulator::imu_at(double t, std::uint64_t frame_seed) const {
+  constexpr double h = 1e-3;
+  const Vector3d accel_w =
+      (position_at(t + h) - 2 * position_at(t) + position_at(t - h)) / (h * h);
+  // Specific force: what an accelerometer measures; at rest it points up.
+  const Vector3d f_w = accel_w + Vector3d(0, 0, kGravity);
+  const CameraPose pose = pose_at(t);
+  Matrix3d imu_to_cam;
+  for (int i = 0; i < 9; ++i) imu_to_cam(i / 3, i % 3) = camera_.imu.imu_to_camera[i];
+  const Vector3d f_c = pose.rotation.transpose() * f_w;
+  const Vector3d f_i = imu_to_cam.transpose() * f_c;
+  // Angular velocity from the change of orientation over [t - h, t + h].
+  const Matrix3d dr = pose_at(t - h).rotation.transpose() * pose_at(t + h).rotation;
+  const Eigen::AngleAxisd aa(dr);
+  const Vector3d w_c = aa.axis() * aa.angle() / (2 * h);
+  const Vector3d w_i = imu_to_cam.transpose() * w_c;
+  std::mt19937_64 rng(mix(frame_seed, 0x1A));
+  std::normal_distribution<double> an(0, camera_.imu.accel_noise_std), gn(0, camera_.imu.gyro_noise_std);
+  ImuSample s;
+  s.stamp = t;
+  s.accel = to_array(f_i + accel_bias_ + Vector3d(an(rng), an(rng), an(rng)));
+  s.gyro = to_array(w_i + gyro_bias_ + Vector3d(gn(rng), gn(rng), gn(rng)));
+  s.has_gyro = true;
+  s.imu_to_camera = camera_.imu.imu_to_camera;
+  return s;
+}
+
+void Simulator::add_noise(const NoiseModel& m, const Scene& scene, const IdealRender& ideal,
+                          std::uint64_t seed, int frame, DepthFrame& out) {
+  const int w = ideal.width, h = ideal.height;
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  const CameraIntrinsics& cam = out.camera;
+  out.depth.assign(n, 0.0f);
+  out.flags.assign(n, kPixelValid);
+  std::mt19937_64 rng(mix(seed, 0x5EED0000ull + static_cast<std::uint64_t>(frame)));
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const double phase = m.wave_drift * frame;
+  const double k = 2 * std::numbers::pi / std::max(m.wave_period_px, 1.0);
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * w + u;
+      const double z = ideal.depth[i];
+      if (ideal.primitive[i] < 0 || z <= 0) {
+        out.flags[i] = kPixelNoReturn;
+        continue;
+      }
+      if (z < cam.min_range || z > cam.max_range) {
+        out.flags[i] = kPixelOutOfRange;
+        continue;
+      }
+      if (!m.enabled) {
+        out.depth[i] = static_cast<float>(z);
+        continue;
+      }
+      // Weak returns: grazing incidence, and more dropouts towards max range.
+      const double far = (z - cam.min_range) / (cam.max_range - cam.min_range);
+      if (ideal.cos_incidence[i] < m.grazing_cos || uni(rng) < m.far_dropout * far * far * far) {
+        out.flags[i] = kPixelLowAmplitude;
+        continue;
+      }
+      if (scene.primitives[ideal.primitive[i]].reflective && uni(rng) < m.reflective_saturation) {
+        out.flags[i] = kPixelSaturated;
+        continue;
+      }
+      // Flying pixels: at a depth edge the pixel mixes both surfaces.
+      double zi = z;
+      double neighbour_far = 0.0;
+      for (auto [du, dv] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+        const int uu = u + du, vv = v + dv;
+        if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+        const double zn = ideal.depth[static_cast<std::size_t>(vv) * w + uu];
+        if (zn > 0 && zn - z > m.flying_threshold && zn > neighbour_far) neighbour_far = zn;
+      }
+      if (neighbour_far > 0) {
+        if (uni(rng) < m.flying_flagged) {
+          out.flags[i] = kPixelFlying;
+          continue;
+        }
+        zi = z + uni(rng) * (neighbour_far - z);
+      }
+      // Gaussian noise growing with distance, plus the wave-like correlated error.
+      const double wave = m.wave_amplitude * std::sin(k * u + phase) * std::cos(0.7 * k * v - 0.5 * phase);
+      out.depth[i] = static_cast<float>(zi + m.std_at(z) * gauss(rng) + wave);
+    }
+  }
+}
+
+GroundTruth Simulator::truth_for(const CameraPose& pose, const IdealRender& ideal) const {
+  GroundTruth gt;
+  gt.mode = scene_.mode;
+  std::vector<int> pixels(scene_.objects.size(), 0);
+  for (int p : ideal.primitive)
+    if (p >= 0 && scene_.primitives[p].object >= 0) ++pixels[scene_.primitives[p].object];
+  if (scene_.support >= 0) {
+    // Occlusion: of the pixels whose ray meets the support within range, the
+    // share that first meets something else.
+    Scene alone;
+    alone.primitives = {scene_.primitives[static_cast<std::size_t>(scene_.support)]};
+    const CameraIntrinsics& cam = camera_.intrinsics;
+    std::size_t seen = 0, hidden = 0;
+    for (int v = 0; v < cam.height; ++v) {
+      for (int u = 0; u < cam.width; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * cam.width + u;
+        if (ideal.primitive[i] == scene_.support) {
+          seen += ideal.depth[i] <= cam.max_range;
+          continue;
+        }
+        const Vector3d dir = (pose.rotation * Vector3d((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0)).normalized();
+        Hit hit;
+        if (cast_ray(alone, pose.position, dir, hit) && hit.t * dir.dot(pose.rotation.col(2)) <= cam.max_range)
+          ++hidden;
+      }
+    }
+    gt.support_hidden = seen + hidden == 0 ? -1.0 : static_cast<double>(hidden) / static_cast<double>(seen + hidden);
+  }
+  const Matrix3d rt = pose.rotation.transpose();
+  for (std::size_t k = 0; k < scene_.objects.size(); ++k) {
+    if (pixels[k] == 0) continue;  // not in view
+    const SceneObject& o = scene_.objects[k];
+    const auto g = grasp_points(o, pose.rotation.col(2));
+    GroundTruthObject out;
+    out.name = o.name;
+    out.visible_pixels = pixels[k];
+    out.centroid = to_array(rt * (o.centroid - pose.position));
+    out.grasp = {to_array(rt * (g[0] - pose.position)), to_array(rt * (g[1] - pose.position))};
+    gt.objects.push_back(out);
+  }
+  return gt;
+}
+
+SimFrame Simulator::frame(int index) const {
+  SimFrame f;
+  f.stamp = index / camera_.rate_hz;
+  f.pose = pose_at(f.stamp);
+  const IdealRender ideal = render_ideal(scene_, camera_.intrinsics, f.pose);
+  f.depth.camera = camera_.intrinsics;
+  f.depth.origin = scene_.file;
+  add_noise(camera_.noise, scene_, ideal, seed_, index, f.depth);
+  f.imu = imu_at(f.stamp, mix(seed_, static_cast<std::uint64_t>(index)));
+  f.truth = truth_for(f.pose, ideal);
+  return f;
+}
+
+}  // namespace graspflow::sources

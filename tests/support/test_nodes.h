@@ -1,0 +1,38 @@
+// Node types that exist for the tests only (fault injection), in their own
+// library (graspflow_test_nodes) so the production registry does not hold them.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "graspflow/node.h"
+
+namespace graspflow::test {
+
+/// Ports of FaultNode.
+struct FaultPorts {
+  Input<Scalar> in{"in", "value passed through"};
+  Output<Scalar> out{"out", "same value"};
+};
+/// Passes its input through; throws on chosen frames (fault injection for tests).
+class FaultNode final : public Node, public WithPorts<FaultPorts> {
+ public:
+  struct Params {
+    std::vector<double> frames;  ///< frame numbers that fail
+    std::int64_t every = 0;      ///< also fail every N-th frame (0 = never)
+    std::string message = "injected fault";
+    void visit(ParamVisitor& v);
+  };
+  static NodeSpec spec();
+  explicit FaultNode(const Params& p) : params_(p) {}
+  void process(Context& ctx) override;
+
+ private:
+  Params params_;
+};
+
+/// Referencing this keeps the test-node library (and its registrars) loaded.
+const char* test_nodes_library();
+
+}  // namespace graspflow::test
