@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "builtin/builtin.h"
+#include "builtin/result_sinks.h"
 #include "graspflow/graph.h"
 #include "eval_command.h"
 #include "write_file.h"
@@ -60,7 +61,7 @@ struct RunArgs {
 graspflow::LoadOptions load_options(const RunArgs& a) {
   graspflow::LoadOptions options;
   for (const auto& s : a.sets) options.overrides.push_back(graspflow::Override::parse(s));
-  if (!a.output.empty()) options.output_jsonl = a.output;
+  if (!a.output.empty()) options.type_overrides.push_back(graspflow::sinks::jsonl_output(a.output));
   if (!a.input.empty()) {
     const auto reader = graspflow::reader_for(a.input);
     if (!reader)

@@ -79,7 +79,7 @@ graspflow_library(graspflow_eval
   eval/plot.cc
   eval/suite.cc)
 target_link_libraries(graspflow_eval
-  PUBLIC graspflow_core graspflow_messages graspflow_perception graspflow_sim
+  PUBLIC graspflow_core graspflow_nodes graspflow_messages graspflow_perception graspflow_sim
   PRIVATE fmt::fmt nlohmann_json::nlohmann_json yaml-cpp)
 
 install(FILES builtin/builtin.h builtin/scalar_nodes.h builtin/scalar_band_mode.h

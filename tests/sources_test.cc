@@ -13,6 +13,7 @@
 #include "graspflow/testing.h"
 #include "io/pcd_frame.h"
 #include "io/png16.h"
+#include "builtin/result_sinks.h"
 #include "sim/record.h"
 #include "sim/simulator.h"
 #include "io/tum_sequence.h"
@@ -644,7 +645,7 @@ TEST(InspectGraph, RunsOnTheSimulatorARecordingAndTheRealFrames) {
   const auto out = fresh_dir("inspect_out");
   for (const std::string& input : {std::string(), dir.string(), kReal}) {
     LoadOptions load;
-    load.output_jsonl = (out / "r.jsonl").string();
+    load.type_overrides.push_back(sinks::jsonl_output((out / "r.jsonl").string()));
     if (!input.empty()) {
       load.source_type = reader_for(input);
       load.source_params_yaml = "{path: '" + input + "'}";

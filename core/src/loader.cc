@@ -65,7 +65,7 @@ class Reader {
   void apply_options() {
     apply_source_replacement();
     for (const auto& sink : options_.extra_sinks) add_extra_sink(sink);
-    if (options_.output_jsonl) apply_output(*options_.output_jsonl);
+    for (const auto& o : options_.type_overrides) apply_type_override(o);
     for (const auto& o : options_.overrides) apply_override(o);
     resolve_aliases();
   }
@@ -482,19 +482,22 @@ class Reader {
     out_.nodes.push_back(std::move(decl));
   }
 
-  void apply_output(const std::string& path) {
-    const SourceLocation where{"--output", 0, 0};
+  void apply_type_override(const LoadOptions::TypeOverride& o) {
+    const SourceLocation where{o.origin.empty() ? "--set " + o.type + "." + o.param : o.origin, 0, 0};
+    YAML::Node value;
+    try {
+      value = YAML::Load(o.value_yaml);
+    } catch (const YAML::Exception& e) {
+      error(where, "", "value is not valid YAML: " + e.msg);
+      return;
+    }
     bool found = false;
     for (auto& n : out_.nodes) {
-      if (n.type != "jsonl_sink") continue;
-      n.params["path"] = {YAML::Node(path), where};
+      if (n.type != o.type) continue;
+      n.params[o.param] = {value, where};
       found = true;
     }
-    if (!found) {
-      YAML::Node params;
-      params["path"] = path;
-      add_extra_sink({"output", "jsonl_sink", YAML::Dump(params)});
-    }
+    if (!found && o.fallback) add_extra_sink(*o.fallback);
   }
 
   // Module outputs are aliases of inner ports; nested modules chain them.

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "graspflow/registry.h"
 
@@ -61,6 +62,18 @@ std::string format_result_line(const FrameRecord& r, const Scalar* value,
     else j["value"] = nullptr;
   }
   return j.dump();
+}
+
+LoadOptions::TypeOverride jsonl_output(const std::string& path) {
+  YAML::Emitter quoted;
+  quoted << YAML::DoubleQuoted << path;
+  LoadOptions::TypeOverride o;
+  o.type = "jsonl_sink";
+  o.param = "path";
+  o.value_yaml = quoted.c_str();
+  o.origin = "--output";
+  o.fallback = LoadOptions::ExtraSink{"output", "jsonl_sink", "{path: " + o.value_yaml + "}"};
+  return o;
 }
 
 void JsonlSinkNode::Params::visit(ParamVisitor& v) {

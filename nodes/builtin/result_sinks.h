@@ -14,10 +14,15 @@
 #include <memory>
 #include <string>
 
+#include "graspflow/graph.h"
 #include "graspflow/node.h"
 #include "messages/messages.h"
 
 namespace graspflow::sinks {
+
+/// What `--output PATH` means: every jsonl_sink of the graph writes to PATH,
+/// or, when the graph has none, one is added (id "output").
+LoadOptions::TypeOverride jsonl_output(const std::string& path);
 
 /// One result line (without newline) in the fixed DESIGN 4.2 shape. `plane`
 /// and `objects` may be null (written as null / [] / target null); `value`

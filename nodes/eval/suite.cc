@@ -8,6 +8,7 @@
 #include "eval/noise.h"
 #include "eval/plot.h"
 #include "graspflow/graph.h"
+#include "builtin/result_sinks.h"
 #include "sim/record.h"
 #include "io/yaml_util.h"
 
@@ -255,7 +256,7 @@ EvalReport evaluate_sequence(const SequenceRun& r) {
   if (!reader) throw std::invalid_argument(r.input + ": no registered reader accepts this path");
   load.source_type = *reader;
   load.source_params_yaml = "{path: '" + r.input + "'}";
-  if (!r.output_jsonl.empty()) load.output_jsonl = r.output_jsonl;
+  if (!r.output_jsonl.empty()) load.type_overrides.push_back(sinks::jsonl_output(r.output_jsonl));
   Graph graph = Graph::load(r.graph, load);
   Evaluator ev(r.name, r.options);
   RunOptions options;

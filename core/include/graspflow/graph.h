@@ -57,8 +57,16 @@ struct LoadOptions {
     std::string params_yaml;
   };
   std::vector<ExtraSink> extra_sinks;
-  /// --output: sets `path` of the graph's jsonl_sink nodes, or adds one when there is none.
-  std::optional<std::string> output_jsonl;
+  /// Sets one parameter on every node of a type, or adds `fallback` when the
+  /// graph has no node of that type (the CLI's --output sets jsonl_sink.path).
+  struct TypeOverride {
+    std::string type;
+    std::string param;
+    std::string value_yaml;
+    std::string origin;  ///< where it came from, for diagnostics ("--output")
+    std::optional<ExtraSink> fallback;
+  };
+  std::vector<TypeOverride> type_overrides;
 };
 
 /// Read access to every value a finished frame produced, by "node/port".
