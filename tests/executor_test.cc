@@ -312,14 +312,14 @@ TEST(Executor, StopFlagEndsCleanlyWithEveryPulledFrameDelivered) {
   EXPECT_EQ(report.frames, seen);
 }
 
-TEST(Executor, MaxFramesAndRunOnce) {
+TEST(Executor, MaxFramesAgainOnEveryRun) {
   RunOptions options;
   options.max_frames = 7;
   Graph graph = Graph::from_string(R"(nodes:
   - {id: source, type: scalar_source, params: {count: 0}}
 )");
   EXPECT_EQ(graph.run(options).frames, 7u);
-  EXPECT_THROW(graph.run(options), std::logic_error);
+  EXPECT_EQ(graph.run(options).frames, 7u);  // a second run starts from a fresh source
 }
 
 TEST(Executor, SourceOnlyGraphDeliversFrames) {
@@ -495,6 +495,58 @@ TEST(Contract, PortsComeFromThePortsStructAndDuplicatesAreRegistrationErrors) {
     EXPECT_THAT(e.what(), HasSubstr("<string>:3:"));
     EXPECT_THAT(e.what(), HasSubstr("'test_duplicate_ports' has a broken contract"));
   }
+}
+
+// State belongs to the run: a loaded graph runs again with fresh node state
+// (the running sums restart; the source reads from the start again).
+TEST(Graph, RunsAgainWithFreshState) {
+  const int n = 45;
+  Graph graph = Graph::from_string(gated_graph(n) + R"(  - id: total
+    type: running_sum
+    inputs: {in: source/value}
+)", {}, GRASPFLOW_TEST_DATA_DIR);
+  std::vector<std::vector<double>> sums(2);
+  for (int run = 0; run < 2; ++run) {
+    RunOptions options;
+    options.on_frame_values = [&](const FrameRecord&, const FrameValues& v) {
+      if (const Scalar* s = v.get<Scalar>("total/sum")) sums[run].push_back(s->value);
+    };
+    const RunReport report = graph.run(options);
+    EXPECT_EQ(report.frames, static_cast<std::uint64_t>(n)) << run;
+  }
+  ASSERT_EQ(sums[0].size(), static_cast<std::size_t>(n));
+  EXPECT_EQ(sums[0], sums[1]);
+  double expected = 0;  // from 0 again in the second run, over every frame
+  for (int i = 0; i < n; ++i) expected += pattern(i);
+  EXPECT_DOUBLE_EQ(sums[1].back(), expected);
+}
+
+struct StatefulPorts {
+  Input<Scalar> in{"in"};
+  Output<Scalar> out{"out"};
+};
+class UnlimitedStatefulNode final : public Node, public WithPorts<StatefulPorts> {
+ public:
+  using Params = NoParams;
+  static NodeSpec spec() {
+    return NodeSpec("test_unlimited_stateful", "declares state but runs frames in parallel")
+        .state("a counter")
+        .concurrency(Concurrency::kUnlimited);
+  }
+  explicit UnlimitedStatefulNode(const Params&) {}
+  void process(Context& ctx) override { ctx.put(kPorts.out, ctx.share(kPorts.in)); }
+};
+GRASPFLOW_REGISTER_NODE(UnlimitedStatefulNode);
+
+TEST(Contract, ANodeWithStateMustBeSerial) {
+  const NodeType* t = Registry::instance().node("test_unlimited_stateful");
+  ASSERT_NE(t, nullptr);
+  ASSERT_EQ(t->contract_errors.size(), 1u);
+  EXPECT_THAT(t->contract_errors[0], HasSubstr("a node with state must be serial"));
+  const NodeType* gravity = Registry::instance().node("gravity");
+  ASSERT_NE(gravity, nullptr);
+  EXPECT_FALSE(gravity->spec.state_doc().empty());
+  EXPECT_TRUE(gravity->contract_errors.empty());
 }
 
 }  // namespace

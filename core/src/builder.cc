@@ -120,7 +120,8 @@ class Builder {
       n.spec = std::make_unique<NodeSpec>(type->spec);
       YamlParamReader reader(d.params, d.id, diags_);
       try {
-        n.impl = create_from(*type, reader);
+        n.factory = create_from(*type, reader);
+        if (n.factory) n.impl = n.factory();
       } catch (const std::exception& e) {
         error(d.where, d.id, std::string("cannot construct: ") + e.what());
       }

@@ -65,7 +65,8 @@ struct RtNode {
   SourceLocation where;
   bool valid = true;
   std::unique_ptr<NodeSpec> spec;
-  std::unique_ptr<Node> impl;
+  NodeFactory factory;          ///< fresh instances (fresh state) for each run
+  std::unique_ptr<Node> impl;   ///< the current run's instance
   PortBinding binding;
   std::vector<Edge> preds;  ///< distinct
   std::vector<InputRef> input_refs;
@@ -115,6 +116,6 @@ void build_graph(const GraphDecl& decl, std::vector<Diagnostic>& diags, Compiled
 namespace graspflow {
 struct Graph::Impl {
   detail::CompiledGraph g;
-  bool ran = false;
+  int runs = 0;  ///< the instances built at load serve the first run
 };
 }  // namespace graspflow

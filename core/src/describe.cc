@@ -52,11 +52,15 @@ std::string describe_node_types(const std::string& only) {
                        t->origin == "builtin" ? "" : ", from " + t->origin, t->spec.doc());
     if (t->spec.kind() == NodeKind::kGate) {
       out += "  inputs: the union of its modes' rule inputs\n"
-             "  outputs: one GateDecision per mode, plus 'none'\n";
+             "  outputs: one GateDecision per mode, plus 'none'; each rule's evidence as\n"
+             "    MODE.PORT; and every output the mode subgraphs share by name (merged:\n"
+             "    it holds the output of whichever branch ran)\n";
     } else {
       out += describe_ports("inputs", t->spec.inputs());
       out += describe_ports("outputs", t->spec.outputs());
     }
+    if (!t->spec.state_doc().empty()) out += "  state (per run): " + t->spec.state_doc() + "\n";
+    for (const std::string& e : t->contract_errors) out += "  CONTRACT ERROR: " + e + "\n";
     out += describe_params(t->params);
     if (!t->spec.example_yaml().empty()) {
       out += "  example:\n";
@@ -78,6 +82,8 @@ std::string describe_node_types(const std::string& only) {
     out += fmt::format("{}  [mode rule{}]\n  {}\n", name,
                        t->origin == "builtin" ? "" : ", from " + t->origin, t->spec.doc());
     out += describe_ports("gate inputs", t->spec.inputs());
+    out += describe_ports("evidence (to the chosen branch)", t->spec.outputs());
+    for (const std::string& e : t->contract_errors) out += "  CONTRACT ERROR: " + e + "\n";
     out += describe_params(t->params);
     out += "\n";
   }

@@ -581,8 +581,20 @@ std::vector<Diagnostic> Graph::validate(const std::string& path, const LoadOptio
 }
 
 RunReport Graph::run(const RunOptions& options) {
-  if (impl_->ran) throw std::logic_error("Graph::run: a graph runs once; load it again");
-  impl_->ran = true;
+  // The run owns the nodes' state: every run after the first gets fresh
+  // instances, built from the parameters validated at load (the gate holds
+  // only immutable rules and is kept).
+  if (impl_->runs++ > 0) {
+    for (auto& n : impl_->g.nodes) {
+      if (n.kind() == NodeKind::kGate) continue;
+      try {
+        n.impl = n.factory();
+      } catch (const std::exception& e) {
+        throw std::runtime_error("node '" + n.id + "' cannot be constructed for another run: " +
+                                 e.what());
+      }
+    }
+  }
   ExecutionSettings exec = options.execution.value_or(impl_->g.execution);
   Executor executor(impl_->g, options, exec);
   return executor.run();

@@ -158,8 +158,8 @@ PortRef follow_aliases(const std::map<PortRef, PortRef>& aliases, PortRef at);
 std::map<std::string, YamlParamReader::Value> param_values(const YAML::Node& map,
                                                            const std::string& file);
 
-/// Builds a registered node or mode rule from `reader`: visits its Params,
-/// reports unknown keys, and constructs only when every value was valid.
+/// Reads a registered node's or mode rule's Params from `reader`, reporting
+/// unknown keys: a node's factory, or a mode rule, only when every value was valid.
 template <class Type>
 auto create_from(const Type& type, YamlParamReader& reader) {
   return type.create(reader, [&] {

@@ -26,6 +26,13 @@ std::vector<std::string> check_ports(const PortLists& ports) {
   check(ports.outputs, "output");
   return errors;
 }
+std::vector<std::string> check_contract(const NodeSpec& spec, const PortLists& ports) {
+  std::vector<std::string> errors = check_ports(ports);
+  if (!spec.state_doc().empty() && spec.concurrency() == Concurrency::kUnlimited)
+    errors.push_back("it keeps state (" + spec.state_doc() +
+                     ") but runs frames in parallel: a node with state must be serial");
+  return errors;
+}
 }  // namespace detail
 
 Registry& Registry::instance() {

@@ -29,8 +29,9 @@ NodeHarness::NodeHarness(const std::string& type, const std::string& params_yaml
     throw GraphError(diags);
   }
   detail::YamlParamReader reader(values, type, diags);
-  impl_->node = detail::create_from(*impl_->type, reader);
-  if (!impl_->node) throw GraphError(diags);
+  const NodeFactory factory = detail::create_from(*impl_->type, reader);
+  if (!factory) throw GraphError(diags);
+  impl_->node = factory();
   int slot = 0;
   for (const auto& p : impl_->type->spec.inputs())
     impl_->binding.inputs.push_back({p.key, p.name, slot++});

@@ -34,6 +34,7 @@ NodeSpec GravityNode::spec() {
                   "Gravity in the camera frame: low-pass filtered accelerometer rotated by "
                   "imu_to_camera (down = -specific force), or a fixed vector.")
       .concurrency(Concurrency::kSerial)
+      .state("the low-pass filtered specific force")
       .example(R"(- id: gravity
   type: gravity
   inputs: {imu: source/imu}

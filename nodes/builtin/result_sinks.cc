@@ -85,6 +85,7 @@ NodeSpec JsonlSinkNode::spec() {
   return NodeSpec("jsonl_sink",
                   "Writes the result stream: one JSON line per frame, in frame order, for "
                   "every outcome (DESIGN 4.2). `graspflow run --output` sets its path.")
+      .state("the open output file")
       .example(R"(- id: results
   type: jsonl_sink
   inputs: {value: source/value}
@@ -128,6 +129,7 @@ void ConsoleSinkNode::Params::visit(ParamVisitor& v) {
 
 NodeSpec ConsoleSinkNode::spec() {
   return NodeSpec("console_sink", "Logs fps, frames per mode and drops once per interval.")
+      .state("frame counts since the last line")
       .example(R"(- id: console
   type: console_sink)");
 }

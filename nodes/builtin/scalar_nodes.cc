@@ -61,6 +61,7 @@ void ScalarSourceNode::Params::visit(ParamVisitor& v) {
 NodeSpec ScalarSourceNode::spec() {
   return NodeSpec("scalar_source", "Emits one Scalar per frame: a list, or a noisy sine/ramp.")
       .concurrency(Concurrency::kSerial)
+      .state("the next frame number and the noise generator")
       .example(R"(- id: source
   type: scalar_source
   params: {count: 10, amplitude: 1.0, period: 20, noise_std: 0.01, seed: 3})");
@@ -157,6 +158,7 @@ GRASPFLOW_REGISTER_NODE(WorkNode);
 NodeSpec RunningSumNode::spec() {
   return NodeSpec("running_sum", "Sum of all inputs so far (stateful, serial).")
       .concurrency(Concurrency::kSerial)
+      .state("the sum so far")
       .example(R"(- id: total
   type: running_sum
   inputs: {in: source/value})");

@@ -37,6 +37,7 @@ NodeSpec SimSourceNode::spec() {
                   "Simulated wrist camera: ray-cast ToF depth with the paper's noise, "
                   "accelerometer + gyro, and ground truth, along the scene's trajectory.")
       .concurrency(Concurrency::kSerial)
+      .state("the next frame number")
       .example(R"(- id: source
   type: sim_source
   params: {scene: configs/scenes/table_objects.yaml, frames: 3, seed: 1})");
@@ -92,6 +93,7 @@ NodeSpec TumSourceNode::spec() {
                   "Reads a depth sequence in the TUM RGB-D layout (DESIGN 4.1); reader for "
                   "`--input FOLDER`. A frame whose PNG is bad fails alone; the stream goes on.")
       .concurrency(Concurrency::kSerial)
+      .state("the read position in the sequence")
       .example(R"(- id: source
   type: tum_source
   params: {path: tests/data/tum_table3})");
@@ -151,6 +153,7 @@ NodeSpec PcdSourceNode::spec() {
                   "Reads PCD files (organized or not) as depth frames; reader for "
                   "`--input FILE.pcd|FOLDER`. PCD has no IMU: gravity comes from a parameter.")
       .concurrency(Concurrency::kSerial)
+      .state("the next file")
       .example(R"(- id: source
   type: pcd_source
   params: {path: tests/data/real/frame_20121214T142255.814212.pcd,

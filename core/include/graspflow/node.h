@@ -61,6 +61,13 @@ class NodeSpec {
     concurrency_ = c;
     return *this;
   }
+  /// What the node remembers from frame to frame (a filter's estimate, a read
+  /// position, an open file). A node with state must be serial; each run of
+  /// a graph builds its nodes afresh, so the state belongs to the run.
+  NodeSpec& state(std::string doc) {
+    state_ = std::move(doc);
+    return *this;
+  }
   /// A YAML usage snippet (a `nodes:` entry); tests load it so it stays true.
   NodeSpec& example(std::string yaml) {
     example_ = std::move(yaml);
@@ -84,6 +91,7 @@ class NodeSpec {
   const std::string& type() const { return type_; }
   const std::string& doc() const { return doc_; }
   const std::string& example_yaml() const { return example_; }
+  const std::string& state_doc() const { return state_; }
   const std::vector<PortSpec>& inputs() const { return inputs_; }
   const std::vector<PortSpec>& outputs() const { return outputs_; }
   Concurrency concurrency() const { return concurrency_; }
@@ -93,6 +101,7 @@ class NodeSpec {
   std::string type_;
   std::string doc_;
   std::string example_;
+  std::string state_;
   std::vector<PortSpec> inputs_;
   std::vector<PortSpec> outputs_;
   Concurrency concurrency_ = Concurrency::kSerial;

@@ -22,13 +22,16 @@ struct ParamAccess {
   std::function<void(ParamVisitor&)> visit_defaults;  ///< visits a default instance
 };
 
+/// Makes a node from parameters already read and checked: a loaded graph
+/// keeps one per node and builds fresh nodes (fresh state) for every run.
+using NodeFactory = std::function<std::unique_ptr<Node>()>;
+
 struct NodeType {
   NodeSpec spec;
   ParamAccess params;
-  /// Builds the node: applies `apply` to a default Params, then constructs.
-  /// Returns nullptr when `apply` reported errors.
-  std::function<std::unique_ptr<Node>(ParamVisitor& apply, const std::function<bool()>& ok)>
-      create;
+  /// Applies `apply` to a default Params and returns the factory that
+  /// constructs the node from them; empty when `apply` reported errors.
+  std::function<NodeFactory(ParamVisitor& apply, const std::function<bool()>& ok)> create;
   std::string origin;  ///< "builtin" or the plug-in path
   /// Problems found in the contract at registration (repeated or empty port
   /// names); a type with any cannot be built, and `graspflow nodes` shows them.
@@ -96,6 +99,9 @@ class Registry {
 
 namespace detail {
 
+/// check_ports, and: a node that declares state is serial.
+std::vector<std::string> check_contract(const NodeSpec& spec, const PortLists& ports);
+
 template <class N>
 concept RegistrableNode = std::is_base_of_v<Node, N> && ParamStruct<typename N::Params> &&
     std::is_aggregate_v<typename N::Ports> &&
@@ -112,20 +118,21 @@ NodeType make_node_type() {
   for (const PortSpec& p : ports.outputs) spec.add_output(p);
   if constexpr (std::is_base_of_v<SourceNode, N>) spec.kind(NodeKind::kSource);
   if constexpr (std::is_base_of_v<SinkNode, N>) spec.kind(NodeKind::kSink);
+  const NodeSpec spec_copy = spec;
   return NodeType{
       std::move(spec),
       ParamAccess{[](ParamVisitor& v) {
         P p;
         p.visit(v);
       }},
-      [](ParamVisitor& apply, const std::function<bool()>& ok) -> std::unique_ptr<Node> {
-        P p;
-        p.visit(apply);
-        if (!ok()) return nullptr;
-        return std::make_unique<N>(p);
+      [](ParamVisitor& apply, const std::function<bool()>& ok) -> NodeFactory {
+        auto p = std::make_shared<P>();
+        p->visit(apply);
+        if (!ok()) return {};
+        return [p]() -> std::unique_ptr<Node> { return std::make_unique<N>(*p); };
       },
       {},
-      check_ports(ports),
+      check_contract(spec_copy, ports),
       {}};
 }
 
