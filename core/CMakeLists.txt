@@ -2,10 +2,12 @@
 # validator, TBB executor, gate, profiler, plug-in loader). Shared, so that
 # the CLI and every plug-in see one registry.
 add_library(graspflow_core SHARED
+  src/admission.cc
   src/builder.cc
   src/context.cc
   src/describe.cc
   src/diagnostics.cc
+  src/executor.cc
   src/graph.cc
   src/loader.cc
   src/params.cc

@@ -114,6 +114,12 @@ void build_graph(const GraphDecl& decl, std::vector<Diagnostic>& diags, Compiled
 }  // namespace graspflow::detail
 
 namespace graspflow {
+/// What FrameValues reads: the compiled graph and one finished frame.
+struct FrameValues::Impl {
+  const detail::CompiledGraph& g;
+  const detail::FrameState& frame;
+};
+
 struct Graph::Impl {
   detail::CompiledGraph g;
   int runs = 0;  ///< the instances built at load serve the first run

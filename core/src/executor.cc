@@ -1,0 +1,339 @@
+// The executor: one run of a compiled graph on a tbb::flow::graph.
+//
+// Each frame is a FrameState shared by every node that works on it. Nodes
+// are function_nodes with their declared concurrency; a node with several
+// predecessors sits behind a counting join (an unlimited multifunction_node
+// that forwards the frame when its last input arrived). The gate is a
+// function_node whose body puts the frame to exactly one of its per-choice
+// broadcast ports, after telling every gated node how many arrivals the
+// chosen branch will bring. When the last active node of a frame finishes,
+// the frame goes to a sequencer_node (frame order) and a serial finisher that
+// runs the sinks, the statistics and the caller's callback. Admission (how
+// many frames are in flight, and which give way) is admission.h's job; the
+// statistics are run_stats.h's.
+#include "executor.h"
+
+#include <oneapi/tbb/task_arena.h>
+#include <spdlog/spdlog.h>
+
+#include <optional>
+#include <thread>
+
+#include "admission.h"
+#include "run_stats.h"
+
+namespace graspflow::detail {
+
+namespace flow = oneapi::tbb::flow;
+
+namespace {
+
+constexpr int kMaxConsecutiveSourceFailures = 1000;
+
+class Executor {
+ public:
+  Executor(CompiledGraph& g, const RunOptions& options, ExecutionSettings exec)
+      : g_(g), options_(options), exec_(exec) {}
+
+  RunReport run() {
+    const int threads = exec_.threads > 0 ? exec_.threads
+                                          : static_cast<int>(std::thread::hardware_concurrency());
+    t0_ = now_ns();
+    stats_.emplace(g_, exec_, threads, options_.trace, t0_);
+    oneapi::tbb::task_arena arena(std::max(threads, 1));
+    arena.execute([&] { run_in_arena(); });
+    for (int s : g_.sinks) {
+      try {
+        static_cast<SinkNode*>(g_.nodes[s].impl.get())->close();
+      } catch (const std::exception& e) {
+        spdlog::error("sink '{}' failed to close: {}", g_.nodes[s].id, e.what());
+        stats_->sink_close_failed(s);
+      }
+    }
+    return stats_->finish();
+  }
+
+ private:
+  // ------------------------------------------------------------ building
+  void run_in_arena() {
+    flow::graph tg;
+    graph_ = &tg;
+    const int count = static_cast<int>(g_.nodes.size());
+    bodies_.resize(count);
+    joins_.resize(count);
+    gate_ports_.clear();
+
+    sequencer_ = std::make_unique<flow::sequencer_node<Token>>(
+        tg, [](const Token& t) { return static_cast<std::size_t>(t->seq); });
+    finisher_ = std::make_unique<flow::function_node<Token, flow::continue_msg>>(
+        tg, flow::serial, [this](const Token& t) {
+          finish_frame(t);
+          return flow::continue_msg();
+        });
+    flow::make_edge(*sequencer_, *finisher_);
+
+    // Serial, so that frames leave it in admission (= frame) order: a serial,
+    // stateful node fed by the source (a low-pass filter) then sees them in
+    // frame order whatever the scheduling. Unlimited let two frames in flight
+    // overtake each other here under load, and results changed run to run.
+    entry_ = std::make_unique<flow::function_node<Token, Token>>(
+        tg, flow::serial, [this](Token t) {
+          t->timings[g_.source].end_ns = now_ns();  // admitted: successors may start
+          if (g_.base_outstanding == 0) complete(t);
+          return t;
+        });
+
+    for (int n : g_.topo) {
+      if (n == g_.source || g_.nodes[n].kind() == NodeKind::kSink) continue;
+      make_node(n);
+    }
+    // Wire: the source's successors hang off the entry, others off their preds.
+    for (int n : g_.topo) {
+      if (n == g_.source || g_.nodes[n].kind() == NodeKind::kSink) continue;
+      for (const detail::Edge& e : g_.nodes[n].preds) {
+        if (e.pred == g_.source) flow::make_edge(*entry_, in_port(n));
+        else if (e.pred == g_.gate) flow::make_edge(*gate_ports_[e.gate_port], in_port(n));
+        else flow::make_edge(*bodies_[e.pred], in_port(n));
+      }
+    }
+
+    input_ = std::make_unique<flow::input_node<Token>>(
+        tg, [this](oneapi::tbb::flow_control& fc) { return pull(fc); });
+    admission_.emplace(tg, exec_, *input_, *entry_, [this](const Token& t) { complete(t); });
+    input_->activate();
+    tg.wait_for_all();
+    // Nodes unregister from their graph when destroyed: destroy them while it lives.
+    admission_.reset();
+    input_.reset();
+    gate_ports_.clear();
+    joins_.clear();
+    bodies_.clear();
+    entry_.reset();
+    finisher_.reset();
+    sequencer_.reset();
+    graph_ = nullptr;
+  }
+
+  flow::receiver<Token>& in_port(int n) {
+    if (joins_[n]) return *joins_[n];
+    return *bodies_[n];
+  }
+
+  void make_node(int n) {
+    detail::RtNode& node = g_.nodes[n];
+    const std::size_t concurrency =
+        node.spec->concurrency() == Concurrency::kSerial ? flow::serial : flow::unlimited;
+    if (node.preds.size() > 1) {
+      using Join = flow::multifunction_node<Token, std::tuple<Token>>;
+      joins_[n] = std::make_unique<Join>(*graph_, flow::unlimited,
+                                         [n](const Token& t, Join::output_ports_type& ports) {
+                                           if (t->pending[n].fetch_sub(1) == 1)
+                                             std::get<0>(ports).try_put(t);
+                                         });
+    }
+    if (node.kind() == NodeKind::kGate) {
+      for (int c = 0; c < g_.num_modes() + 1; ++c)  // one per choice, "none" last
+        gate_ports_.push_back(std::make_unique<flow::broadcast_node<Token>>(*graph_));
+      bodies_[n] = std::make_unique<flow::function_node<Token, Token>>(
+          *graph_, concurrency, [this, n](Token t) {
+            run_gate(n, t);
+            return t;
+          });
+    } else {
+      bodies_[n] = std::make_unique<flow::function_node<Token, Token>>(
+          *graph_, concurrency, [this, n](Token t) {
+            run_node(n, t);
+            return t;
+          });
+    }
+    if (joins_[n]) flow::make_edge(flow::output_port<0>(*joins_[n]), *bodies_[n]);
+  }
+
+  // ------------------------------------------------------------ running
+  Token new_frame() {
+    auto t = std::make_shared<FrameState>();
+    t->seq = next_seq_++;
+    t->created_ns = now_ns();
+    t->slots.resize(g_.num_slots);
+    t->timings.resize(g_.nodes.size());
+    t->pending = std::make_unique<std::atomic<int>[]>(g_.nodes.size());
+    for (std::size_t n = 0; n < g_.nodes.size(); ++n)
+      t->pending[n].store(g_.nodes[n].static_pending + (g_.nodes[n].gated ? 1 : 0));
+    t->outstanding.store(g_.base_outstanding);
+    return t;
+  }
+
+  Token pull(oneapi::tbb::flow_control& fc) {
+    if ((options_.stop && options_.stop->load()) ||
+        (options_.max_frames && next_seq_ >= *options_.max_frames) ||
+        source_failures_ >= kMaxConsecutiveSourceFailures) {
+      if (source_failures_ >= kMaxConsecutiveSourceFailures)
+        spdlog::error("source '{}' failed {} times in a row; stopping", g_.nodes[g_.source].id,
+                      source_failures_);
+      fc.stop();
+      return {};
+    }
+    detail::RtNode& src = g_.nodes[g_.source];
+    Token t = new_frame();
+    detail::NodeTiming& tm = t->timings[g_.source];
+    tm.start_ns = t->created_ns;
+    Context ctx(*t, src.binding);
+    try {
+      const bool more = static_cast<SourceNode*>(src.impl.get())->pull(ctx);
+      if (!more) {
+        --next_seq_;  // no frame: the number is not used
+        fc.stop();
+        return {};
+      }
+      tm.state = RunState::kRan;
+      source_failures_ = 0;
+    } catch (const std::exception& e) {
+      t->fail(src.id, e.what());
+      tm.state = RunState::kFailed;
+      ++source_failures_;
+    }
+    tm.end_ns = now_ns();
+    return t;
+  }
+
+  void complete(const Token& t) {
+    t->done_ns = now_ns();
+    sequencer_->try_put(t);
+  }
+
+  void node_done(const Token& t) {
+    if (t->outstanding.fetch_sub(1) == 1) complete(t);
+  }
+
+  void run_node(int n, const Token& t) {
+    detail::RtNode& node = g_.nodes[n];
+    detail::NodeTiming& tm = t->timings[n];
+    tm.start_ns = now_ns();
+    if (t->failed.load()) {
+      tm.state = RunState::kSkipped;
+    } else {
+      Context ctx(*t, node.binding);
+      try {
+        node.impl->process(ctx);
+        tm.state = RunState::kRan;
+      } catch (const std::exception& e) {
+        t->fail(node.id, e.what());
+        tm.state = RunState::kFailed;
+      } catch (...) {
+        t->fail(node.id, "unknown exception");
+        tm.state = RunState::kFailed;
+      }
+    }
+    tm.end_ns = now_ns();
+    node_done(t);
+  }
+
+  void run_gate(int n, const Token& t) {
+    detail::RtNode& node = g_.nodes[n];
+    detail::NodeTiming& tm = t->timings[n];
+    tm.start_ns = now_ns();
+    int choice = -1;
+    if (t->failed.load()) {
+      tm.state = RunState::kSkipped;
+    } else {
+      try {
+        choice = g_.gate_node()->choose(*t, t->confidence);
+        tm.state = RunState::kRan;
+      } catch (const std::exception& e) {
+        t->fail(node.id, e.what());
+        tm.state = RunState::kFailed;
+      }
+    }
+    const int c = choice < 0 ? g_.num_modes() : choice;  // "none" is the last output
+    t->choice = choice;
+    if (tm.state == RunState::kRan) {
+      t->slots[node.binding.outputs[c].slot] = std::make_shared<const GateDecision>(
+          GateDecision{g_.choice_name(c), choice, choice < 0 ? 0.0 : t->confidence});
+    }
+    // Tell the chosen branch how many arrivals to expect, then release it.
+    t->outstanding.fetch_add(g_.active_count[c] - 1);
+    std::vector<int> ready;  // active nodes no gated predecessor will trigger
+    for (int m : g_.gated_nodes) {
+      if (!g_.nodes[m].active[c]) continue;
+      const int delta = g_.nodes[m].dyn_pending[c] - 1;
+      if (t->pending[m].fetch_add(delta) + delta == 0) ready.push_back(m);
+    }
+    tm.end_ns = now_ns();
+    gate_ports_[c]->try_put(t);
+    for (int m : ready) bodies_[m]->try_put(t);
+    node_done(t);
+  }
+
+  // ------------------------------------------------------------ finishing
+  void finish_frame(const Token& t) {
+    FrameRecord r;
+    r.frame = t->seq;
+    r.stamp = t->stamp;
+    r.mode = t->choice >= 0 ? g_.choice_name(t->choice) : "none";
+    r.confidence = t->choice >= 0 ? t->confidence : 0.0;
+    r.latency_ms = static_cast<double>(t->done_ns - t->created_ns) * 1e-6;
+    if (t->dropped) {
+      r.outcome = Outcome::kDropped;
+      r.error = t->error;
+      r.mode = "none";
+    } else if (t->failed.load()) {
+      r.outcome = Outcome::kFailed;
+      r.failed_node = t->failed_node;
+      r.error = t->error;
+    } else if (g_.gate >= 0 && t->choice < 0) {
+      r.outcome = Outcome::kGated;
+    } else {
+      r.outcome = Outcome::kProcessed;
+    }
+    for (int s : g_.sinks) {
+      detail::NodeTiming& tm = t->timings[s];
+      tm.start_ns = now_ns();
+      Context ctx(*t, g_.nodes[s].binding);
+      try {
+        static_cast<SinkNode*>(g_.nodes[s].impl.get())->consume(r, ctx);
+        tm.state = RunState::kRan;
+      } catch (const std::exception& e) {
+        spdlog::error("frame {}: sink '{}' failed: {}", r.frame, g_.nodes[s].id, e.what());
+        tm.state = RunState::kFailed;
+      }
+      tm.end_ns = now_ns();
+    }
+    stats_->add(*t, r);
+    try {
+      if (options_.on_frame) options_.on_frame(r);
+      if (options_.on_frame_values) {
+        const FrameValues::Impl view{g_, *t};
+        options_.on_frame_values(r, FrameValues(view));
+      }
+    } catch (const std::exception& e) {
+      spdlog::error("frame {}: on_frame callback threw: {}", r.frame, e.what());
+    }
+    if (!t->dropped) admission_->release();
+  }
+
+  CompiledGraph& g_;
+  const RunOptions& options_;
+  ExecutionSettings exec_;
+  flow::graph* graph_ = nullptr;
+  std::vector<std::unique_ptr<flow::function_node<Token, Token>>> bodies_;
+  std::vector<std::unique_ptr<flow::multifunction_node<Token, std::tuple<Token>>>> joins_;
+  std::vector<std::unique_ptr<flow::broadcast_node<Token>>> gate_ports_;
+  std::unique_ptr<flow::sequencer_node<Token>> sequencer_;
+  std::unique_ptr<flow::function_node<Token, flow::continue_msg>> finisher_;
+  std::unique_ptr<flow::function_node<Token, Token>> entry_;
+  std::unique_ptr<flow::input_node<Token>> input_;
+  std::optional<Admission> admission_;
+  std::uint64_t next_seq_ = 0;
+  int source_failures_ = 0;
+  std::int64_t t0_ = 0;
+  std::optional<detail::RunStats> stats_;
+};
+
+}  // namespace
+
+RunReport execute(CompiledGraph& g, const RunOptions& options, ExecutionSettings exec) {
+  Executor executor(g, options, exec);
+  return executor.run();
+}
+
+}  // namespace graspflow::detail
