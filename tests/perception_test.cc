@@ -246,16 +246,16 @@ TEST(ClassifyOrientation, HorizontalVerticalOblique) {
   g.down = {0, 1, 0};  // camera y down = gravity
   p.normal = {0, -1, 0};
   classify_orientation(p, g, 15);
-  EXPECT_EQ(p.orientation, "horizontal");
+  EXPECT_EQ(p.orientation, Orientation::kHorizontal);
   p.normal = {0, 0, -1};
   classify_orientation(p, g, 15);
-  EXPECT_EQ(p.orientation, "vertical");
+  EXPECT_EQ(p.orientation, Orientation::kVertical);
   p.normal = {0, -0.7071, -0.7071};
   classify_orientation(p, g, 15);
-  EXPECT_EQ(p.orientation, "oblique");
+  EXPECT_EQ(p.orientation, Orientation::kOblique);
   EXPECT_NEAR(p.angle_to_gravity_deg, 45, 0.01);
   classify_orientation(p, Gravity{}, 15);
-  EXPECT_EQ(p.orientation, "unknown");
+  EXPECT_EQ(p.orientation, Orientation::kUnknown);
 }
 
 TEST(Morphology, OpeningRemovesThinPartsAndKeepsBlobs) {

@@ -61,12 +61,12 @@ class PlaneModeRule final : public ModeRule, public WithPorts<PlaneModePorts> {
 
 struct TabletopKind {
   static constexpr const char* kName = "tabletop";
-  static constexpr const char* kOrientation = "horizontal";
+  static constexpr Orientation kOrientation = Orientation::kHorizontal;
   static constexpr const char* kDoc = "A prominent horizontal plane: objects rest on a table.";
 };
 struct DoorknobKind {
   static constexpr const char* kName = "doorknob";
-  static constexpr const char* kOrientation = "vertical";
+  static constexpr Orientation kOrientation = Orientation::kVertical;
   static constexpr const char* kDoc =
       "A prominent vertical plane: a knob or handle protrudes from it.";
 };

@@ -34,7 +34,7 @@ std::string format_result_line(const FrameRecord& r, const Scalar* value,
   if (plane != nullptr && plane->found) {
     j["plane"] = {{"normal", vec(plane->normal)}, {"d", finite_or_null(plane->d)},
                   {"inliers", plane->inliers}, {"outliers", plane->outliers},
-                  {"orientation", plane->orientation},
+                  {"orientation", to_string(plane->orientation)},
                   {"span", {finite_or_null(plane->span[0]), finite_or_null(plane->span[1])}},
                   {"curvature", finite_or_null(plane->curvature)}};
   } else {

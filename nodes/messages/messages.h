@@ -86,13 +86,29 @@ struct Gravity {
   std::string source;   ///< "imu" or "parameter"
 };
 
+/// A plane's orientation against gravity. kUnknown: no gravity to judge by;
+/// kNone: no plane.
+enum class Orientation { kNone, kUnknown, kHorizontal, kVertical, kOblique };
+
+/// The result-stream word (DESIGN 4.2): "horizontal", "vertical", "oblique", ...
+inline const char* to_string(Orientation o) {
+  switch (o) {
+    case Orientation::kNone: return "none";
+    case Orientation::kUnknown: return "unknown";
+    case Orientation::kHorizontal: return "horizontal";
+    case Orientation::kVertical: return "vertical";
+    case Orientation::kOblique: return "oblique";
+  }
+  return "unknown";
+}
+
 /// The most prominent plane (n . p + d = 0, n unit, pointing to the camera).
 struct PlaneEstimate {
   bool found = false;
   Vec3 normal{0, 0, -1};
   double d = 0.0;
   std::size_t inliers = 0, outliers = 0;   ///< over all valid points
-  std::string orientation = "unknown";     ///< horizontal | vertical | oblique | unknown
+  Orientation orientation = Orientation::kUnknown;
   double angle_to_gravity_deg = -1;        ///< between the normal and "up"; -1 unknown
   std::array<double, 2> span{0, 0};        ///< in-plane extent of the inliers (m): major, minor
   double curvature = 0.0;                  ///< largest principal curvature of the inliers (1/m)

@@ -22,7 +22,7 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
   // points (the counter), found from their heights. The side of a pot gives
   // points at every height; a horizontal surface gives a peak.
   std::optional<std::pair<Vector3d, double>> support;  // n . p + d = height above it
-  if (plane.found && plane.orientation == "horizontal") {
+  if (plane.found && plane.orientation == Orientation::kHorizontal) {
     support.emplace(Vector3d(plane.normal[0], plane.normal[1], plane.normal[2]), plane.d);
   } else if (g.known) {
     const Vector3d up = -Vector3d(g.down[0], g.down[1], g.down[2]).normalized();

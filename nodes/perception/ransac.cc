@@ -262,7 +262,7 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
 
 void classify_orientation(PlaneEstimate& plane, const Gravity& g, double tol) {
   if (!plane.found || !g.known) {
-    plane.orientation = plane.found ? "unknown" : "none";
+    plane.orientation = plane.found ? Orientation::kUnknown : Orientation::kNone;
     plane.angle_to_gravity_deg = -1;
     return;
   }
@@ -270,7 +270,8 @@ void classify_orientation(PlaneEstimate& plane, const Gravity& g, double tol) {
   const Vector3d up = -Vector3d(g.down[0], g.down[1], g.down[2]).normalized();
   const double angle = std::acos(std::clamp(std::abs(n.dot(up)), 0.0, 1.0)) * 180.0 / std::numbers::pi;
   plane.angle_to_gravity_deg = angle;
-  plane.orientation = angle <= tol ? "horizontal" : (angle >= 90.0 - tol ? "vertical" : "oblique");
+  plane.orientation = angle <= tol ? Orientation::kHorizontal
+                                   : (angle >= 90.0 - tol ? Orientation::kVertical : Orientation::kOblique);
 }
 
 void RansacOptions::visit(ParamVisitor& v) {
