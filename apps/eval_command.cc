@@ -11,7 +11,7 @@
 #include "eval/evaluation.h"
 #include "eval/suite.h"
 #include "graspflow/graph.h"
-#include "io/yaml_util.h"
+#include "io/data_path.h"
 #include "write_file.h"
 
 namespace graspflow::apps {

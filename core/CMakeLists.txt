@@ -4,6 +4,7 @@
 add_library(graspflow_core SHARED
   src/admission.cc
   src/builder.cc
+  src/config.cc
   src/context.cc
   src/describe.cc
   src/diagnostics.cc

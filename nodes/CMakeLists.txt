@@ -3,6 +3,7 @@
 #   graspflow_messages    message types (header only)
 #   graspflow_perception  the perception algorithms, free of the framework; installed
 #   graspflow_io          file formats: 16-bit PNG, TUM sequences, PCD, camera files
+#                         (config files through core's ConfigFile: graph-file diagnostics)
 #   graspflow_sim         the depth + IMU simulator and `record`
 #   graspflow_nodes       the built-in node types and mode rules (registered)
 #   graspflow_eval        evaluation, suites, plots: linked by apps and tests only
@@ -44,7 +45,7 @@ graspflow_library(graspflow_io
   io/pcd_frame.cc
   io/png16.cc
   io/tum_sequence.cc)
-target_link_libraries(graspflow_io PUBLIC graspflow_messages yaml-cpp
+target_link_libraries(graspflow_io PUBLIC graspflow_core graspflow_messages yaml-cpp
   PRIVATE PNG::PNG nlohmann_json::nlohmann_json ${PCL_LIBRARIES})
 target_include_directories(graspflow_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(graspflow_io PRIVATE ${PCL_DEFINITIONS}

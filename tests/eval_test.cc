@@ -13,7 +13,7 @@
 #include "eval/plot.h"
 #include "eval/suite.h"
 #include "sim/record.h"
-#include "io/yaml_util.h"
+#include "io/data_path.h"
 #include "support/command.h"
 
 namespace graspflow::test {
@@ -132,7 +132,7 @@ TEST(EvalSuite, ReadsSequencesAndRejectsBadFilesByPlace) {
   EXPECT_NE(load_error("graph: g.yaml\nsequencs: []\n").find(":2:1: unknown key 'sequencs'"),
             std::string::npos);
   EXPECT_NE(load_error("graph: g.yaml\nsequences:\n  - {scene: " + scenes +
-                       "door_knob.yaml, every: many}\n").find("'every' has the wrong type"),
+                       "door_knob.yaml, every: many}\n").find("key 'every' expects int, got 'many'"),
             std::string::npos);
   EXPECT_NE(load_error("graph: g.yaml\nsequences: [\n").find("YAML syntax error"), std::string::npos);
   EXPECT_NE(load_error("sequences: []\n").find("'graph' is required"), std::string::npos);

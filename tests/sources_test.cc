@@ -17,7 +17,7 @@
 #include "sim/record.h"
 #include "sim/simulator.h"
 #include "io/tum_sequence.h"
-#include "io/yaml_util.h"
+#include "io/data_path.h"
 #include "support/graph_harness.h"
 
 namespace graspflow::test {
@@ -580,6 +580,47 @@ TEST(SceneFiles, ErrorsNameTheFileAndLine) {
     EXPECT_THAT(e.what(), HasSubstr("c.yaml:2:1: unknown key 'hfov'"));
   }
   EXPECT_THROW(load_scene((dir / "missing.yaml").string()), ConfigError);
+}
+
+// Camera and scene files are read by the same visitor as node parameters:
+// every problem at once, each with file:line:column, "did you mean", ranges.
+TEST(ConfigFiles, EveryProblemAtOnceWithPlaceAndRange) {
+  const auto dir = fresh_dir("config_all");
+  rewrite(dir / "c.yaml",
+          "width: 160\nheigth: 120\nfx: .nan\nmin_range: 0.5\nmax_range: 0.2\n"
+          "noise: {std_at_30cm: -1, wave: 2}\n");
+  try {
+    load_camera((dir / "c.yaml").string());
+    FAIL();
+  } catch (const ConfigError& e) {
+    const std::string w = e.what();
+    EXPECT_THAT(w, HasSubstr("c.yaml:2:1: unknown key 'heigth' (did you mean 'height'?)"));
+    EXPECT_THAT(w, HasSubstr("c.yaml:3:5: key 'fx' expects double, got '.nan'"));
+    EXPECT_THAT(w, HasSubstr("key 'std_at_30cm': -1 is out of range [0, 0.5]"));
+    EXPECT_THAT(w, HasSubstr("c.yaml:6:26: unknown key 'wave'"));
+    EXPECT_EQ(e.diagnostics().size(), 4u) << w;  // the range check waits for readable values
+  }
+  rewrite(dir / "c.yaml", "width: 160\nmin_range: 0.5\nmax_range: 0.2\n");
+  try {
+    load_camera((dir / "c.yaml").string());
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("c.yaml:3:12: max_range (0.200000) must exceed min_range (0.500000)"));
+  }
+  rewrite(dir / "s.yaml",
+          "frames: 0\nobjects:\n  - {type: box, size: [1, 1], colour: red}\n"
+          "  - {type: sphere, radius: -1}\n  - {type: spere}\n");
+  try {
+    load_scene((dir / "s.yaml").string());
+    FAIL();
+  } catch (const ConfigError& e) {
+    const std::string w = e.what();
+    EXPECT_THAT(w, HasSubstr("s.yaml:1:9: key 'frames': 0 is out of range [1, 1000000]"));
+    EXPECT_THAT(w, HasSubstr("s.yaml:3:31: unknown key 'colour'"));
+    EXPECT_THAT(w, HasSubstr("s.yaml:3:23: box 'size' is [x, y, z], each > 0"));
+    EXPECT_THAT(w, HasSubstr("s.yaml:4:28: key 'radius': -1 is out of range"));
+    EXPECT_THAT(w, HasSubstr("unknown object type 'spere' (did you mean 'sphere'?)"));
+  }
 }
 
 TEST(SimSource, MissingSceneIsAGraphError) {

@@ -85,11 +85,15 @@ class YamlParamReader final : public ParamVisitor {
  public:
   struct Value {
     YAML::Node node;
-    SourceLocation where;
+    SourceLocation where;      ///< of the value: type and range errors
+    SourceLocation key_where;  ///< of the key, when known: unknown-key errors (else `where`)
   };
   /// `values` maps parameter name to (YAML value, where it was written).
+  /// `noun`: what a key is called in messages ("parameter", config files: "key");
+  /// `context`: prefixed to messages (config files: "camera: noise").
   YamlParamReader(std::map<std::string, Value> values, std::string node_id,
-                  std::vector<Diagnostic>& diagnostics);
+                  std::vector<Diagnostic>& diagnostics, std::string noun = "parameter",
+                  std::string context = "");
 
   void field(std::string_view name, bool& value, std::string_view doc, const Limits& l) override;
   void field(std::string_view name, int& value, std::string_view doc, const Limits& l) override;
@@ -107,6 +111,10 @@ class YamlParamReader final : public ParamVisitor {
 
   /// Reports keys no field consumed; call after visiting.
   void finish();
+  /// Names that are valid though no field visited them (config sections).
+  void also_valid(const std::vector<std::string>& names) {
+    known_.insert(known_.end(), names.begin(), names.end());
+  }
   bool ok() const { return errors_ == 0; }
 
  private:
@@ -118,6 +126,8 @@ class YamlParamReader final : public ParamVisitor {
   std::vector<std::string> known_;
   std::string node_id_;
   std::vector<Diagnostic>& diagnostics_;
+  std::string noun_;
+  std::string context_;
   int errors_ = 0;
 };
 

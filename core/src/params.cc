@@ -114,11 +114,16 @@ bool convert(const YAML::Node& n, std::array<double, 3>& out) {
 // Range / choice check, reporting the first violating element.
 std::string check_limits(bool, const Limits&) { return ""; }
 std::string check_limits(double v, const Limits& l) {
+  // NaN compares false with every bound: refuse it explicitly; an infinity is
+  // refused where the value has a bound at all.
+  if (std::isnan(v)) return "NaN is not a value";
+  if (std::isinf(v) && (l.min || l.max)) return fmt::format("{} is not finite; range {}", v, l.describe());
   return in_limits(v, l) ? "" : fmt::format("{} is out of range {}", v, l.describe());
 }
 std::string check_limits(int v, const Limits& l) { return check_limits(double(v), l); }
 std::string check_limits(std::int64_t v, const Limits& l) {
-  return check_limits(static_cast<double>(v), l);
+  return in_limits(static_cast<double>(v), l) ? ""
+                                              : fmt::format("{} is out of range {}", v, l.describe());
 }
 std::string check_limits(const std::string& v, const Limits& l) {
   if (l.choices.empty()) return "";
@@ -153,11 +158,16 @@ std::string to_text(const std::array<double, 3>& v) { return fmt::format("[{}]",
 }  // namespace
 
 YamlParamReader::YamlParamReader(std::map<std::string, Value> values, std::string node_id,
-                                 std::vector<Diagnostic>& diagnostics)
-    : values_(std::move(values)), node_id_(std::move(node_id)), diagnostics_(diagnostics) {}
+                                 std::vector<Diagnostic>& diagnostics, std::string noun,
+                                 std::string context)
+    : values_(std::move(values)),
+      node_id_(std::move(node_id)),
+      diagnostics_(diagnostics),
+      noun_(std::move(noun)),
+      context_(std::move(context)) {}
 
 void YamlParamReader::error(const SourceLocation& where, const std::string& message) {
-  diagnostics_.push_back({where, node_id_, message});
+  diagnostics_.push_back({where, node_id_, context_.empty() ? message : context_ + ": " + message});
   ++errors_;
 }
 
@@ -171,10 +181,10 @@ void YamlParamReader::read(std::string_view name, T& value, const Limits& limits
   const Value& v = it->second;
   T parsed{};
   if (!convert(v.node, parsed)) {
-    error(v.where, fmt::format("parameter '{}' expects {}, got {}", key, type_name,
+    error(v.where, fmt::format("{} '{}' expects {}, got {}", noun_, key, type_name,
                                scalar_text(v.node)));
   } else if (std::string bad = check_limits(parsed, limits); !bad.empty()) {
-    error(v.where, fmt::format("parameter '{}': {}", key, bad));
+    error(v.where, fmt::format("{} '{}': {}", noun_, key, bad));
   } else {
     value = std::move(parsed);
   }
@@ -183,12 +193,12 @@ void YamlParamReader::read(std::string_view name, T& value, const Limits& limits
 
 void YamlParamReader::finish() {
   for (const auto& [key, v] : values_) {
-    std::string msg = "unknown parameter '" + key + "'";
+    std::string msg = "unknown " + noun_ + " '" + key + "'";
     const std::string guess = did_you_mean(key, known_);
     if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
-    msg += known_.empty() ? "; this node takes no parameters"
-                          : "; valid parameters: " + join(known_);
-    error(v.where, msg);
+    msg += known_.empty() ? (noun_ == "parameter" ? "; this node takes no parameters" : "; none are valid here")
+                          : "; valid " + noun_ + "s: " + join(known_);
+    error(v.key_where.line > 0 ? v.key_where : v.where, msg);
   }
   values_.clear();
 }

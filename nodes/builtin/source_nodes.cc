@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "graspflow/registry.h"
-#include "io/yaml_util.h"
+#include "io/data_path.h"
 
 namespace graspflow::sources {
 

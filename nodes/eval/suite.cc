@@ -10,14 +10,11 @@
 #include "graspflow/graph.h"
 #include "builtin/result_sinks.h"
 #include "sim/record.h"
-#include "io/yaml_util.h"
+#include "graspflow/config.h"
+#include "io/data_path.h"
 
 namespace graspflow::eval {
 namespace fs = std::filesystem;
-using sources::check_keys;
-using sources::ConfigError;
-using sources::read_value;
-using sources::where;
 
 namespace {
 
@@ -28,104 +25,166 @@ std::string relative_to(const std::string& file, const std::string& path) {
 
 }  // namespace
 
+namespace {
+
+struct SuiteFields {
+  std::string name, graph;
+  std::int64_t seed = 1;
+  void visit(ParamVisitor& v) {
+    v.field("name", name, "suite name (default: the file's stem)");
+    v.field("graph", graph, "graph file, relative to the suite file (required)");
+    v.field("seed", seed, "default recording seed of the sequences", Limits::at_least(0));
+  }
+};
+
+struct SequenceFields {
+  std::string name, scene, paper;
+  std::int64_t seed = 1;
+  int frames = 0, every = 1;
+  std::vector<std::string> sets, then;
+  void visit(ParamVisitor& v) {
+    v.field("name", name, "sequence name (default: the scene's stem); unique in the suite");
+    v.field("scene", scene, "scene file, relative to the suite file (required)");
+    v.field("seed", seed, "recording seed (default: the suite's)", Limits::at_least(0));
+    v.field("frames", frames, "frames to record (0: the scene's)", Limits::range(0, 1000000));
+    v.field("every", every, "keep every n-th frame", Limits::range(1, 1000));
+    v.field("set", sets, "NODE.PARAM=VALUE overrides for this sequence's run");
+    v.field("then", then, "scenes recorded after it in the same sequence (mode changes)");
+    v.field("paper", paper, "the paper's figure, shown beside ours");
+  }
+};
+
+struct ExpectFields {
+  double accuracy = std::nan(""), recall = std::nan(""), grasp_median_mm = std::nan("");
+  void visit(ParamVisitor& v) {
+    v.field("accuracy", accuracy, "overall mode accuracy at least", Limits::range(0, 1));
+    v.field("recall", recall, "object recall at least", Limits::range(0, 1));
+    v.field("grasp_median_mm", grasp_median_mm, "grasp error median at most (mm)", Limits::at_least(0));
+  }
+};
+
+struct NoiseFields {
+  std::string camera;
+  std::vector<double> distances{0.3, 0.6, 0.9};
+  int frames = 3;
+  void visit(ParamVisitor& v) {
+    v.field("camera", camera, "camera file, relative to the suite file");
+    v.field("distances", distances, "wall distances (m)", Limits::at_least(1e-3));
+    v.field("frames", frames, "frames per distance", Limits::range(1, 10000));
+  }
+};
+
+struct PlotFields {
+  PlotDef d;
+  bool x_is_list = true;
+  void visit(ParamVisitor& v) {
+    v.field("name", d.name, "plot name (the SVG's file name; required)");
+    v.field("kind", d.kind, "distance: error by distance of one sequence; sweep: metrics over sequences",
+            Limits::one_of({"distance", "sweep"}));
+    v.field("title", d.title, "title (default: the name)");
+    v.field("x_label", d.x_label, "x axis label");
+    v.field("y_label", d.y_label, "y axis label");
+    v.field("sequence", d.sequence, "kind distance: the sequence");
+    v.field("sequences", d.sequences, "kind sweep: the sequences, one x value each");
+    if (x_is_list) v.field("x", d.x, "kind sweep: x per sequence, or 'support_hidden'");
+    v.field("y", d.y, "kind sweep: metrics (accuracy, recall, grasp_median_mm, grasp_p95_mm, width_median_mm)");
+  }
+};
+
+}  // namespace
+
 Suite load_suite(const std::string& path) {
-  const YAML::Node root = sources::load_yaml_file(path, "evaluation suite");
-  if (!root.IsMap()) throw ConfigError(path + ": an evaluation suite is a map");
-  check_keys(root, {"name", "graph", "seed", "sequences", "plots", "noise"}, path, "the suite");
+  ConfigFile file(path, "evaluation suite");
+  file.check();
+  const ConfigSection root = file.root();
   Suite s;
-  s.name = read_value<std::string>(root, "name", fs::path(path).stem().string(), path);
-  s.graph = relative_to(path, read_value<std::string>(root, "graph", "", path));
-  if (s.graph.empty()) throw ConfigError(path + ": 'graph' is required");
-  const auto seed = read_value<std::uint64_t>(root, "seed", 1, path);
-  const YAML::Node seqs = root["sequences"];
-  if (!seqs || !seqs.IsSequence() || seqs.size() == 0)
-    throw ConfigError(path + ": 'sequences' must be a non-empty list");
-  for (const auto& n : seqs) {
-    if (!n.IsMap()) throw ConfigError(where(n, path) + ": a sequence is a map");
-    check_keys(n, {"name", "scene", "seed", "frames", "every", "set", "expect", "paper", "then"}, path, "a sequence");
-    SuiteSequence q;
-    q.scene = read_value<std::string>(n, "scene", "", path);
-    if (q.scene.empty()) throw ConfigError(where(n, path) + ": 'scene' is required");
-    q.scene = relative_to(path, q.scene);
-    if (!fs::exists(q.scene)) throw ConfigError(where(n["scene"], path) + ": no scene file " + q.scene);
-    q.name = read_value<std::string>(n, "name", fs::path(q.scene).stem().string(), path);
-    q.seed = read_value<std::uint64_t>(n, "seed", seed, path);
-    q.frames = read_value<int>(n, "frames", 0, path);
-    q.every = read_value<int>(n, "every", 1, path);
-    if (q.frames < 0 || q.every < 1)
-      throw ConfigError(where(n, path) + ": 'frames' must be >= 0 and 'every' >= 1");
-    q.sets = read_value<std::vector<std::string>>(n, "set", {}, path);
-    q.paper = read_value<std::string>(n, "paper", "", path);
-    for (const auto& t : read_value<std::vector<std::string>>(n, "then", {}, path)) {
-      q.then.push_back(relative_to(path, t));
-      if (!fs::exists(q.then.back())) throw ConfigError(where(n["then"], path) + ": no scene file " + q.then.back());
+  SuiteFields f;
+  f.name = fs::path(path).stem().string();
+  root.read(f, {"sequences", "plots", "noise"});
+  s.name = f.name;
+  s.graph = relative_to(path, f.graph);
+  if (f.graph.empty()) root.error("", "'graph' is required");
+  auto scene_file = [&](const ConfigSection& at, const char* key, const std::string& given) {
+    const std::string abs = relative_to(path, given);
+    if (!fs::exists(abs)) at.error(key, "no scene file " + abs);
+    return abs;
+  };
+  const std::vector<ConfigSection> seqs = root.list("sequences");
+  if (seqs.empty()) root.error("sequences", "'sequences' must be a non-empty list");
+  for (const ConfigSection& n : seqs) {
+    SequenceFields q;
+    q.seed = f.seed;
+    n.read(q, {"expect"});
+    SuiteSequence out;
+    if (q.scene.empty()) {
+      n.error("", "'scene' is required");
+      continue;
     }
-    if (const YAML::Node e = n["expect"]) {
-      check_keys(e, {"accuracy", "recall", "grasp_median_mm"}, path, "'expect'");
-      if (e["accuracy"]) q.expect.accuracy = read_value<double>(e, "accuracy", 0, path);
-      if (e["recall"]) q.expect.recall = read_value<double>(e, "recall", 0, path);
-      if (e["grasp_median_mm"]) q.expect.grasp_median_mm = read_value<double>(e, "grasp_median_mm", 0, path);
+    out.scene = scene_file(n, "scene", q.scene);
+    out.name = q.name.empty() ? fs::path(out.scene).stem().string() : q.name;
+    out.seed = static_cast<std::uint64_t>(q.seed);
+    out.frames = q.frames;
+    out.every = q.every;
+    out.sets = q.sets;
+    out.paper = q.paper;
+    for (const auto& t : q.then) out.then.push_back(scene_file(n, "then", t));
+    if (auto e = n.section("expect")) {
+      ExpectFields x;
+      e->read(x);
+      if (!std::isnan(x.accuracy)) out.expect.accuracy = x.accuracy;
+      if (!std::isnan(x.recall)) out.expect.recall = x.recall;
+      if (!std::isnan(x.grasp_median_mm)) out.expect.grasp_median_mm = x.grasp_median_mm;
     }
     for (const auto& other : s.sequences)
-      if (other.name == q.name) throw ConfigError(where(n, path) + ": duplicate sequence name '" + q.name + "'");
-    s.sequences.push_back(std::move(q));
+      if (other.name == out.name) n.error("name", "duplicate sequence name '" + out.name + "'");
+    s.sequences.push_back(std::move(out));
   }
-  if (const YAML::Node nz = root["noise"]) {
-    check_keys(nz, {"camera", "distances", "frames"}, path, "'noise'");
-    s.noise.camera = relative_to(path, read_value<std::string>(nz, "camera", "", path));
-    if (!fs::exists(s.noise.camera)) throw ConfigError(where(nz, path) + ": no camera file " + s.noise.camera);
-    s.noise.distances = read_value<std::vector<double>>(nz, "distances", {0.3, 0.6, 0.9}, path);
-    s.noise.frames = read_value<int>(nz, "frames", 3, path);
-    for (double d : s.noise.distances)
-      if (!(d > 0)) throw ConfigError(where(nz, path) + ": distances must be > 0");
-    if (s.noise.frames < 1) throw ConfigError(where(nz, path) + ": frames must be >= 1");
+  if (auto nz = root.section("noise")) {
+    NoiseFields x;
+    nz->read(x);
+    s.noise.camera = relative_to(path, x.camera);
+    if (!fs::exists(s.noise.camera)) nz->error("camera", "no camera file " + s.noise.camera);
+    s.noise.distances = x.distances;
+    s.noise.frames = x.frames;
   }
-  if (const YAML::Node plots = root["plots"]) {
-    if (!plots.IsSequence()) throw ConfigError(where(plots, path) + ": 'plots' must be a list");
-    for (const auto& n : plots) {
-      check_keys(n, {"name", "kind", "title", "x_label", "y_label", "sequence", "sequences", "x", "y"}, path,
-                 "a plot");
-      PlotDef d;
-      d.name = read_value<std::string>(n, "name", "", path);
-      d.kind = read_value<std::string>(n, "kind", "", path);
-      d.title = read_value<std::string>(n, "title", d.name, path);
-      d.x_label = read_value<std::string>(n, "x_label", "", path);
-      d.y_label = read_value<std::string>(n, "y_label", "", path);
-      if (d.name.empty()) throw ConfigError(where(n, path) + ": a plot needs a 'name'");
-      auto known = [&](const std::string& seq, const YAML::Node& at) {
-        for (const auto& q : s.sequences)
-          if (q.name == seq) return;
-        throw ConfigError(where(at, path) + ": no sequence named '" + seq + "'");
-      };
-      if (d.kind == "distance") {
-        d.sequence = read_value<std::string>(n, "sequence", "", path);
-        known(d.sequence, n);
-      } else if (d.kind == "sweep") {
-        d.sequences = read_value<std::vector<std::string>>(n, "sequences", {}, path);
-        for (const auto& q : d.sequences) known(q, n);
-        if (n["x"] && n["x"].IsScalar()) {
-          d.x_from = read_value<std::string>(n, "x", "", path);
-          if (d.x_from != "support_hidden")
-            throw ConfigError(where(n["x"], path) + ": x is a list of numbers or 'support_hidden'");
-        } else {
-          d.x = read_value<std::vector<double>>(n, "x", {}, path);
-          if (d.x.size() != d.sequences.size())
-            throw ConfigError(where(n, path) + ": 'x' needs one value per sequence");
-        }
-        d.y = read_value<std::vector<std::string>>(n, "y", {"accuracy"}, path);
-        for (const auto& m : d.y) {
-          try {
-            metric(EvalReport{}, m);
-          } catch (const std::invalid_argument& e) {
-            throw ConfigError(where(n["y"], path) + ": " + e.what());
-          }
-        }
-      } else {
-        throw ConfigError(where(n, path) + ": plot kind must be 'distance' or 'sweep'");
+  if (root.has("plots") && !root.is_scalar("plots") && root.list("plots").empty())
+    root.error("plots", "'plots' must be a list of plots");
+  for (const ConfigSection& n : root.list("plots")) {
+    PlotFields pf;
+    pf.x_is_list = !n.is_scalar("x");
+    n.read(pf, pf.x_is_list ? std::vector<std::string>{} : std::vector<std::string>{"x"});
+    PlotDef d = std::move(pf.d);
+    if (d.title.empty()) d.title = d.name;
+    if (d.name.empty()) n.error("", "a plot needs a 'name'");
+    auto known = [&](const std::string& seq, const char* key) {
+      for (const auto& q : s.sequences)
+        if (q.name == seq) return;
+      n.error(key, "no sequence named '" + seq + "'");
+    };
+    if (d.kind == "distance") {
+      known(d.sequence, "sequence");
+    } else if (d.kind == "sweep") {
+      for (const auto& q : d.sequences) known(q, "sequences");
+      if (!pf.x_is_list) {
+        d.x_from = n.text("x");
+        if (d.x_from != "support_hidden") n.error("x", "x is a list of numbers or 'support_hidden'");
+      } else if (d.x.size() != d.sequences.size()) {
+        n.error("x", "'x' needs one value per sequence");
       }
-      s.plots.push_back(std::move(d));
+      if (d.y.empty()) d.y = {"accuracy"};
+      for (const auto& m : d.y) {
+        try {
+          metric(EvalReport{}, m);
+        } catch (const std::invalid_argument& e) {
+          n.error("y", e.what());
+        }
+      }
+    } else if (d.kind.empty()) {
+      n.error("", "plot kind must be 'distance' or 'sweep'");
     }
+    s.plots.push_back(std::move(d));
   }
+  file.check();
   return s;
 }
 

@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "graspflow/params.h"
 #include "messages/messages.h"
 
 namespace graspflow::sources {
@@ -24,6 +25,7 @@ struct NoiseModel {
 
   /// Std of the Gaussian depth noise at depth z (m).
   double std_at(double z) const;
+  void visit(ParamVisitor& v);  ///< the `noise:` section of a camera file
 };
 
 struct ImuModel {
@@ -32,6 +34,7 @@ struct ImuModel {
   double gyro_noise_std = 0.002;   ///< rad/s
   double gyro_bias_std = 0.001;    ///< rad/s
   Mat3 imu_to_camera{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  void visit(ParamVisitor& v);  ///< the `imu:` section (imu_to_camera is a top-level key)
 };
 
 struct CameraModel {
@@ -43,7 +46,7 @@ struct CameraModel {
   ImuModel imu;
 };
 
-/// Loads a camera file; throws ConfigError naming file:line.
+/// Loads a camera file; throws ConfigError with every problem (file:line:column).
 CameraModel load_camera(const std::string& path);
 
 }  // namespace graspflow::sources

@@ -9,7 +9,7 @@
 #include <fmt/format.h>
 
 #include "io/png16.h"
-#include "io/yaml_util.h"
+#include "io/data_path.h"
 
 namespace graspflow::sources {
 
@@ -21,30 +21,45 @@ std::string at_line(const std::string& file, int line) { return file + ":" + std
 
 bool finite3(const Vec3& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
-void read_camera_yaml(const std::string& path, TumSequence& seq) {
-  const YAML::Node root = load_yaml_file(path, "camera");
-  if (!root.IsMap()) throw ConfigError(path + ": camera.yaml must be a mapping");
-  check_keys(root,
-             {"name", "width", "height", "fx", "fy", "cx", "cy", "depth_scale", "imu_to_camera",
-              "min_range", "max_range", "rate_hz"},
-             path, "camera.yaml");
-  CameraIntrinsics& c = seq.camera;
-  c.width = read_value<int>(root, "width", c.width, path);
-  c.height = read_value<int>(root, "height", c.height, path);
-  c.fx = read_value<double>(root, "fx", c.fx, path);
-  c.fy = read_value<double>(root, "fy", c.fy, path);
-  c.cx = read_value<double>(root, "cx", c.cx, path);
-  c.cy = read_value<double>(root, "cy", c.cy, path);
-  c.min_range = read_value<double>(root, "min_range", c.min_range, path);
-  c.max_range = read_value<double>(root, "max_range", c.max_range, path);
-  seq.depth_scale = read_value<double>(root, "depth_scale", seq.depth_scale, path);
-  if (c.width <= 0 || c.height <= 0 || !(c.fx > 0) || !(c.fy > 0) || !(seq.depth_scale > 0))
-    throw ConfigError(path + ": width, height, fx, fy and depth_scale must be positive");
-  if (root["imu_to_camera"]) {
-    const auto v = read_value<std::vector<double>>(root, "imu_to_camera", {}, path);
-    if (v.size() != 9) throw ConfigError(where(root["imu_to_camera"], path) + ": needs 9 numbers");
-    std::copy(v.begin(), v.end(), seq.imu_to_camera.begin());
+// camera.yaml of a sequence (DESIGN 4.1): every key optional, defaults from
+// the reader's parameters (the TUM Kinect values).
+struct SequenceCamera {
+  std::string name;
+  CameraIntrinsics c;
+  double depth_scale = 5000;
+  double rate_hz = 30;
+  std::vector<double> imu_to_camera;
+  void visit(ParamVisitor& v) {
+    v.field("name", name, "camera name");
+    v.field("width", c.width, "image width (px)", Limits::range(1, 8192));
+    v.field("height", c.height, "image height (px)", Limits::range(1, 8192));
+    v.field("fx", c.fx, "focal length (px)", Limits::range(1e-3, 1e6));
+    v.field("fy", c.fy, "focal length (px)", Limits::range(1e-3, 1e6));
+    v.field("cx", c.cx, "principal point (px)", Limits::range(-1e5, 1e5));
+    v.field("cy", c.cy, "principal point (px)", Limits::range(-1e5, 1e5));
+    v.field("min_range", c.min_range, "nearest valid depth (m)", Limits::range(0, 100));
+    v.field("max_range", c.max_range, "farthest valid depth (m)", Limits::range(0, 100));
+    v.field("depth_scale", depth_scale, "PNG value per metre", Limits::range(1e-3, 1e9));
+    v.field("rate_hz", rate_hz, "frame rate (Hz)", Limits::range(1e-3, 10000));
+    v.field("imu_to_camera", imu_to_camera, "3x3 rotation, row-major (9 numbers)", Limits::range(-1, 1));
   }
+};
+
+void read_camera_yaml(const std::string& path, TumSequence& seq) {
+  ConfigFile file(path, "camera.yaml");
+  const ConfigSection root = file.root();
+  SequenceCamera f;
+  f.c = seq.camera;
+  f.depth_scale = seq.depth_scale;
+  root.read(f);
+  file.check();
+  if (!(f.c.max_range > f.c.min_range)) root.error("max_range", "max_range must exceed min_range");
+  if (!f.imu_to_camera.empty() && f.imu_to_camera.size() != 9)
+    root.error("imu_to_camera", "imu_to_camera needs 9 numbers");
+  file.check();
+  seq.camera = f.c;
+  seq.depth_scale = f.depth_scale;
+  if (!f.imu_to_camera.empty()) std::copy(f.imu_to_camera.begin(), f.imu_to_camera.end(), seq.imu_to_camera.begin());
   seq.has_camera_file = true;
 }
 

@@ -6,7 +6,10 @@
 #include <limits>
 #include <numbers>
 
-#include "io/yaml_util.h"
+#include <algorithm>
+
+#include "graspflow/diagnostics.h"
+#include "io/data_path.h"
 
 namespace graspflow::sources {
 
@@ -16,11 +19,7 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-Vector3d vec(const YAML::Node& map, const char* key, const Vector3d& fallback,
-             const std::string& file) {
-  const auto v = read_vec3(map, key, {fallback.x(), fallback.y(), fallback.z()}, file);
-  return {v[0], v[1], v[2]};
-}
+Vector3d v3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
 
 Matrix3d ypr(double yaw_deg, double pitch_deg, double roll_deg) {
   return (Eigen::AngleAxisd(yaw_deg * kDeg, Vector3d::UnitZ()) *
@@ -42,54 +41,148 @@ Matrix3d frame_from_normal(const Vector3d& normal) {
   return r;
 }
 
+// The top level of a scene file.
+struct SceneFields {
+  std::string name, description, mode = "none", camera, support;
+  int frames = 120;
+  void visit(ParamVisitor& v) {
+    v.field("name", name, "scene name (default: the file's stem)");
+    v.field("description", description, "free text");
+    v.field("mode", mode, "ground-truth mode of every frame",
+            Limits::one_of({"tabletop", "doorknob", "pot_handle", "none"}));
+    v.field("camera", camera, "camera file, relative to the scene file (default: the source's)");
+    v.field("frames", frames, "frames in the sequence", Limits::range(1, 1000000));
+    v.field("support", support, "name of the object whose hidden share is measured (support_hidden)");
+  }
+};
+
+void visit_trajectory(Trajectory& t, ParamVisitor& v) {
+  std::array<double, 3> from{t.from.x(), t.from.y(), t.from.z()}, to{t.to.x(), t.to.y(), t.to.z()},
+      look{t.look_at.x(), t.look_at.y(), t.look_at.z()};
+  v.field("from", from, "camera position at the first frame (m, world z up)");
+  v.field("to", to, "... at the last frame");
+  v.field("look_at", look, "the point the camera looks at");
+  v.field("roll_deg", t.roll_deg, "roll oscillation amplitude about the optical axis (deg)", Limits::range(-180, 180));
+  v.field("roll_period_s", t.roll_period_s, "its period (s)", Limits::at_least(1e-3));
+  v.field("pitch_deg", t.pitch_deg, "constant pitch offset (deg)", Limits::range(-90, 90));
+  v.field("tremor_mm", t.tremor_mm, "hand tremor amplitude (mm)", Limits::range(0, 100));
+  v.field("tremor_hz", t.tremor_hz, "hand tremor frequency (Hz)", Limits::range(0, 1000));
+  t.from = v3(from), t.to = v3(to), t.look_at = v3(look);
+}
+
+constexpr double kTiny = 1e-9;  // "must be > 0" as a range
+
+// One entry of `objects:`; which keys are valid depends on its `type`.
+struct ObjectFields {
+  std::string type, name;
+  bool graspable = false, reflective = false, handle_reflective = false;
+  std::array<double, 3> position{0, 0, 0}, support_normal{0, 0, 1}, normal{0, 0, 1};
+  std::vector<double> size;
+  double yaw_deg = 0, pitch_deg = 0, roll_deg = 0;
+  double radius = 0.03, height = 0.1, thickness = 0.03, stem_length = 0.045, stem_radius = 0.009;
+  double length = 0.12, width = 0.022, depth = 0.018, offset = 0.055, side = 1.0;
+  double handle_length = 0.12, handle_width = 0.028, handle_thickness = 0.014;
+  double handle_height = std::nan(""), handle_yaw_deg = 0;
+  int boards = 3, rows = 4, cols = 3;
+  double key_size = 0.014, key_gap = 0.006, key_depth = 0.005;
+
+  static const std::vector<std::string>& types() {
+    static const std::vector<std::string> t = {"plane", "box",  "cylinder", "sphere", "table", "door",
+                                               "knob",  "lever", "pot",      "shelf",  "keypad"};
+    return t;
+  }
+  explicit ObjectFields(std::string t) : type(std::move(t)) {
+    // Defaults that differ by type.
+    if (type == "plane") size = {0, 0};
+    if (type == "box") size = {0.1, 0.1, 0.1};
+    if (type == "table") size = {1.2, 0.8}, height = 0.0;
+    if (type == "door") size = {0.9, 2.0}, thickness = 0.04;
+    if (type == "shelf") size = {0.8, 0.3, 1.0};
+    if (type == "door" || type == "knob" || type == "lever" || type == "keypad") normal = {0, -1, 0};
+    if (type == "knob") radius = 0.028;
+    if (type == "pot") radius = 0.1, height = 0.12;
+  }
+  void visit(ParamVisitor& v) {
+    const Limits positive = Limits::at_least(kTiny);
+    v.field("type", type, "object type", Limits::one_of(types()));
+    v.field("name", name, "object name (ground truth, support)");
+    v.field("graspable", graspable, "has ground truth (boxes, cylinders, spheres)");
+    v.field("reflective", reflective, "saturates the ToF sensor with some probability");
+    v.field("position", position, "position (m, world; meaning per type)");
+    v.field("yaw_deg", yaw_deg, "rotation about world z (deg)");
+    v.field("pitch_deg", pitch_deg, "rotation about y (deg)");
+    v.field("roll_deg", roll_deg, "rotation about x (deg)");
+    v.field("support_normal", support_normal, "normal of the plane it stands on");
+    const bool has_normal = type == "plane" || type == "door" || type == "knob" || type == "lever" || type == "keypad";
+    if (has_normal) v.field("normal", normal, "the face's normal (world)");
+    if (type == "plane" || type == "box" || type == "table" || type == "door" || type == "shelf")
+      v.field("size", size, "sizes (m): plane/door [width, height], table [length, width], box/shelf [x, y, z]",
+              Limits::at_least(0));
+    if (type == "cylinder" || type == "sphere" || type == "knob" || type == "pot")
+      v.field("radius", radius, "radius (m)", positive);
+    if (type == "cylinder" || type == "pot") v.field("height", height, "height (m)", positive);
+    if (type == "table") v.field("height", height, "height of the top surface (m)");
+    if (type == "table" || type == "door") v.field("thickness", thickness, "thickness (m)", positive);
+    if (type == "knob") {
+      v.field("stem_length", stem_length, "stem length (m)", positive);
+      v.field("stem_radius", stem_radius, "stem radius (m)", positive);
+    }
+    if (type == "lever") {
+      v.field("length", length, "bar length (m)", positive);
+      v.field("width", width, "bar width (m)", positive);
+      v.field("depth", depth, "bar depth (m)", positive);
+      v.field("offset", offset, "stand-off from the door (m)", positive);
+      v.field("side", side, "bar points right (>= 0) or left (< 0)");
+    }
+    if (type == "pot") {
+      v.field("handle_length", handle_length, "handle length (m)", positive);
+      v.field("handle_width", handle_width, "handle width (m)", positive);
+      v.field("handle_thickness", handle_thickness, "handle thickness (m)", positive);
+      v.field("handle_height", handle_height, "handle height above the bottom (m; default 0.85 height)");
+      v.field("handle_yaw_deg", handle_yaw_deg, "handle direction about world z (deg)");
+      v.field("handle_reflective", handle_reflective, "the handle saturates too (it is plastic unless said)");
+    }
+    if (type == "shelf") v.field("boards", boards, "horizontal boards", Limits::range(0, 100));
+    if (type == "keypad") {
+      v.field("rows", rows, "key rows", Limits::range(1, 100));
+      v.field("cols", cols, "key columns", Limits::range(1, 100));
+      v.field("key_size", key_size, "key size (m)", positive);
+      v.field("key_gap", key_gap, "gap between keys (m)", positive);
+      v.field("key_depth", key_depth, "how far keys stand proud (m)", positive);
+    }
+  }
+};
+
 class SceneReader {
  public:
-  SceneReader(Scene& scene, const std::string& file) : s_(scene), file_(file) {}
+  SceneReader(Scene& scene, const ConfigSection& root) : s_(scene), root_(root) {}
 
-  void read(const YAML::Node& root) {
-    check_keys(root, {"name", "description", "mode", "camera", "frames", "trajectory", "objects", "support"},
-               file_, "scene file");
-    s_.name = read_value<std::string>(root, "name", std::filesystem::path(file_).stem().string(),
-                                      file_);
-    s_.mode = read_value<std::string>(root, "mode", "none", file_);
-    if (root["camera"]) {
-      const std::filesystem::path cam = read_value<std::string>(root, "camera", "", file_);
+  void read() {
+    SceneFields f;
+    f.name = std::filesystem::path(root_.file()).stem().string();
+    root_.read(f, {"trajectory", "objects"});
+    s_.name = f.name;
+    s_.mode = f.mode;
+    s_.frames = f.frames;
+    if (!f.camera.empty()) {
+      const std::filesystem::path cam = f.camera;
       s_.camera = cam.is_absolute() ? cam.string()
-                                    : (std::filesystem::path(file_).parent_path() / cam)
+                                    : (std::filesystem::path(root_.file()).parent_path() / cam)
                                           .lexically_normal()
                                           .string();
     }
-    s_.frames = read_value<int>(root, "frames", s_.frames, file_);
-    if (s_.frames < 1) throw ConfigError(where(root["frames"], file_) + ": frames must be >= 1");
-    if (const YAML::Node t = root["trajectory"]) read_trajectory(t);
-    const YAML::Node objects = root["objects"];
-    if (!objects || !objects.IsSequence())
-      throw ConfigError(file_ + ": a scene needs an 'objects:' list");
-    for (const auto& o : objects) read_object(o);
-    if (const YAML::Node sup = root["support"]) {
-      const auto name = read_value<std::string>(root, "support", "", file_);
+    if (auto t = root_.section("trajectory"))
+      t->read_fields([&](ParamVisitor& v) { visit_trajectory(s_.trajectory, v); });
+    if (!root_.has("objects")) root_.error("", "a scene needs an 'objects:' list");
+    for (const ConfigSection& o : root_.list("objects")) read_object(o);
+    if (!f.support.empty()) {
       for (std::size_t i = 0; i < s_.primitives.size(); ++i)
-        if (s_.primitives[i].name == name) s_.support = static_cast<int>(i);
-      if (s_.support < 0) throw ConfigError(where(sup, file_) + ": no object named '" + name + "' for 'support'");
+        if (s_.primitives[i].name == f.support) s_.support = static_cast<int>(i);
+      if (s_.support < 0) root_.error("support", "no object named '" + f.support + "' for 'support'");
     }
   }
 
  private:
-  void read_trajectory(const YAML::Node& t) {
-    check_keys(t, {"from", "to", "look_at", "roll_deg", "roll_period_s", "pitch_deg", "tremor_mm",
-                   "tremor_hz"},
-               file_, "trajectory");
-    Trajectory& tr = s_.trajectory;
-    tr.from = vec(t, "from", tr.from, file_);
-    tr.to = vec(t, "to", tr.to, file_);
-    tr.look_at = vec(t, "look_at", tr.look_at, file_);
-    tr.roll_deg = read_value<double>(t, "roll_deg", tr.roll_deg, file_);
-    tr.roll_period_s = read_value<double>(t, "roll_period_s", tr.roll_period_s, file_);
-    tr.pitch_deg = read_value<double>(t, "pitch_deg", tr.pitch_deg, file_);
-    tr.tremor_mm = read_value<double>(t, "tremor_mm", tr.tremor_mm, file_);
-    tr.tremor_hz = read_value<double>(t, "tremor_hz", tr.tremor_hz, file_);
-  }
-
   int add_object(const std::string& name, const Vector3d& c, const Matrix3d& axes,
                  const Vector3d& half, const Vector3d& support, int round_axis) {
     s_.objects.push_back({name, c, axes, half, support.normalized(), round_axis});
@@ -101,95 +194,100 @@ class SceneReader {
     s_.primitives.push_back({shape, r, c, half, object, reflective, name});
   }
 
-  void read_object(const YAML::Node& o) {
-    const std::string at = where(o, file_);
-    if (!o.IsMap() || !o["type"]) throw ConfigError(at + ": an object needs a 'type'");
-    const std::string type = o["type"].as<std::string>("");
-    const std::string name = read_value<std::string>(o, "name", type + std::to_string(s_.primitives.size()), file_);
-    const bool graspable = read_value<bool>(o, "graspable", false, file_);
-    const bool reflective = read_value<bool>(o, "reflective", false, file_);
-    const Vector3d pos = vec(o, "position", Vector3d::Zero(), file_);
-    const Matrix3d rot = ypr(read_value<double>(o, "yaw_deg", 0, file_),
-                             read_value<double>(o, "pitch_deg", 0, file_),
-                             read_value<double>(o, "roll_deg", 0, file_));
-    const Vector3d support = vec(o, "support_normal", Vector3d::UnitZ(), file_);
-    auto positive = [&](const char* key, double fallback) {
-      const double v = read_value<double>(o, key, fallback, file_);
-      if (!(v > 0)) throw ConfigError(where(o[key] ? o[key] : o, file_) + ": '" + key + "' must be > 0");
-      return v;
-    };
+  bool sizes(const ConfigSection& o, const ObjectFields& f, std::size_t n, const char* what) {
+    if (f.size.size() == n && std::all_of(f.size.begin(), f.size.end(), [&](double x) { return n == 2 || x > 0; }))
+      return true;
+    o.error("size", f.type + " 'size' is " + what);
+    return false;
+  }
+
+  void read_object(const ConfigSection& o) {
+    if (!o.has("type")) {
+      o.error("", "an object needs a 'type' (" + join(ObjectFields::types()) + ")");
+      return;
+    }
+    ObjectFields f(o.text("type"));
+    const auto& types = ObjectFields::types();
+    if (std::find(types.begin(), types.end(), f.type) == types.end()) {
+      std::string msg = "unknown object type '" + f.type + "'";
+      const std::string guess = did_you_mean(f.type, types);
+      if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
+      o.error("type", msg + "; types: " + join(types));
+      return;
+    }
+    f.name = f.type + std::to_string(s_.primitives.size());
+    o.read_fields([&](ParamVisitor& v) { f.visit(v); });
+    const std::string& name = f.name;
+    const bool reflective = f.reflective;
+    const Vector3d pos = v3(f.position);
+    const Matrix3d rot = ypr(f.yaw_deg, f.pitch_deg, f.roll_deg);
+    const Vector3d support = v3(f.support_normal);
+    const std::string& type = f.type;
     if (type == "plane") {
-      const Vector3d n = vec(o, "normal", Vector3d::UnitZ(), file_);
-      const auto size = read_value<std::vector<double>>(o, "size", {0, 0}, file_);
-      if (size.size() != 2) throw ConfigError(at + ": plane 'size' is [width, height]");
-      add(Shape::kPlane, frame_from_normal(n), pos, {size[0] / 2, size[1] / 2, 0}, -1, reflective, name);
+      if (!sizes(o, f, 2, "[width, height]")) return;
+      add(Shape::kPlane, frame_from_normal(v3(f.normal)), pos, {f.size[0] / 2, f.size[1] / 2, 0}, -1,
+          reflective, name);
     } else if (type == "box") {
-      const Vector3d size = vec(o, "size", {0.1, 0.1, 0.1}, file_);
-      if ((size.array() <= 0).any()) throw ConfigError(at + ": box sizes must be > 0");
-      const int obj = graspable ? add_object(name, pos, rot, size / 2, support, -1) : -1;
+      if (!sizes(o, f, 3, "[x, y, z], each > 0")) return;
+      const Vector3d size(f.size[0], f.size[1], f.size[2]);
+      const int obj = f.graspable ? add_object(name, pos, rot, size / 2, support, -1) : -1;
       add(Shape::kBox, rot, pos, size / 2, obj, reflective, name);
     } else if (type == "cylinder") {
-      const double r = positive("radius", 0.03), h = positive("height", 0.1);
-      const int obj = graspable ? add_object(name, pos, rot, {r, r, h / 2}, support, 2) : -1;
+      const double r = f.radius, h = f.height;
+      const int obj = f.graspable ? add_object(name, pos, rot, {r, r, h / 2}, support, 2) : -1;
       add(Shape::kCylinder, rot, pos, {r, r, h / 2}, obj, reflective, name);
     } else if (type == "sphere") {
-      const double r = positive("radius", 0.03);
-      const int obj = graspable ? add_object(name, pos, rot, {r, r, r}, support, 2) : -1;
+      const double r = f.radius;
+      const int obj = f.graspable ? add_object(name, pos, rot, {r, r, r}, support, 2) : -1;
       add(Shape::kSphere, rot, pos, {r, r, r}, obj, reflective, name);
     } else if (type == "table") {
       // Top surface at z = height, centred on position (x, y).
-      const auto size = read_value<std::vector<double>>(o, "size", {1.2, 0.8}, file_);
-      if (size.size() != 2) throw ConfigError(at + ": table 'size' is [length, width]");
-      const double thick = positive("thickness", 0.03);
-      const double height = read_value<double>(o, "height", 0.0, file_);
-      add(Shape::kBox, rot, {pos.x(), pos.y(), height - thick / 2},
-          {size[0] / 2, size[1] / 2, thick / 2}, -1, reflective, name);
+      if (!sizes(o, f, 2, "[length, width]")) return;
+      const double thick = f.thickness;
+      add(Shape::kBox, rot, {pos.x(), pos.y(), f.height - thick / 2},
+          {f.size[0] / 2, f.size[1] / 2, thick / 2}, -1, reflective, name);
     } else if (type == "door") {
       // A vertical slab; `position` is the centre of its front face, facing `normal`.
-      const Vector3d n = vec(o, "normal", {0, -1, 0}, file_).normalized();
-      const auto size = read_value<std::vector<double>>(o, "size", {0.9, 2.0}, file_);
-      if (size.size() != 2) throw ConfigError(at + ": door 'size' is [width, height]");
-      const double thick = positive("thickness", 0.04);
-      const Matrix3d f = frame_from_normal(n);  // x horizontal in the door, y vertical
-      add(Shape::kBox, f, pos - n * thick / 2, {size[0] / 2, size[1] / 2, thick / 2}, -1,
+      if (!sizes(o, f, 2, "[width, height]")) return;
+      const Vector3d n = v3(f.normal).normalized();
+      const double thick = f.thickness;
+      const Matrix3d fr = frame_from_normal(n);  // x horizontal in the door, y vertical
+      add(Shape::kBox, fr, pos - n * thick / 2, {f.size[0] / 2, f.size[1] / 2, thick / 2}, -1,
           reflective, name);
     } else if (type == "knob") {
       // A round knob on a stem, protruding from a door at `position` along `normal`.
-      const Vector3d n = vec(o, "normal", {0, -1, 0}, file_).normalized();
-      const double r = positive("radius", 0.028), stem = positive("stem_length", 0.045);
-      const double stem_r = positive("stem_radius", 0.009);
-      const Matrix3d f = frame_from_normal(n);
+      const Vector3d n = v3(f.normal).normalized();
+      const double r = f.radius, stem = f.stem_length, stem_r = f.stem_radius;
+      const Matrix3d fr = frame_from_normal(n);
       const Vector3d centre = pos + n * (stem + r * 0.8);
       Matrix3d axes;  // round about the door normal (axis 2)
-      axes.col(0) = f.col(0);
-      axes.col(1) = f.col(1);
+      axes.col(0) = fr.col(0);
+      axes.col(1) = fr.col(1);
       axes.col(2) = n;
       const int obj = add_object(name, centre, axes, {r, r, r}, n, 2);
-      add(Shape::kCylinder, f, pos + n * stem / 2, {stem_r, stem_r, stem / 2}, obj, reflective,
+      add(Shape::kCylinder, fr, pos + n * stem / 2, {stem_r, stem_r, stem / 2}, obj, reflective,
           name + "_stem");
-      add(Shape::kSphere, f, centre, {r, r, r}, obj, reflective, name);
+      add(Shape::kSphere, fr, centre, {r, r, r}, obj, reflective, name);
     } else if (type == "lever") {
       // A lever handle: rosette, stand-off and a horizontal bar along the door.
-      const Vector3d n = vec(o, "normal", {0, -1, 0}, file_).normalized();
-      const double length = positive("length", 0.12), width = positive("width", 0.022);
-      const double depth = positive("depth", 0.018), offset = positive("offset", 0.055);
-      const double side = read_value<double>(o, "side", 1.0, file_) >= 0 ? 1.0 : -1.0;
-      const Matrix3d f = frame_from_normal(n);
-      add(Shape::kCylinder, f, pos + n * 0.005, {0.025, 0.025, 0.005}, -1, reflective,
+      const Vector3d n = v3(f.normal).normalized();
+      const double length = f.length, width = f.width, depth = f.depth, offset = f.offset;
+      const double side = f.side >= 0 ? 1.0 : -1.0;
+      const Matrix3d fr = frame_from_normal(n);
+      add(Shape::kCylinder, fr, pos + n * 0.005, {0.025, 0.025, 0.005}, -1, reflective,
           name + "_rosette");
-      add(Shape::kCylinder, f, pos + n * offset / 2, {0.008, 0.008, offset / 2}, -1, reflective,
+      add(Shape::kCylinder, fr, pos + n * offset / 2, {0.008, 0.008, offset / 2}, -1, reflective,
           name + "_stem");
-      const Vector3d bar = pos + n * (offset + depth / 2) + f.col(0) * side * (length / 2 - 0.01);
+      const Vector3d bar = pos + n * (offset + depth / 2) + fr.col(0) * side * (length / 2 - 0.01);
       const Vector3d half{length / 2, width / 2, depth / 2};
-      const int obj = add_object(name, bar, f, half, n, -1);
-      add(Shape::kBox, f, bar, half, obj, reflective, name);
+      const int obj = add_object(name, bar, fr, half, n, -1);
+      add(Shape::kBox, fr, bar, half, obj, reflective, name);
     } else if (type == "pot") {
       // A pot standing on a counter at `position` (bottom centre), with one handle.
-      const double r = positive("radius", 0.1), h = positive("height", 0.12);
-      const double hl = positive("handle_length", 0.12), hw = positive("handle_width", 0.028);
-      const double ht = positive("handle_thickness", 0.014);
-      const double hz = read_value<double>(o, "handle_height", h * 0.85, file_);
-      const Matrix3d yaw = ypr(read_value<double>(o, "handle_yaw_deg", 0, file_), 0, 0);
+      const double r = f.radius, h = f.height;
+      const double hl = f.handle_length, hw = f.handle_width, ht = f.handle_thickness;
+      const double hz = std::isnan(f.handle_height) ? h * 0.85 : f.handle_height;
+      const Matrix3d yaw = ypr(f.handle_yaw_deg, 0, 0);
       add(Shape::kCylinder, Matrix3d::Identity(), pos + Vector3d(0, 0, h / 2), {r, r, h / 2}, -1,
           reflective, name + "_body");
       const Vector3d dir = yaw.col(0);
@@ -197,12 +295,12 @@ class SceneReader {
       const Vector3d half{hl / 2, hw / 2, ht / 2};
       const int obj = add_object(name + "_handle", c, yaw, half, Vector3d::UnitZ(), -1);
       // `reflective` is the metal body; the handle is plastic unless said otherwise.
-      add(Shape::kBox, yaw, c, half, obj, read_value<bool>(o, "handle_reflective", false, file_),
-          name + "_handle");
+      add(Shape::kBox, yaw, c, half, obj, f.handle_reflective, name + "_handle");
     } else if (type == "shelf") {
       // A back panel and `boards` horizontal boards; `position` is the bottom-front centre.
-      const Vector3d size = vec(o, "size", {0.8, 0.3, 1.0}, file_);
-      const int boards = read_value<int>(o, "boards", 3, file_);
+      if (!sizes(o, f, 3, "[x, y, z], each > 0")) return;
+      const Vector3d size(f.size[0], f.size[1], f.size[2]);
+      const int boards = f.boards;
       const double t = 0.02;
       add(Shape::kBox, rot, pos + rot * Vector3d(0, size.y(), size.z() / 2),
           {size.x() / 2, t / 2, size.z() / 2}, -1, reflective, name + "_back");
@@ -213,41 +311,39 @@ class SceneReader {
       }
     } else if (type == "keypad") {
       // A panel on a wall with rows x cols raised keys; `position` is the panel centre.
-      const Vector3d n = vec(o, "normal", {0, -1, 0}, file_).normalized();
-      const int rows = read_value<int>(o, "rows", 4, file_), cols = read_value<int>(o, "cols", 3, file_);
-      const double key = positive("key_size", 0.014), gap = positive("key_gap", 0.006);
-      const double kd = positive("key_depth", 0.005);
-      const Matrix3d f = frame_from_normal(n);
+      const Vector3d n = v3(f.normal).normalized();
+      const int rows = f.rows, cols = f.cols;
+      const double key = f.key_size, gap = f.key_gap, kd = f.key_depth;
+      const Matrix3d fr = frame_from_normal(n);
       const double pw = cols * (key + gap) + gap, ph = rows * (key + gap) + gap;
-      add(Shape::kBox, f, pos + n * 0.005, {pw / 2, ph / 2, 0.005}, -1, reflective, name + "_panel");
+      add(Shape::kBox, fr, pos + n * 0.005, {pw / 2, ph / 2, 0.005}, -1, reflective, name + "_panel");
       for (int i = 0; i < rows; ++i)
         for (int j = 0; j < cols; ++j) {
           const Vector3d c = pos + n * (0.01 + kd / 2) +
-                             f.col(0) * ((j - (cols - 1) / 2.0) * (key + gap)) +
-                             f.col(1) * ((i - (rows - 1) / 2.0) * (key + gap));
-          add(Shape::kBox, f, c, {key / 2, key / 2, kd / 2}, -1, reflective,
+                             fr.col(0) * ((j - (cols - 1) / 2.0) * (key + gap)) +
+                             fr.col(1) * ((i - (rows - 1) / 2.0) * (key + gap));
+          add(Shape::kBox, fr, c, {key / 2, key / 2, kd / 2}, -1, reflective,
               name + "_key" + std::to_string(i * cols + j));
         }
-    } else {
-      throw ConfigError(where(o["type"], file_) + ": unknown object type '" + type +
-                        "'; types: plane, box, cylinder, sphere, table, door, knob, lever, pot, "
-                        "shelf, keypad");
     }
   }
 
   Scene& s_;
-  const std::string& file_;
+  const ConfigSection& root_;
 };
 
 }  // namespace
 
 Scene load_scene(const std::string& given) {
   const std::string path = resolve_data_path(given);
-  const YAML::Node root = load_yaml_file(path, "scene");
-  if (!root.IsMap()) throw ConfigError(path + ": a scene file must be a mapping");
+  ConfigFile file(path, "scene");
   Scene scene;
   scene.file = path;
-  SceneReader(scene, path).read(root);
+  if (file.ok()) {
+    const ConfigSection root = file.root();
+    SceneReader(scene, root).read();
+  }
+  file.check();
   return scene;
 }
 
