@@ -29,14 +29,14 @@ nodes:
       high:
         rule: scalar_band
         params: {min: 0.25, softness: 0.3}
-        subgraph: modes/demo_high.yaml
-        inputs: {value: smooth/out}
+        subgraph: modes/demo_high.yaml  # its input `value` binds to the gate's, by name
       low:
         rule: scalar_band
         params: {max: -0.25, softness: 0.3}
         subgraph: modes/demo_low.yaml
-        inputs: {value: smooth/out}
-    # out: high, low, none (GateDecision) — exactly one per frame
+    # out: high, low, none (GateDecision) — exactly one per frame;
+    # high.inside, low.inside (Scalar): the chosen rule's evidence;
+    # result (Scalar): the branches' shared output, whichever ran
 
   - id: results
     type: jsonl_sink
