@@ -25,7 +25,8 @@ std::string values_list(int n, const std::function<double(int)>& f) {
 // Values alternate: frame i is high (1.0+) when i % 3 == 0, low when i % 3 == 1, zero else.
 double pattern(int i) { return i % 3 == 0 ? 1.0 + i : (i % 3 == 1 ? -1.0 - i : 0.0); }
 
-std::string gated_graph(int frames, const std::string& extra_high = "") {
+// The pattern source and a gate on its value; `modes` and `rest` complete it.
+std::string pattern_gate_graph(int frames, const std::string& modes, const std::string& rest) {
   return R"(execution: {max_in_flight: 8, threads: 2}
 nodes:
   - id: source
@@ -36,14 +37,18 @@ nodes:
     type: mode_gate
     inputs: {value: source/value}
     modes:
-      high: {rule: scalar_band, params: {min: 0.5}, subgraph: modules/double.yaml,
+)" + modes + rest;
+}
+
+std::string gated_graph(int frames, const std::string& extra_high = "") {
+  return pattern_gate_graph(frames, R"(      high: {rule: scalar_band, params: {min: 0.5}, subgraph: modules/double.yaml,
              inputs: {value: source/value}}
       low:  {rule: scalar_band, params: {max: -0.5}, subgraph: modules/negate_slow.yaml,
              inputs: {value: source/value}}
-  - id: merge
+)", R"(  - id: merge
     type: add
     inputs: {a: source/value, b: high/result}
-)" + extra_high;
+)" + extra_high);
 }
 
 TEST(Executor, GateRoutesEachFrameToExactlyOneBranch) {
@@ -374,22 +379,12 @@ TEST(LatencyStats, NearestRankPercentiles) {
 // (bound by name, not listed), and the branches' shared output is one gate
 // output that holds whichever branch ran.
 std::string evidence_graph(int frames) {
-  return R"(execution: {max_in_flight: 8, threads: 2}
-nodes:
-  - id: source
-    type: scalar_source
-    params: {values: )" +
-         values_list(frames, pattern) + R"(}
-  - id: gate
-    type: mode_gate
-    inputs: {value: source/value}
-    modes:
-      high: {rule: scalar_band, params: {min: 0.5}, subgraph: modules/evidence.yaml}
+  return pattern_gate_graph(frames, R"(      high: {rule: scalar_band, params: {min: 0.5}, subgraph: modules/evidence.yaml}
       low:  {rule: scalar_band, params: {max: -0.5}, subgraph: modules/evidence.yaml}
-  - id: merged
+)", R"(  - id: merged
     type: add
     inputs: {a: source/value, b: gate/result}
-)";
+)");
 }
 
 TEST(Gate, RuleEvidenceReachesTheChosenBranchAndBranchOutputsMerge) {

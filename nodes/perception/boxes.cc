@@ -19,6 +19,13 @@ using detail::at;
 using detail::principal_axes_2d;
 using detail::quantile;
 
+namespace {
+// A footprint's extent runs between these quantiles of its points along each
+// axis (1st to 99th percentile): a few flying pixels at a silhouette do not
+// stretch the box, a real edge (hundreds of points) is kept.
+constexpr double kFootprintTrim = 0.01;
+}  // namespace
+
 void plane_basis(const Vector3d& n, Vector3d& e1, Vector3d& e2) {
   const Vector3d ref = std::abs(n.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
   e1 = n.cross(ref).normalized();
@@ -40,7 +47,8 @@ DetectedObject object_on_plane(const PointCloud& c, const std::vector<int>& pixe
     heights.push_back(n.dot(p) + d);
   }
   const auto [a_major, a_minor] = principal_axes_2d(uv);
-  // Extents from the 1st and 99th percentiles: robust to flying pixels at the rim.
+  // Extents from the kFootprintTrim and 1 - kFootprintTrim quantiles: robust to
+  // flying pixels at the rim.
   std::vector<double> s1, s2;
   s1.reserve(uv.size());
   s2.reserve(uv.size());
@@ -48,8 +56,8 @@ DetectedObject object_on_plane(const PointCloud& c, const std::vector<int>& pixe
     s1.push_back(a_major.dot(q));
     s2.push_back(a_minor.dot(q));
   }
-  const double lo1 = quantile(s1, 0.01), hi1 = quantile(s1, 0.99);
-  const double lo2 = quantile(s2, 0.01), hi2 = quantile(s2, 0.99);
+  const double lo1 = quantile(s1, kFootprintTrim), hi1 = quantile(s1, 1 - kFootprintTrim);
+  const double lo2 = quantile(s2, kFootprintTrim), hi2 = quantile(s2, 1 - kFootprintTrim);
   // The top: a flat top face's fitted level when there is one (unbiased), else
   // a high quantile of the heights (biased up by ~1.6 noise std at 0.95).
   const double top = std::max(top_level ? *top_level : quantile(heights, top_q), 1e-3);

@@ -23,6 +23,8 @@ namespace {
 // A curvature tile whose inliers span less than this across (relative to
 // along) is a strip: a strip says nothing about the bend across it.
 constexpr double kMinTileAspect = 0.25;
+// A quadric has 6 coefficients; a tile's fit wants at least twice as many points.
+constexpr std::size_t kMinQuadricPoints = 12;
 }  // namespace
 
 namespace {
@@ -35,7 +37,7 @@ namespace {
 std::optional<double> quadric_curvature(const std::vector<Vector3d>& pts, const Vector3d& n,
                                         double d, const Vector3d& e1, const Vector3d& e2) {
   using Vector6d = Eigen::Matrix<double, 6, 1>;
-  if (pts.size() < 12) return std::nullopt;
+  if (pts.size() < kMinQuadricPoints) return std::nullopt;
   Eigen::Matrix<double, 6, 6> ata = Eigen::Matrix<double, 6, 6>::Zero();
   Vector6d atb = Vector6d::Zero();
   const Vector2d ref(e1.dot(pts[0]), e2.dot(pts[0]));
