@@ -14,6 +14,10 @@ set(nodes_include $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
 function(graspflow_library name)
   add_library(${name} SHARED ${ARGN})
   graspflow_target_options(${name})
+  # Calls between a library's own functions may be inlined (no interposition
+  # of our symbols is supported): the perception algorithms are split into
+  # files by job, and a shared library otherwise pays a PLT call for each.
+  target_compile_options(${name} PRIVATE -fno-semantic-interposition)
   target_include_directories(${name} PUBLIC ${nodes_include})
   string(REPLACE "graspflow_" "" short ${name})
   add_library(graspflow::${short} ALIAS ${name})
