@@ -268,8 +268,8 @@ class Builder {
       g_.index[n.id] = static_cast<int>(i);
       if (!n.valid && !n.spec) continue;
       for (const PortSpec& p : n.spec->outputs())
-        n.binding.outputs.push_back({p.key, p.name, g_.num_slots++});
-      for (const PortSpec& p : n.spec->inputs()) n.binding.inputs.push_back({p.key, p.name, -1});
+        n.binding.outputs.push_back({p.key, p.name, g_.num_slots++, {}});
+      for (const PortSpec& p : n.spec->inputs()) n.binding.inputs.push_back({p.key, p.name, -1, {}});
     }
   }
 

@@ -430,14 +430,14 @@ class Reader {
       const std::string mode = o.param.substr(0, dot);
       for (auto& m : decl->modes) {
         if (m.name == mode) {
-          m.params[o.param.substr(dot + 1)] = {value, where};
+          m.params[o.param.substr(dot + 1)] = {value, where, {}};
           return;
         }
       }
       error(where, o.node, "the gate has no mode '" + mode + "'");
       return;
     }
-    decl->params[o.param] = {value, where};
+    decl->params[o.param] = {value, where, {}};
   }
 
   void apply_source_replacement() {
@@ -453,7 +453,7 @@ class Reader {
         const YAML::Node params = YAML::Load(options_.source_params_yaml);
         if (params.IsMap())
           for (const auto& kv : params)
-            n.params[kv.first.as<std::string>("")] = {kv.second, where};
+            n.params[kv.first.as<std::string>("")] = {kv.second, where, {}};
       } catch (const YAML::Exception& e) {
         error(where, n.id, "bad reader parameters: " + e.msg);
       }
@@ -475,7 +475,7 @@ class Reader {
       const YAML::Node params = YAML::Load(sink.params_yaml);
       if (params.IsMap())
         for (const auto& kv : params)
-          decl.params[kv.first.as<std::string>("")] = {kv.second, decl.where};
+          decl.params[kv.first.as<std::string>("")] = {kv.second, decl.where, {}};
     } catch (const YAML::Exception& e) {
       error(decl.where, decl.id, "bad sink parameters: " + e.msg);
     }
@@ -494,7 +494,7 @@ class Reader {
     bool found = false;
     for (auto& n : out_.nodes) {
       if (n.type != o.type) continue;
-      n.params[o.param] = {value, where};
+      n.params[o.param] = {value, where, {}};
       found = true;
     }
     if (!found && o.fallback) add_extra_sink(*o.fallback);

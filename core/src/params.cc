@@ -28,7 +28,7 @@ std::map<std::string, YamlParamReader::Value> param_values(const YAML::Node& map
                                                            const std::string& file) {
   std::map<std::string, YamlParamReader::Value> values;
   for (const auto& kv : map)
-    values[kv.first.as<std::string>("")] = {kv.second, location_of(kv.second, file)};
+    values[kv.first.as<std::string>("")] = {kv.second, location_of(kv.second, file), {}};
   return values;
 }
 

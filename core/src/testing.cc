@@ -34,9 +34,9 @@ NodeHarness::NodeHarness(const std::string& type, const std::string& params_yaml
   impl_->node = factory();
   int slot = 0;
   for (const auto& p : impl_->type->spec.inputs())
-    impl_->binding.inputs.push_back({p.key, p.name, slot++});
+    impl_->binding.inputs.push_back({p.key, p.name, slot++, {}});
   for (const auto& p : impl_->type->spec.outputs())
-    impl_->binding.outputs.push_back({p.key, p.name, slot++});
+    impl_->binding.outputs.push_back({p.key, p.name, slot++, {}});
   impl_->frame.slots.resize(slot);
 }
 

@@ -144,16 +144,17 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
   const std::size_t scored = (n + score_stride - 1) / score_stride;
   int needed = o.iterations;
   const double axis_cos = std::cos(hint.axis_tolerance_deg * std::numbers::pi / 180.0);
-  const std::optional<Vector3d> up = o.gravity_hypotheses ? hint.up : std::nullopt;
+  const bool use_up = o.gravity_hypotheses && hint.up.has_value() && !hint.axis;
+  const Vector3d up = use_up ? *hint.up : Vector3d::UnitZ();
   for (int it = 0; it < std::min(o.iterations, needed); ++it) {
-    const int kind = up && !hint.axis ? it % 3 : 0;  // 0: three points, 1: horizontal, 2: vertical
+    const int kind = use_up ? it % 3 : 0;  // 0: three points, 1: horizontal, 2: vertical
     const Vector3d a = at(c, pool[pick(rng)]);
     Vector3d nn;
     if (kind == 1) {
-      nn = *up;
+      nn = up;
     } else {
       const Vector3d b = at(c, pool[pick(rng)]);
-      nn = kind == 2 ? Vector3d((b - a).cross(*up)) : Vector3d((b - a).cross(at(c, pool[pick(rng)]) - a));
+      nn = kind == 2 ? Vector3d((b - a).cross(up)) : Vector3d((b - a).cross(at(c, pool[pick(rng)]) - a));
     }
     const double len = nn.norm();
     if (len < 1e-9) continue;
