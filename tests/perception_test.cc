@@ -157,6 +157,36 @@ TEST(RansacPlane, CurvatureTellsAFlatPlaneFromAPotSide) {
   EXPECT_LT(q.span[1], 0.16);
 }
 
+// A flat wall seen frontally at `z` by a w x h camera with focal length f
+// (pixels), Gaussian depth noise `noise` (m).
+DepthFrame wall_frame(int w, int h, double f, double z, double noise, std::uint64_t seed) {
+  DepthFrame out;
+  out.camera = {w, h, f, f, 0.5 * (w - 1), 0.5 * (h - 1), 0.05, 5.0};
+  out.depth.assign(static_cast<std::size_t>(w) * h, 0.0f);
+  out.flags.assign(out.depth.size(), kPixelValid);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0, noise);
+  for (auto& d : out.depth) d = static_cast<float>(z + g(rng));
+  return out;
+}
+
+// The curvature of a flat plane must not depend on how the image's pixel
+// grid falls into tiles. With tiles ~38 px wide (a 192x256 phone LiDAR frame
+// in 5 columns), thinning a tile by a stride over its row-major pixel list
+// kept two image columns only, the quadric's u^2 term was unconstrained, and
+// a flat door read 100-600 /m. A 2D grid sample keeps the tile's extent in
+// both directions.
+TEST(RansacPlane, CurvatureOfAFlatWallDoesNotDependOnTheTileWidth) {
+  for (const auto& [w, h] : std::vector<std::pair<int, int>>{{192, 256}, {190, 240}, {160, 120}, {224, 172}}) {
+    // 2 mm noise at 0.5 m: a smooth wall for any camera in this range.
+    const PointCloud c = cloud_from_depth(wall_frame(w, h, 0.9 * w, 0.5, 0.002, 7), kNoCrop);
+    RansacOptions o;
+    const PlaneEstimate p = ransac_plane(c, o);
+    ASSERT_TRUE(p.found) << w << "x" << h;
+    EXPECT_LT(p.curvature, 1.0) << w << "x" << h;
+  }
+}
+
 TEST(RansacPlane, AxisConstrainedFindsTheSmallerHorizontalPlane) {
   // 70 % of the view a wall (normal -z), the lower rows a floor (normal -y):
   // unconstrained RANSAC takes the wall, constrained to "up" (-y) the floor.

@@ -91,12 +91,22 @@ double plane_curvature(const PointCloud& c, const std::vector<int>& points, cons
 
   std::vector<std::pair<double, std::size_t>> found;  // curvature, weight
   std::vector<Vector3d> pts;
+  const auto target = static_cast<std::size_t>(std::max<std::int64_t>(1, o.curvature_tile_points));
   for (const auto& tile : tiles) {
     if (static_cast<std::int64_t>(tile.size()) < o.curvature_min_points) continue;
-    const std::size_t stride =
-        std::max<std::size_t>(1, tile.size() / static_cast<std::size_t>(std::max<std::int64_t>(1, o.curvature_tile_points)));
     pts.clear();
-    for (std::size_t k = 0; k < tile.size(); k += stride) pts.push_back(at(c, tile[k]));
+    if (organized) {
+      // Thin on a 2D pixel grid (every s-th column of every s-th row), so the
+      // sample spans the tile in both directions whatever its width: a stride
+      // over the row-major list can land on a few columns only.
+      const int s = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(tile.size()) /
+                                                           static_cast<double>(target))));
+      for (int i : tile)
+        if ((i % c.width) % s == 0 && (i / c.width) % s == 0) pts.push_back(at(c, i));
+    } else {
+      const std::size_t stride = std::max<std::size_t>(1, tile.size() / target);
+      for (std::size_t k = 0; k < tile.size(); k += stride) pts.push_back(at(c, tile[k]));
+    }
     if (auto k = quadric_curvature(pts, n, d, e1, e2)) found.emplace_back(std::abs(*k), tile.size());
   }
   if (found.empty()) return 0.0;
