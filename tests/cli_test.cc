@@ -10,6 +10,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "support/temp_path.h"
 #include "support/command.h"
 
 namespace {
@@ -17,6 +18,7 @@ namespace {
 using ::testing::HasSubstr;
 using graspflow::test::CommandResult;
 using graspflow::test::run_command;
+using graspflow::test::temp_path;
 namespace fs = std::filesystem;
 
 struct Result {
@@ -30,7 +32,7 @@ Result cli(const std::string& args) {
 }
 
 fs::path temp_dir(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("graspflow_cli_" + name);
+  const auto dir = temp_path("graspflow_cli_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

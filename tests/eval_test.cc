@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "support/temp_path.h"
 #include "eval/evaluation.h"
 #include "eval/noise.h"
 #include "eval/plot.h"
@@ -99,7 +100,7 @@ TEST(Evaluator, ConfusionRecallGraspAndWidthErrorsAndDelay) {
 }
 
 fs::path write_suite(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / ("graspflow_suite_" + name + ".yaml");
+  const fs::path p = temp_path("graspflow_suite_" + name + ".yaml");
   std::ofstream(p) << text;
   return p;
 }
@@ -145,7 +146,7 @@ TEST(EvalCli, RejectsBadUsageAndWritesReports) {
   EXPECT_EQ(no_truth.exit_code, 2);
   EXPECT_NE(no_truth.output.find("no groundtruth.jsonl"), std::string::npos) << no_truth.output;
   // A short recording, evaluated from the command line.
-  const fs::path dir = fs::temp_directory_path() / "graspflow_eval_cli";
+  const fs::path dir = temp_path("graspflow_eval_cli");
   fs::remove_all(dir);
   sources::RecordOptions rec;
   rec.scene = GRASPFLOW_SOURCE_DIR "/configs/scenes/door_lever.yaml";
@@ -233,7 +234,7 @@ TEST(RegressionSuite, PaperGraphHoldsItsFiguresOnEveryMode) {
   const auto golden = nlohmann::json::parse(golden_in);
   std::set<std::string> modes;
   for (const auto& q : suite.sequences) {
-    const fs::path dir = fs::temp_directory_path() / ("graspflow_regression_" + q.name);
+    const fs::path dir = temp_path("graspflow_regression_" + q.name);
     fs::remove_all(dir);
     eval::record(q, dir.string());
     eval::SequenceRun run;

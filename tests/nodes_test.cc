@@ -11,6 +11,7 @@
 #include <set>
 #include <nlohmann/json.hpp>
 
+#include "support/temp_path.h"
 #include "builtin/scalar_band_mode.h"
 #include "builtin/scalar_nodes.h"
 #include "graspflow/graph.h"
@@ -160,7 +161,7 @@ TEST(ResultLine, HasTheDesignFieldsInOrder) {
 }
 
 TEST(JsonlSink, WritesOneLinePerFrameAndReportsUnwritablePaths) {
-  const auto dir = std::filesystem::temp_directory_path() / "graspflow_jsonl_test";
+  const auto dir = temp_path("graspflow_jsonl_test");
   std::filesystem::remove_all(dir);
   const auto path = (dir / "sub" / "r.jsonl").string();
   {
@@ -217,7 +218,7 @@ const std::vector<SnippetProducer>& snippet_producers() {
 // Every node type documents itself with a YAML example, and every example
 // loads and runs (with the producers it reads added around it).
 TEST(NodeSpecs, EveryNodeTypeHasAUsageSnippetThatLoads) {
-  const auto dir = std::filesystem::temp_directory_path() / "graspflow_snippets";
+  const auto dir = temp_path("graspflow_snippets");
   std::filesystem::create_directories(dir);
   int checked = 0;
   for (const auto& name : Registry::instance().node_names()) {

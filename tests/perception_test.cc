@@ -10,6 +10,7 @@
 #include <fstream>
 #include <random>
 
+#include "support/temp_path.h"
 #include "eval/evaluation.h"
 #include "perception/perception.h"
 #include "builtin/paper_modes.h"
@@ -479,7 +480,7 @@ struct ModeRun {
 // evaluates it (eval::Evaluator: each ground-truth object matched to the
 // nearest estimate within 5 cm).
 ModeRun run_paper_on(const std::string& scene, int every, std::uint64_t seed) {
-  const auto dir = fs::temp_directory_path() / ("graspflow_paper_" + scene);
+  const auto dir = temp_path("graspflow_paper_" + scene);
   fs::remove_all(dir);
   sources::RecordOptions rec;
   rec.scene = kConfigs + "/scenes/" + scene + ".yaml";
@@ -584,7 +585,7 @@ TEST(PaperGraph, RealFramesAreTabletopWithTheirObjects) {
     LoadOptions load;
     load.source_type = "pcd_source";
     load.source_params_yaml = "{path: '" GRASPFLOW_TEST_DATA_DIR "/real/" + file + "'}";
-    const auto out = fs::temp_directory_path() / "graspflow_real";
+    const auto out = temp_path("graspflow_real");
     load.overrides = {Override::parse("source.gravity=" + gravity),
                       Override::parse("results.path=" + (out / "r.jsonl").string()),
                       Override::parse("overlay.dir=" + (out / "overlay").string())};
@@ -605,7 +606,7 @@ TEST(PaperGraph, RealFramesAreTabletopWithTheirObjects) {
 
 TEST(PaperGraph, AllInvalidFramesAreGatedNotCrashed) {
   // A camera looking at nothing within range: every pixel invalid.
-  const auto dir = fs::temp_directory_path() / "graspflow_paper_invalid";
+  const auto dir = temp_path("graspflow_paper_invalid");
   fs::remove_all(dir);
   fs::create_directories(dir / "depth");
   std::string depth_txt;

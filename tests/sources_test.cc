@@ -10,6 +10,7 @@
 #include <fstream>
 #include <numeric>
 
+#include "support/temp_path.h"
 #include "graspflow/testing.h"
 #include "io/pcd_frame.h"
 #include "io/png16.h"
@@ -39,7 +40,7 @@ const std::string kConfigs = GRASPFLOW_SOURCE_DIR "/configs";
 const std::string kReal = GRASPFLOW_TEST_DATA_DIR "/real";
 
 fs::path fresh_dir(const std::string& name) {
-  const auto dir = fs::temp_directory_path() / ("graspflow_src_" + name);
+  const auto dir = temp_path("graspflow_src_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
