@@ -9,6 +9,7 @@
 #include <fstream>
 #include <functional>
 #include <set>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "support/temp_path.h"
@@ -179,6 +180,46 @@ TEST(JsonlSink, WritesOneLinePerFrameAndReportsUnwritablePaths) {
   while (std::getline(in, line)) EXPECT_EQ(nlohmann::json::parse(line)["frame"], lines++);
   EXPECT_EQ(lines, 3);
   EXPECT_THROW(NodeHarness("jsonl_sink", "{path: /proc/no/such/dir/r.jsonl}"), std::runtime_error);
+}
+
+// No run that never ran, failed to load, or did not finish destroys an
+// existing results file; a finished run replaces it in one step.
+TEST(JsonlSink, AnExistingResultsFileSurvivesEveryRunThatDidNotFinish) {
+  const auto dir = temp_path("graspflow_jsonl_keep");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "r.jsonl").string();
+  const std::string good = "{\"frame\":0}\n";
+  auto content = [&] {
+    std::ifstream in(path);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  auto reset = [&] { std::ofstream(path) << good; };
+  const std::string graph = "nodes:\n  - {id: source, type: scalar_source, params: {count: 5}}\n"
+                            "  - {id: results, type: jsonl_sink, inputs: {value: source/value}, "
+                            "params: {path: '" + path + "'}}\n";
+  reset();
+  { Graph g = Graph::from_string(graph); }  // validated, built, never run
+  EXPECT_EQ(content(), good);
+  LoadOptions typo;
+  typo.overrides = {Override::parse("source.cuont=3")};
+  EXPECT_THROW(Graph::from_string(graph, typo), GraphError);  // fails to load
+  EXPECT_EQ(content(), good);
+  {
+    NodeHarness dut("jsonl_sink", "{path: '" + path + "'}");
+    FrameRecord r;
+    dut.consume(r);  // a run that stops before its end: never closed
+  }
+  EXPECT_EQ(content(), good);
+  Graph g = Graph::from_string(graph);
+  EXPECT_EQ(g.run().frames, 5u);  // finished: the new stream replaces the file
+  std::istringstream lines(content());
+  std::string line;
+  int n = 0;
+  while (std::getline(lines, line)) EXPECT_EQ(nlohmann::json::parse(line)["frame"], n++);
+  EXPECT_EQ(n, 5);
+  for (const auto& e : std::filesystem::directory_iterator(dir))  // no temporary left behind
+    EXPECT_EQ(e.path().filename(), "r.jsonl");
 }
 
 TEST(NodeSpecs, EveryRegisteredTypeIsDocumented) {

@@ -2,6 +2,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <unistd.h>
+
+#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -78,7 +81,9 @@ LoadOptions::TypeOverride jsonl_output(const std::string& path) {
 
 void JsonlSinkNode::Params::visit(ParamVisitor& v) {
   v.field("path", path, "output file (JSON Lines, one line per frame); parent dirs are created");
-  v.field("flush_each_frame", flush_each_frame, "flush after every line (for tail -f)");
+  v.field("flush_each_frame", flush_each_frame,
+          "flush after every line and write in place (for tail -f); otherwise the stream goes to a "
+          "temporary file that replaces `path` when the run ends, so a failed run keeps the old file");
 }
 
 NodeSpec JsonlSinkNode::spec() {
@@ -92,20 +97,49 @@ NodeSpec JsonlSinkNode::spec() {
   params: {path: results.jsonl})");
 }
 
-JsonlSinkNode::JsonlSinkNode(const Params& p) : params_(p) {
+namespace {
+// A temporary name of its own for every sink (process id, instance count).
+std::string partial_name(const std::string& path) {
+  static std::atomic<int> count{0};
+  return path + ".partial-" + std::to_string(::getpid()) + "-" + std::to_string(count++);
+}
+}  // namespace
+
+JsonlSinkNode::JsonlSinkNode(const Params& p) : params_(p), temp_path_(partial_name(params_.path)) {
+  // Nothing is written here: building a graph (validate, dot, a run that
+  // fails to load) must not touch an existing results file. Only check that
+  // the place is writable, with a file of our own.
   const std::filesystem::path path(params_.path);
   std::error_code ec;
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
-  file_ = std::fopen(params_.path.c_str(), "w");
-  if (file_ == nullptr)
+  std::FILE* probe = std::fopen(temp_path_.c_str(), "w");
+  if (probe == nullptr)
     throw std::runtime_error("jsonl_sink: cannot open '" + params_.path +
                              "' for writing: " + std::strerror(errno));
+  std::fclose(probe);
+  std::remove(temp_path_.c_str());
 }
 
-JsonlSinkNode::~JsonlSinkNode() { close(); }
+JsonlSinkNode::~JsonlSinkNode() {
+  // Not closed: the run did not finish. Keep whatever was at `path`.
+  if (file_ == nullptr) return;
+  std::fclose(file_);
+  if (!params_.flush_each_frame) std::remove(temp_path_.c_str());
+}
+
+void JsonlSinkNode::open() {
+  // flush_each_frame is for following the file live (tail -f): written in place.
+  const std::string& target = params_.flush_each_frame ? params_.path : temp_path_;
+  file_ = std::fopen(target.c_str(), "w");
+  if (file_ == nullptr)
+    throw std::runtime_error("jsonl_sink: cannot open '" + target + "' for writing: " +
+                             std::strerror(errno));
+  opened_ = true;
+}
 
 void JsonlSinkNode::consume(const FrameRecord& record, Context& ctx) {
-  if (file_ == nullptr) throw std::runtime_error("jsonl_sink: file already closed");
+  if (closed_) throw std::runtime_error("jsonl_sink: file already closed");
+  if (file_ == nullptr) open();
   const std::string line = format_result_line(record, ctx.get_if(kPorts.value), ctx.get_if(kPorts.plane),
                                               ctx.get_if(kPorts.objects)) +
                            "\n";
@@ -116,10 +150,23 @@ void JsonlSinkNode::consume(const FrameRecord& record, Context& ctx) {
 }
 
 void JsonlSinkNode::close() {
-  if (file_ == nullptr) return;
-  if (std::fclose(file_) != 0)
-    spdlog::error("jsonl_sink: closing '{}' failed: {}", params_.path, std::strerror(errno));
+  if (closed_) return;
+  if (!opened_) open();  // a run without frames leaves an empty file
+  closed_ = true;
+  const bool ok = std::fclose(file_) == 0;
   file_ = nullptr;
+  if (!ok) {
+    const std::string why = std::strerror(errno);
+    if (!params_.flush_each_frame) std::remove(temp_path_.c_str());
+    throw std::runtime_error("jsonl_sink: writing '" + params_.path + "' failed: " + why);
+  }
+  // The finished stream replaces the old file in one step: a reader sees the
+  // old file or the new one, never half of either.
+  if (!params_.flush_each_frame && std::rename(temp_path_.c_str(), params_.path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(temp_path_.c_str());
+    throw std::runtime_error("jsonl_sink: cannot move the results to '" + params_.path + "': " + why);
+  }
 }
 GRASPFLOW_REGISTER_NODE(JsonlSinkNode);
 

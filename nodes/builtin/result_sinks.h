@@ -51,8 +51,12 @@ class JsonlSinkNode final : public SinkNode, public WithPorts<JsonlSinkPorts> {
   void close() override;
 
  private:
+  void open();
+
   Params params_;
+  std::string temp_path_;  ///< where the stream goes until the run ends
   std::FILE* file_ = nullptr;
+  bool opened_ = false, closed_ = false;
 };
 
 /// Logs fps, frames per mode and drops at most once per interval.
