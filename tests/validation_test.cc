@@ -61,6 +61,24 @@ TEST(Validation, UnknownParameterListsValidKeys) {
   expect_at(d[0], 7, 15);
 }
 
+// YAML keeps the last of two equal keys without a word: a graph that says
+// count twice must not silently run with the second.
+TEST(Validation, DuplicateParameterKeysAreErrorsAndIntegersAreDecimal) {
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source, params: {count: 3, count: 50}}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].node, "source");
+  EXPECT_THAT(d[0].message, HasSubstr("duplicate key 'count' (first at "));
+  EXPECT_THAT(d[0].message, HasSubstr(":2:48)"));
+  expect_at(d[0], 2, 58);
+  // "010" is ten (YAML 1.2), not octal eight.
+  const auto r = run_graph(R"(nodes:
+  - {id: source, type: scalar_source, params: {count: 010}}
+)");
+  EXPECT_EQ(r.records.size(), 10u);
+}
+
 TEST(Validation, WrongParameterType) {
   const auto d = diagnostics_of(R"(nodes:
   - id: source

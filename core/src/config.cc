@@ -27,10 +27,9 @@ struct ConfigSection::Impl {
 void ConfigSection::read_fields(const std::function<void(ParamVisitor&)>& visit,
                                 const std::vector<std::string>& nested) const {
   if (!impl_->node || !impl_->node.IsMap()) return;
-  std::map<std::string, detail::YamlParamReader::Value> values;
-  for (const auto& kv : impl_->node)
-    values[kv.first.as<std::string>("")] = {kv.second, detail::location_of(kv.second, impl_->file),
-                                            detail::location_of(kv.first, impl_->file)};
+  auto values = detail::param_values(impl_->node, impl_->file, impl_->diagnostics.get());
+  for (const auto& kv : impl_->node)  // config files report unknown keys at the key
+    values[kv.first.as<std::string>("")].key_where = detail::location_of(kv.first, impl_->file);
   for (const auto& key : nested) values.erase(key);
   // file:line:column says where; the message says what.
   detail::YamlParamReader reader(std::move(values), "", *impl_->diagnostics, "key");

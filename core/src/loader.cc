@@ -124,7 +124,7 @@ class Reader {
         error(location_of(exec, file), "", "'execution' must be a mapping");
         return;
       }
-      YamlParamReader reader(param_values(exec, file), "", diags_);
+      YamlParamReader reader(param_values(exec, file, &diags_), "", diags_);
       params.visit(reader);
       reader.finish();
     }
@@ -244,7 +244,7 @@ class Reader {
     decl.branch = branch;
     if (const YAML::Node params = entry["params"]) {
       if (params.IsMap()) {
-        decl.params = param_values(params, file);
+        decl.params = param_values(params, file, &diags_, id);
       } else if (!params.IsNull()) {
         error(location_of(params, file), id, "'params' must be a mapping");
       }
@@ -290,7 +290,8 @@ class Reader {
       if (body && body.IsMap()) {
         check_keys(body, file, gate_id, kModeKeys, "mode entry");
         if (body["rule"]) mode.rule = body["rule"].as<std::string>("");
-        if (body["params"] && body["params"].IsMap()) mode.params = param_values(body["params"], file);
+        if (body["params"] && body["params"].IsMap())
+          mode.params = param_values(body["params"], file, &diags_, gate_id + " mode " + mode.name);
         if (body["subgraph"]) {
           if (!seen_ids_.insert(prefix + mode.name).second) {
             error(mode.where, gate_id,

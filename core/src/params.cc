@@ -25,10 +25,21 @@ SourceLocation location_of(const YAML::Node& node, const std::string& file) {
 }
 
 std::map<std::string, YamlParamReader::Value> param_values(const YAML::Node& map,
-                                                           const std::string& file) {
+                                                           const std::string& file,
+                                                           std::vector<Diagnostic>* diagnostics,
+                                                           const std::string& node) {
   std::map<std::string, YamlParamReader::Value> values;
-  for (const auto& kv : map)
-    values[kv.first.as<std::string>("")] = {kv.second, location_of(kv.second, file), {}};
+  for (const auto& kv : map) {
+    const std::string key = kv.first.as<std::string>("");
+    const SourceLocation key_where = location_of(kv.first, file);
+    auto [it, inserted] =
+        values.try_emplace(key, YamlParamReader::Value{kv.second, location_of(kv.second, file), key_where});
+    if (!inserted && diagnostics != nullptr)  // YAML keeps the last silently; say so
+      diagnostics->push_back({key_where, node,
+                              "duplicate key '" + key + "' (first at " + it->second.key_where.str() +
+                                  "): keys must be unique"});
+  }
+  for (auto& [_, v] : values) v.key_where = {};  // graph files report unknown keys at the value
   return values;
 }
 
@@ -60,7 +71,7 @@ bool convert(const YAML::Node& n, std::int64_t& out) {
   const std::string& s = n.Scalar();
   std::size_t used = 0;
   try {
-    out = std::stoll(s, &used, 0);
+    out = std::stoll(s, &used, 10);  // decimal: "010" is 10, as in YAML 1.2, not octal 8
   } catch (const std::exception&) {
     return false;
   }

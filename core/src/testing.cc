@@ -23,7 +23,8 @@ NodeHarness::NodeHarness(const std::string& type, const std::string& params_yaml
   }
   std::map<std::string, detail::YamlParamReader::Value> values;
   try {
-    values = detail::param_values(YAML::Load(params_yaml), where.file);
+    values = detail::param_values(YAML::Load(params_yaml), where.file, &diags, type);
+    if (!diags.empty()) throw GraphError(diags);
   } catch (const YAML::Exception& e) {
     diags.push_back({where, "", "bad YAML: " + e.msg});
     throw GraphError(diags);
