@@ -226,11 +226,14 @@ nodes:
   const auto r = run_graph(graph, {"acc/sum"});
   ASSERT_EQ(r.records.size(), static_cast<std::size_t>(n));
   int wrong = 0;
+  std::string first;  // the first frames that saw a wrong sum, and the sum
   for (int i = 0; i < n; ++i) {
     ASSERT_TRUE(r.values.at("acc/sum")[i].has_value()) << i;
-    wrong += *r.values.at("acc/sum")[i] != 0.5 * i * (i + 1);
+    const double sum = *r.values.at("acc/sum")[i];
+    if (sum != 0.5 * i * (i + 1) && ++wrong <= 4)
+      first += " frame " + std::to_string(i) + ": " + std::to_string(sum);
   }
-  EXPECT_EQ(wrong, 0);
+  EXPECT_EQ(wrong, 0) << first;
 }
 
 TEST(Executor, SerialStatefulNodeInABranchSeesOnlyItsFrames) {

@@ -5,6 +5,12 @@
 //          (a limiter_node between the input node and the graph's entry).
 //   latest (live): at most one frame waits; a newer one replaces it and the
 //          older is dropped with a reason (counted, never lost silently).
+//
+// Either way frames reach the entry in admission order: a sequencer_node keyed
+// by it sits in front, because the frames the limiter (or a release) lets in
+// are forwarded by whichever thread let them in, and two such threads can
+// overtake each other (seen under load: a serial running sum behind the entry
+// added frames out of order).
 #pragma once
 
 #include <oneapi/tbb/flow_graph.h>
@@ -36,10 +42,12 @@ class Admission {
   ExecutionSettings exec_;
   oneapi::tbb::flow::receiver<Token>& entry_;
   std::function<void(const Token&)> dropped_;
+  std::unique_ptr<oneapi::tbb::flow::sequencer_node<Token>> ordered_;
   std::unique_ptr<oneapi::tbb::flow::limiter_node<Token>> limiter_;
   std::unique_ptr<oneapi::tbb::flow::function_node<Token, oneapi::tbb::flow::continue_msg>> admit_;
   std::mutex mutex_;
   int in_flight_ = 0;
+  std::uint64_t next_admitted_ = 0;  ///< latest: the next admission number
   Token held_;
 };
 

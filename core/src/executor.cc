@@ -61,6 +61,7 @@ class Executor {
     const int count = static_cast<int>(g_.nodes.size());
     bodies_.resize(count);
     joins_.resize(count);
+    ordered_.resize(count);
     gate_ports_.clear();
 
     sequencer_ = std::make_unique<flow::sequencer_node<Token>>(
@@ -107,6 +108,7 @@ class Executor {
     input_.reset();
     gate_ports_.clear();
     joins_.clear();
+    ordered_.clear();
     bodies_.clear();
     entry_.reset();
     finisher_.reset();
@@ -116,6 +118,7 @@ class Executor {
 
   flow::receiver<Token>& in_port(int n) {
     if (joins_[n]) return *joins_[n];
+    if (ordered_[n]) return *ordered_[n];
     return *bodies_[n];
   }
 
@@ -146,7 +149,20 @@ class Executor {
             return t;
           });
     }
-    if (joins_[n]) flow::make_edge(flow::output_port<0>(*joins_[n]), *bodies_[n]);
+    // A serial node outside the mode branches sees every admitted frame: a
+    // sequencer in front gives them to it in admission order. Frames leave a
+    // node's successors' queues in the order its tasks finish, and under load
+    // one frame fell 15 places behind before reaching a serial running sum.
+    if (node.spec->concurrency() == Concurrency::kSerial && !node.gated && node.kind() != NodeKind::kGate) {
+      const bool block = exec_.policy == Policy::kBlock;
+      ordered_[n] = std::make_unique<flow::sequencer_node<Token>>(*graph_, [block](const Token& t) {
+        return static_cast<std::size_t>(block ? t->seq : t->admitted);
+      });
+      flow::make_edge(*ordered_[n], *bodies_[n]);
+    }
+    flow::receiver<Token>& body_in = ordered_[n] ? static_cast<flow::receiver<Token>&>(*ordered_[n])
+                                                 : static_cast<flow::receiver<Token>&>(*bodies_[n]);
+    if (joins_[n]) flow::make_edge(flow::output_port<0>(*joins_[n]), body_in);
   }
 
   // ------------------------------------------------------------ running
@@ -317,6 +333,7 @@ class Executor {
   flow::graph* graph_ = nullptr;
   std::vector<std::unique_ptr<flow::function_node<Token, Token>>> bodies_;
   std::vector<std::unique_ptr<flow::multifunction_node<Token, std::tuple<Token>>>> joins_;
+  std::vector<std::unique_ptr<flow::sequencer_node<Token>>> ordered_;  ///< per serial node, or null
   std::vector<std::unique_ptr<flow::broadcast_node<Token>>> gate_ports_;
   std::unique_ptr<flow::sequencer_node<Token>> sequencer_;
   std::unique_ptr<flow::function_node<Token, flow::continue_msg>> finisher_;

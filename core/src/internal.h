@@ -53,6 +53,7 @@ struct NodeTiming {
 /// One frame travelling through the graph.
 struct FrameState {
   std::uint64_t seq = 0;
+  std::uint64_t admitted = 0;  ///< admission order (policy latest: frames dropped have none)
   double stamp = 0.0;
   std::int64_t created_ns = 0;
   std::int64_t done_ns = 0;
