@@ -77,37 +77,46 @@ double plane_curvature(const PointCloud& c, const std::vector<int>& points, cons
                        const Vector3d& n, double d, const Vector3d& e1, const Vector3d& e2,
                        const RansacOptions& o) {
   const int kCols = std::max(1, o.curvature_tiles_u), kRows = std::max(1, o.curvature_tiles_v);
-  std::vector<std::vector<int>> tiles(static_cast<std::size_t>(kCols * kRows));
   const bool organized = c.width > 0 && c.height > 0;  // else one tile
-  for (int i : points) {
-    if (!mask[i]) continue;
-    if (!organized) {
-      tiles[0].push_back(i);
-      continue;
-    }
-    const int u = i % c.width, v = i / c.width;
-    tiles[static_cast<std::size_t>((v * kRows / c.height) * kCols + u * kCols / c.width)].push_back(i);
-  }
-
+  const auto target = static_cast<std::size_t>(std::max<std::int64_t>(1, o.curvature_tile_points));
   std::vector<std::pair<double, std::size_t>> found;  // curvature, weight
   std::vector<Vector3d> pts;
-  const auto target = static_cast<std::size_t>(std::max<std::int64_t>(1, o.curvature_tile_points));
-  for (const auto& tile : tiles) {
-    if (static_cast<std::int64_t>(tile.size()) < o.curvature_min_points) continue;
-    pts.clear();
-    if (organized) {
-      // Thin on a 2D pixel grid (every s-th column of every s-th row), so the
-      // sample spans the tile in both directions whatever its width: a stride
-      // over the row-major list can land on a few columns only.
-      const int s = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(tile.size()) /
-                                                           static_cast<double>(target))));
-      for (int i : tile)
-        if ((i % c.width) % s == 0 && (i / c.width) % s == 0) pts.push_back(at(c, i));
-    } else {
+  if (!organized) {
+    std::vector<int> tile;
+    for (int i : points)
+      if (mask[i]) tile.push_back(i);
+    if (static_cast<std::int64_t>(tile.size()) >= o.curvature_min_points) {
       const std::size_t stride = std::max<std::size_t>(1, tile.size() / target);
       for (std::size_t k = 0; k < tile.size(); k += stride) pts.push_back(at(c, tile[k]));
+      if (auto k = quadric_curvature(pts, n, d, e1, e2)) found.emplace_back(std::abs(*k), tile.size());
     }
-    if (auto k = quadric_curvature(pts, n, d, e1, e2)) found.emplace_back(std::abs(*k), tile.size());
+  } else {
+    // Inliers per image tile, then each tile thinned on a 2D pixel grid (every
+    // s-th column of every s-th row, s from its inlier count), so the sample
+    // spans the tile in both directions whatever its width: a stride over the
+    // row-major pixel list can land on a few columns only.
+    std::vector<std::size_t> count(static_cast<std::size_t>(kCols * kRows), 0);
+    for (int i : points) {
+      if (!mask[i]) continue;
+      const int u = i % c.width, v = i / c.width;
+      ++count[static_cast<std::size_t>((v * kRows / c.height) * kCols + u * kCols / c.width)];
+    }
+    for (int ty = 0; ty < kRows; ++ty) {
+      for (int tx = 0; tx < kCols; ++tx) {
+        const std::size_t inliers = count[static_cast<std::size_t>(ty * kCols + tx)];
+        if (static_cast<std::int64_t>(inliers) < o.curvature_min_points) continue;
+        const int s = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(inliers) /
+                                                             static_cast<double>(target))));
+        // The tile's pixels: those whose tile index formula above gives (tx, ty).
+        const int u0 = (tx * c.width + kCols - 1) / kCols, u1 = ((tx + 1) * c.width + kCols - 1) / kCols;
+        const int v0 = (ty * c.height + kRows - 1) / kRows, v1 = ((ty + 1) * c.height + kRows - 1) / kRows;
+        pts.clear();
+        for (int v = (v0 + s - 1) / s * s; v < v1; v += s)
+          for (int u = (u0 + s - 1) / s * s; u < u1; u += s)
+            if (const int i = v * c.width + u; mask[i]) pts.push_back(at(c, i));
+        if (auto k = quadric_curvature(pts, n, d, e1, e2)) found.emplace_back(std::abs(*k), inliers);
+      }
+    }
   }
   if (found.empty()) return 0.0;
   std::sort(found.begin(), found.end());
