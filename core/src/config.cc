@@ -27,9 +27,8 @@ struct ConfigSection::Impl {
 void ConfigSection::read_fields(const std::function<void(ParamVisitor&)>& visit,
                                 const std::vector<std::string>& nested) const {
   if (!impl_->node || !impl_->node.IsMap()) return;
-  auto values = detail::param_values(impl_->node, impl_->file, impl_->diagnostics.get());
-  for (const auto& kv : impl_->node)  // config files report unknown keys at the key
-    values[kv.first.as<std::string>("")].key_where = detail::location_of(kv.first, impl_->file);
+  auto values = detail::param_values(impl_->node, impl_->file, impl_->diagnostics.get(), "",
+                                     /*unknown_at_key=*/true);
   for (const auto& key : nested) values.erase(key);
   // file:line:column says where; the message says what.
   detail::YamlParamReader reader(std::move(values), "", *impl_->diagnostics, "key");

@@ -167,11 +167,14 @@ PortRef follow_aliases(const std::map<PortRef, PortRef>& aliases, PortRef at);
 
 /// A YAML mapping as parameter values, each with where it was written.
 /// Duplicate keys (YAML keeps the last one silently) are reported to
-/// `diagnostics` when given, attributed to `node`.
+/// `diagnostics` when given, attributed to `node`. `unknown_at_key`: unknown
+/// keys are reported where the key is written (config files), else where its
+/// value is (graph files).
 std::map<std::string, YamlParamReader::Value> param_values(const YAML::Node& map,
                                                            const std::string& file,
                                                            std::vector<Diagnostic>* diagnostics = nullptr,
-                                                           const std::string& node = "");
+                                                           const std::string& node = "",
+                                                           bool unknown_at_key = false);
 
 /// Reads a registered node's or mode rule's Params from `reader`, reporting
 /// unknown keys: a node's factory, or a mode rule, only when every value was valid.

@@ -27,19 +27,20 @@ SourceLocation location_of(const YAML::Node& node, const std::string& file) {
 std::map<std::string, YamlParamReader::Value> param_values(const YAML::Node& map,
                                                            const std::string& file,
                                                            std::vector<Diagnostic>* diagnostics,
-                                                           const std::string& node) {
+                                                           const std::string& node, bool unknown_at_key) {
   std::map<std::string, YamlParamReader::Value> values;
+  std::map<std::string, SourceLocation> first_key;  // where each key was first written
   for (const auto& kv : map) {
     const std::string key = kv.first.as<std::string>("");
     const SourceLocation key_where = location_of(kv.first, file);
-    auto [it, inserted] =
-        values.try_emplace(key, YamlParamReader::Value{kv.second, location_of(kv.second, file), key_where});
+    auto [first, inserted] = first_key.try_emplace(key, key_where);
     if (!inserted && diagnostics != nullptr)  // YAML keeps the last silently; say so
       diagnostics->push_back({key_where, node,
-                              "duplicate key '" + key + "' (first at " + it->second.key_where.str() +
+                              "duplicate key '" + key + "' (first at " + first->second.str() +
                                   "): keys must be unique"});
+    values[key] = {kv.second, location_of(kv.second, file),
+                   unknown_at_key ? key_where : SourceLocation{}};
   }
-  for (auto& [_, v] : values) v.key_where = {};  // graph files report unknown keys at the value
   return values;
 }
 
