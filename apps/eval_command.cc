@@ -77,9 +77,9 @@ int cmd_eval(const EvalArgs& a) {
       for (const auto& q : suite.sequences) {
         Job j;
         j.seq = q;
-        j.record = true;
+        j.record = q.input.empty();
         j.run.name = q.name;
-        j.run.input = (fs::path(a.work_dir) / slug(suite.name) / slug(q.name)).string();
+        j.run.input = j.record ? (fs::path(a.work_dir) / slug(suite.name) / slug(q.name)).string() : q.input;
         j.run.sets = q.sets;
         jobs.push_back(std::move(j));
       }

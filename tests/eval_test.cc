@@ -99,6 +99,57 @@ TEST(Evaluator, ConfusionRecallGraspAndWidthErrorsAndDelay) {
   EXPECT_NE(md.find("| tabletop | 1 | 1 | 3 | 60.0 % |"), std::string::npos) << md;
 }
 
+// Precision: the share of detections (on frames with ground truth) matched to
+// a true object, one to one. A second fragment of the same object, or a
+// detection where there is nothing, is a false detection.
+TEST(Evaluator, PrecisionMatchesDetectionsToTrueObjectsOneToOne) {
+  Evaluator ev("precision");
+  GroundTruth truth;
+  truth.mode = "tabletop";
+  GroundTruthObject a, b;
+  a.centroid = {0, 0, 0.5};
+  b.centroid = {0.2, 0, 0.5};
+  truth.objects = {a, b};
+  auto det = [](Vec3 c) {
+    DetectedObject o;
+    o.centroid = c;
+    return o;
+  };
+  Objects est;
+  // Two fragments near a (the nearer one matches), one near b, one on nothing.
+  est.objects = {det({0.03, 0, 0.5}), det({0.01, 0, 0.5}), det({0.2, 0.02, 0.5}), det({-0.3, 0, 0.5})};
+  ev.add(frame(0, "tabletop"), &est, &truth);
+  // A frame with no object in view: its detection is false; a frame without
+  // ground truth counts for nothing.
+  GroundTruth empty;
+  empty.mode = "tabletop";
+  Objects one;
+  one.objects = {det({0, 0, 0.4})};
+  ev.add(frame(1, "tabletop"), &one, &empty);
+  ev.add(frame(2, "tabletop"), &one, nullptr);
+  const EvalReport r = ev.finish();
+  EXPECT_EQ(r.truth_objects, 2u);
+  EXPECT_EQ(r.found_objects, 2u);
+  EXPECT_EQ(r.detections, 5u);
+  EXPECT_EQ(r.true_detections, 2u);
+  EXPECT_DOUBLE_EQ(r.precision(), 0.4);
+  EXPECT_DOUBLE_EQ(r.recall(), 1.0);
+  ASSERT_EQ(r.grasp_error_mm.size(), 2u);
+  const auto j = nlohmann::json::parse(eval::to_json({r}, r, {}));
+  EXPECT_DOUBLE_EQ(j["total"]["objects"]["precision"].get<double>(), 0.4);
+  EXPECT_EQ(j["total"]["objects"]["detections"].get<int>(), 5);
+  EXPECT_NE(eval::summary(r).find("precision 40.0 %"), std::string::npos) << eval::summary(r);
+  // Merged reports pool the counts; an expectation on precision is checked.
+  EvalReport total = r;
+  total.merge(r);
+  EXPECT_EQ(total.detections, 10u);
+  eval::Expectation e;
+  e.precision = 0.5;
+  ASSERT_EQ(eval::check(r, e).size(), 1u);
+  EXPECT_NE(eval::check(r, e)[0].find("object precision 0.400 < 0.500"), std::string::npos);
+  EXPECT_DOUBLE_EQ(Evaluator("none").finish().precision(), -1);
+}
+
 fs::path write_suite(const std::string& name, const std::string& text) {
   const fs::path p = temp_path("graspflow_suite_" + name + ".yaml");
   std::ofstream(p) << text;
@@ -137,6 +188,25 @@ TEST(EvalSuite, ReadsSequencesAndRejectsBadFilesByPlace) {
             std::string::npos);
   EXPECT_NE(load_error("graph: g.yaml\nsequences: [\n").find("YAML syntax error"), std::string::npos);
   EXPECT_NE(load_error("sequences: []\n").find("'graph' is required"), std::string::npos);
+
+  // A recording instead of a scene: evaluated as it is (no recording step).
+  const std::string rec = GRASPFLOW_SOURCE_DIR "/tests/data/tum_table3";
+  const auto in = write_suite("input", "graph: g.yaml\nsequences:\n  - {input: " + rec +
+                                           ", expect: {precision: 0.8}}\n");
+  const eval::Suite si = eval::load_suite(in.string());
+  ASSERT_EQ(si.sequences.size(), 1u);
+  EXPECT_EQ(si.sequences[0].name, "tum_table3");
+  EXPECT_EQ(si.sequences[0].input, rec);
+  EXPECT_TRUE(si.sequences[0].scene.empty());
+  EXPECT_DOUBLE_EQ(*si.sequences[0].expect.precision, 0.8);
+  EXPECT_NE(load_error("graph: g.yaml\nsequences:\n  - {input: /nowhere}\n")
+                .find(":3:13: no recording with ground truth at /nowhere"),
+            std::string::npos);
+  EXPECT_NE(load_error("graph: g.yaml\nsequences:\n  - {input: " + rec + ", scene: " + scenes + "door_knob.yaml}\n")
+                .find("give 'scene' or 'input', not both"),
+            std::string::npos);
+  EXPECT_NE(load_error("graph: g.yaml\nsequences:\n  - {name: x}\n").find("needs a 'scene' to record or an 'input'"),
+            std::string::npos);
 }
 
 TEST(EvalCli, RejectsBadUsageAndWritesReports) {

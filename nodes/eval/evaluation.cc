@@ -72,6 +72,10 @@ double EvalReport::recall() const {
   return truth_objects == 0 ? -1 : static_cast<double>(found_objects) / static_cast<double>(truth_objects);
 }
 
+double EvalReport::precision() const {
+  return detections == 0 ? -1 : static_cast<double>(true_detections) / static_cast<double>(detections);
+}
+
 void EvalReport::merge(const EvalReport& o) {
   frames += o.frames;
   for (const auto& [t, row] : o.confusion)
@@ -79,6 +83,8 @@ void EvalReport::merge(const EvalReport& o) {
   for (const auto& [k, n] : o.outcomes) outcomes[k] += n;
   truth_objects += o.truth_objects;
   found_objects += o.found_objects;
+  detections += o.detections;
+  true_detections += o.true_detections;
   auto append = [](std::vector<double>& a, const std::vector<double>& b) { a.insert(a.end(), b.begin(), b.end()); };
   append(grasp_error_mm, o.grasp_error_mm);
   append(width_error_mm, o.width_error_mm);
@@ -116,18 +122,35 @@ void Evaluator::add(const FrameRecord& f, const Objects* objects,
     report_.delay_ms.push_back(1000.0 * (f.stamp - change_stamp_));
     waiting_ = false;
   }
-  // Objects: each true object matched to the nearest estimate within the radius.
-  for (const auto& g : truth->objects) {
-    ++report_.truth_objects;
-    if (objects == nullptr) continue;
-    const DetectedObject* best = nullptr;
-    double best_d = options_.match_radius;
-    for (const auto& o : objects->objects) {
-      const double d = dist(o.centroid, g.centroid);
-      if (d <= best_d) best_d = d, best = &o;
-    }
+  // Objects: true objects and estimates matched one to one, nearest pairs
+  // first, within the match radius. Unmatched true objects lower the recall,
+  // unmatched estimates the precision.
+  report_.truth_objects += truth->objects.size();
+  if (objects == nullptr) return;
+  report_.detections += objects->objects.size();
+  struct Pair {
+    double d;
+    std::size_t truth, estimate;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t t = 0; t < truth->objects.size(); ++t)
+    for (std::size_t e = 0; e < objects->objects.size(); ++e)
+      if (const double d = dist(objects->objects[e].centroid, truth->objects[t].centroid); d <= options_.match_radius)
+        pairs.push_back({d, t, e});
+  std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.d < b.d; });
+  std::vector<const DetectedObject*> match(truth->objects.size(), nullptr);
+  std::vector<bool> used(objects->objects.size(), false);
+  for (const Pair& p : pairs) {
+    if (match[p.truth] != nullptr || used[p.estimate]) continue;
+    match[p.truth] = &objects->objects[p.estimate];
+    used[p.estimate] = true;
+  }
+  for (std::size_t t = 0; t < truth->objects.size(); ++t) {
+    const DetectedObject* best = match[t];
     if (best == nullptr) continue;
+    const GroundTruthObject& g = truth->objects[t];
     ++report_.found_objects;
+    ++report_.true_detections;
     report_.grasp_error_mm.push_back(1000.0 * grasp_error(best->grasp, g.grasp));
     report_.width_error_mm.push_back(
         1000.0 * std::abs(dist(best->grasp[0], best->grasp[1]) - dist(g.grasp[0], g.grasp[1])));
@@ -171,7 +194,9 @@ nlohmann::ordered_json report_json(const EvalReport& r, const EvalOptions& o) {
   for (const auto& [mode, row] : r.confusion) acc[mode] = r.accuracy(mode);
   j["accuracy"] = acc;
   j["overall_accuracy"] = r.overall_accuracy();
-  j["objects"] = {{"truth", r.truth_objects}, {"found", r.found_objects}, {"recall", r.recall()}};
+  j["objects"] = {{"truth", r.truth_objects},         {"found", r.found_objects},
+                  {"recall", r.recall()},               {"detections", r.detections},
+                  {"true_detections", r.true_detections}, {"precision", r.precision()}};
   j["grasp_error_mm"] = stats_json(r.grasp_error_mm);
   j["width_error_mm"] = stats_json(r.width_error_mm);
   nlohmann::ordered_json bins = nlohmann::ordered_json::array();
@@ -206,16 +231,16 @@ std::string to_markdown(const std::vector<EvalReport>& sequences, const EvalRepo
                         const EvalOptions& options) {
   std::ostringstream md;
   md << "### Per sequence\n\n"
-     << "| sequence | frames | true mode | accuracy | recall | grasp error median / p95 (mm) | "
+     << "| sequence | frames | true mode | accuracy | recall | precision | grasp error median / p95 (mm) | "
         "width error median / p95 (mm) | decision delay (frames) | table hidden (median) | paper |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|\n";
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : sequences) {
     std::string modes;
     for (const auto& [m, row] : s.confusion) modes += (modes.empty() ? "" : ", ") + m;
     const Stats g = Stats::of(s.grasp_error_mm), w = Stats::of(s.width_error_mm);
     const Stats d = Stats::of(s.delay_frames);
     md << "| " << s.name << " | " << s.frames << " | " << modes << " | " << pct(s.overall_accuracy())
-       << " | " << pct(s.recall()) << " | "
+       << " | " << pct(s.recall()) << " | " << pct(s.precision()) << " | "
        << (g.n ? fmt(g.median) + " / " + fmt(g.p95) : "–") << " | "
        << (w.n ? fmt(w.median) + " / " + fmt(w.p95) : "–") << " | "
        << (d.n ? fmt(d.max, 0) : "–") << (s.never_decided ? " (never: " + std::to_string(s.never_decided) + ")" : "")
@@ -256,7 +281,7 @@ std::string summary(const EvalReport& r) {
   const Stats g = Stats::of(r.grasp_error_mm), w = Stats::of(r.width_error_mm);
   out << r.name << ": " << r.frames << " frames, accuracy " << pct(r.overall_accuracy());
   for (const auto& [m, row] : r.confusion) out << " [" << m << " " << pct(r.accuracy(m)) << "]";
-  out << ", recall " << pct(r.recall());
+  out << ", recall " << pct(r.recall()) << ", precision " << pct(r.precision());
   if (g.n) out << ", grasp error " << fmt(g.median) << " / " << fmt(g.p95) << " mm (median / p95)";
   if (w.n) out << ", width error " << fmt(w.median) << " / " << fmt(w.p95) << " mm";
   out << "\n";

@@ -38,13 +38,15 @@ struct SuiteFields {
 };
 
 struct SequenceFields {
-  std::string name, scene, paper;
+  std::string name, scene, input, paper;
   std::int64_t seed = 1;
   int frames = 0, every = 1;
   std::vector<std::string> sets, then;
   void visit(ParamVisitor& v) {
     v.field("name", name, "sequence name (default: the scene's stem); unique in the suite");
-    v.field("scene", scene, "scene file, relative to the suite file (required)");
+    v.field("scene", scene, "scene file to record, relative to the suite file (this or 'input')");
+    v.field("input", input,
+            "a recording (folder with groundtruth.jsonl) to evaluate as it is, relative to the suite file");
     v.field("seed", seed, "recording seed (default: the suite's)", Limits::at_least(0));
     v.field("frames", frames, "frames to record (0: the scene's)", Limits::range(0, 1000000));
     v.field("every", every, "keep every n-th frame", Limits::range(1, 1000));
@@ -55,10 +57,13 @@ struct SequenceFields {
 };
 
 struct ExpectFields {
-  double accuracy = std::nan(""), recall = std::nan(""), grasp_median_mm = std::nan("");
+  double accuracy = std::nan(""), recall = std::nan(""), precision = std::nan(""),
+         grasp_median_mm = std::nan("");
   void visit(ParamVisitor& v) {
     v.field("accuracy", accuracy, "overall mode accuracy at least", Limits::range(0, 1));
     v.field("recall", recall, "object recall at least", Limits::range(0, 1));
+    v.field("precision", precision, "object precision at least (share of detections that are a true object)",
+            Limits::range(0, 1));
     v.field("grasp_median_mm", grasp_median_mm, "grasp error median at most (mm)", Limits::at_least(0));
   }
 };
@@ -87,7 +92,7 @@ struct PlotFields {
     v.field("sequence", d.sequence, "kind distance: the sequence");
     v.field("sequences", d.sequences, "kind sweep: the sequences, one x value each");
     if (x_is_list) v.field("x", d.x, "kind sweep: x per sequence, or 'support_hidden'");
-    v.field("y", d.y, "kind sweep: metrics (accuracy, recall, grasp_median_mm, grasp_p95_mm, width_median_mm)");
+    v.field("y", d.y, "kind sweep: metrics (accuracy, recall, precision, grasp_median_mm, grasp_p95_mm, width_median_mm)");
   }
 };
 
@@ -116,12 +121,21 @@ Suite load_suite(const std::string& path) {
     q.seed = f.seed;
     n.read(q, {"expect"});
     SuiteSequence out;
-    if (q.scene.empty()) {
-      n.error("", "'scene' is required");
+    if (q.scene.empty() == q.input.empty()) {
+      n.error("", q.scene.empty() ? "a sequence needs a 'scene' to record or an 'input' recording"
+                                  : "give 'scene' or 'input', not both");
       continue;
     }
-    out.scene = scene_file(n, "scene", q.scene);
-    out.name = q.name.empty() ? fs::path(out.scene).stem().string() : q.name;
+    if (!q.input.empty()) {
+      out.input = relative_to(path, q.input);
+      if (!fs::exists(fs::path(out.input) / "groundtruth.jsonl"))
+        n.error("input", "no recording with ground truth at " + out.input + " (no groundtruth.jsonl)");
+      if (!q.then.empty()) n.error("then", "'then' records scenes; a recording is evaluated as it is");
+      out.name = q.name.empty() ? fs::path(out.input).filename().string() : q.name;
+    } else {
+      out.scene = scene_file(n, "scene", q.scene);
+      out.name = q.name.empty() ? fs::path(out.scene).stem().string() : q.name;
+    }
     out.seed = static_cast<std::uint64_t>(q.seed);
     out.frames = q.frames;
     out.every = q.every;
@@ -133,6 +147,7 @@ Suite load_suite(const std::string& path) {
       e->read(x);
       if (!std::isnan(x.accuracy)) out.expect.accuracy = x.accuracy;
       if (!std::isnan(x.recall)) out.expect.recall = x.recall;
+      if (!std::isnan(x.precision)) out.expect.precision = x.precision;
       if (!std::isnan(x.grasp_median_mm)) out.expect.grasp_median_mm = x.grasp_median_mm;
     }
     for (const auto& other : s.sequences)
@@ -243,11 +258,12 @@ NoiseReport run_noise(const NoiseDef& def, std::uint64_t seed) {
 double metric(const EvalReport& r, const std::string& name) {
   if (name == "accuracy") return 100.0 * std::max(0.0, r.overall_accuracy());
   if (name == "recall") return 100.0 * std::max(0.0, r.recall());
+  if (name == "precision") return 100.0 * std::max(0.0, r.precision());
   if (name == "grasp_median_mm") return Stats::of(r.grasp_error_mm).median;
   if (name == "grasp_p95_mm") return Stats::of(r.grasp_error_mm).p95;
   if (name == "width_median_mm") return Stats::of(r.width_error_mm).median;
   throw std::invalid_argument("unknown metric '" + name +
-                              "' (accuracy, recall, grasp_median_mm, grasp_p95_mm, width_median_mm)");
+                              "' (accuracy, recall, precision, grasp_median_mm, grasp_p95_mm, width_median_mm)");
 }
 
 std::vector<std::pair<std::string, std::string>> render_plots(const Suite& suite,
@@ -336,6 +352,10 @@ std::vector<std::string> check(const EvalReport& r, const Expectation& e) {
   }
   if (e.recall && r.recall() < *e.recall) {
     std::snprintf(buf, sizeof buf, "%s: object recall %.3f < %.3f", r.name.c_str(), r.recall(), *e.recall);
+    out.emplace_back(buf);
+  }
+  if (e.precision && r.precision() < *e.precision) {
+    std::snprintf(buf, sizeof buf, "%s: object precision %.3f < %.3f", r.name.c_str(), r.precision(), *e.precision);
     out.emplace_back(buf);
   }
   if (e.grasp_median_mm) {

@@ -1,10 +1,12 @@
 // Evaluation suites (configs/eval/*.yaml): which simulated sequences to record
-// and evaluate a graph on, and the figures a regression run must reach.
+// (or recordings to read) and evaluate a graph on, and the figures a
+// regression run must reach.
 //
 //   name: paper
 //   graph: ../../graphs/paper.yaml          # relative to the suite file
 //   seed: 2                                 # default for every sequence
 //   sequences:
+//     - {name: desk, input: ../../tests/data/real_devset/tum_fr1_xyz_desk}  # a recording, as it is
 //     - {name: kitchen, scene: ../scenes/crowded_table.yaml, frames: 120, every: 1,
 //        seed: 3, set: ["cloud.max_range=1.2"],
 //        expect: {accuracy: 0.99, grasp_median_mm: 35}, paper: "100 %",
@@ -24,12 +26,14 @@ namespace graspflow::eval {
 struct Expectation {
   std::optional<double> accuracy;         ///< overall mode accuracy at least
   std::optional<double> recall;           ///< object recall at least
+  std::optional<double> precision;        ///< object precision at least
   std::optional<double> grasp_median_mm;  ///< grasp error median at most
 };
 
 struct SuiteSequence {
   std::string name;
-  std::string scene;          ///< absolute after loading
+  std::string scene;          ///< absolute after loading; "" when `input` is given
+  std::string input;          ///< a recording to evaluate as it is (absolute), instead of a scene
   std::vector<std::string> then;  ///< scenes recorded after it (absolute): mode changes
   std::uint64_t seed = 1;
   int frames = 0;             ///< 0: the scene's
@@ -43,7 +47,7 @@ struct SuiteSequence {
 ///   {name: fig7, kind: distance, sequence: S, title: ..}  grasp error (median, p95) per distance bin
 ///   {name: occ, kind: sweep, sequences: [A, B, ..], x: [..] | support_hidden, y: [accuracy, recall],
 ///    x_label: .., y_label: .., title: ..}                one series per y metric over the sequences
-/// y metrics: accuracy, recall (%), grasp_median_mm, grasp_p95_mm, width_median_mm.
+/// y metrics: accuracy, recall, precision (%), grasp_median_mm, grasp_p95_mm, width_median_mm.
 struct PlotDef {
   std::string name, kind, title, x_label, y_label;
   std::string sequence;                  ///< kind distance
@@ -101,7 +105,7 @@ struct SequenceRun {
   std::function<void(const FrameRecord&)> on_frame;
 };
 
-/// Records a suite sequence (scene, then, frames, every, seed) into out_dir;
+/// Records a suite sequence (scene, then, frames, every, seed; not one with an `input`) into out_dir;
 /// returns the number of frames written.
 int record(const SuiteSequence& sequence, const std::string& out_dir);
 
