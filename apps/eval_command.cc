@@ -65,6 +65,16 @@ int cmd_eval(const EvalArgs& a) {
   std::vector<Job> jobs;
   std::string suite_name = "eval";
   eval::Suite suite;
+  // Recorded suite sequences go to --work, or to a temporary folder that is
+  // removed when the command ends (never into the working directory).
+  struct TempWork {
+    fs::path dir;
+    ~TempWork() {
+      std::error_code ec;
+      if (!dir.empty()) fs::remove_all(dir, ec);
+    }
+  } temp_work;
+  std::string work_dir = a.work_dir;
   try {
     for (const auto& p : a.plugins) load_plugin(p);
     if (a.suite.empty() == a.inputs.empty())
@@ -73,13 +83,17 @@ int cmd_eval(const EvalArgs& a) {
     if (!a.suite.empty()) {
       suite = eval::load_suite(a.suite);
       suite_name = suite.name;
+      if (work_dir.empty()) {
+        temp_work.dir = fs::temp_directory_path() / ("graspflow-eval-" + std::to_string(::getpid()));
+        work_dir = temp_work.dir.string();
+      }
       if (graph.empty()) graph = suite.graph;
       for (const auto& q : suite.sequences) {
         Job j;
         j.seq = q;
         j.record = q.input.empty();
         j.run.name = q.name;
-        j.run.input = j.record ? (fs::path(a.work_dir) / slug(suite.name) / slug(q.name)).string() : q.input;
+        j.run.input = j.record ? (fs::path(work_dir) / slug(suite.name) / slug(q.name)).string() : q.input;
         j.run.sets = q.sets;
         jobs.push_back(std::move(j));
       }

@@ -11,7 +11,7 @@ struct EvalArgs {
   std::vector<std::string> inputs;
   std::string suite;
   std::string report_dir;
-  std::string work_dir = "out/eval";
+  std::string work_dir;  ///< "" = a temporary folder, removed afterwards
   std::vector<std::string> sets;
   std::string objects_ref = "gate/objects";
   std::string truth_ref = "source/truth";

@@ -133,6 +133,7 @@ int cmd_bench(const BenchArgs& a) {
   try {
     for (const auto& p : a.run.plugins) graspflow::load_plugin(p);
     options = load_options(a.run);
+    options.without_file_sinks = true;  // writes only where told (--output, --json)
     graph.emplace(graspflow::Graph::load(a.run.graph, options));  // loaded once, run repeat times
   } catch (const graspflow::GraphError& e) {
     print_diagnostics(e.diagnostics());
@@ -294,7 +295,8 @@ int main(int argc, char** argv) {
   eval->add_option("--input", eval_args.inputs, "a recorded sequence with groundtruth.jsonl (repeatable)");
   eval->add_option("--suite", eval_args.suite, "an evaluation suite (configs/eval/*.yaml): records and evaluates");
   eval->add_option("--report", eval_args.report_dir, "write report.json and report.md here");
-  eval->add_option("--work", eval_args.work_dir, "where a suite's sequences are recorded")
+  eval->add_option("--work", eval_args.work_dir,
+                  "where a suite's sequences are recorded (kept); default: a temporary folder, removed after")
       ->capture_default_str();
   eval->add_option("--set", eval_args.sets, "override a parameter: NODE.PARAM=VALUE (every sequence)");
   eval->add_option("--objects", eval_args.objects_ref, "node/port of the Objects result")

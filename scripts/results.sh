@@ -15,6 +15,7 @@ mkdir -p out/results
 
 rm -rf docs/results
 "$BUILD/apps/graspflow" --log-level warn eval --suite configs/eval/paper.yaml --report docs/results
+"$BUILD/apps/graspflow" --log-level warn eval --suite configs/eval/real.yaml --report docs/results/real
 {
   cat <<'HEAD'
 # Results: the paper's experiments on the simulator
@@ -39,11 +40,26 @@ Grasp error: per found object, the worse of its two grasp points against the
 ground truth (centres of the opposing side faces along the minor axis parallel
 to the support), for the better pairing. Width error: |estimated - true|
 distance between the two points (the paper's caliper measure). Recall: true
-visible objects with an estimate within 5 cm. Decision delay: frames from a
+visible objects with an estimate within 5 cm (one to one). Precision: the share of
+detections matched to a true object; the simulator's ground truth lists only the
+graspable objects, so detected clutter (the occlusion rows' boxes, the keypad's
+keys, the shelf's items) counts as false there. Decision delay: frames from a
 change of the true mode (the first frame counts) to the first right decision.
 
 HEAD
   sed '1,2d' docs/results/report.md | sed 's|](\([a-z0-9_]*\.svg\))|](results/\1)|'
+  cat <<'REAL'
+
+## Real depth: the development set (configs/eval/real.yaml)
+
+The same graph on real recordings from four sensors (Kinect v1, RealSense
+SR300 and F200; tests/data/real_devset/README.md gives sources, licences and
+how accurate the hand-made labels are). Precision: the share of detections
+matched one to one to a labelled object (a second fragment of one object is a
+false detection). Raw figures: docs/results/real/report.json.
+
+REAL
+  sed '1,2d' docs/results/real/report.md | sed '/^### Grasp error against distance/,$d'
 } > docs/results.md
 echo "wrote docs/results.md"
 

@@ -223,10 +223,23 @@ TEST(EvalCli, RejectsBadUsageAndWritesReports) {
   rec.out_dir = (dir / "lever").string();
   rec.every = 12;
   sources::record_sequence(rec);
-  const auto r = run_command(cli + " eval " GRASPFLOW_SOURCE_DIR "/graphs/paper.yaml --input " +
-                             rec.out_dir + " --report " + (dir / "report").string() +
-                             " --set overlay.every=1000 --set results.path=" + (dir / "r.jsonl").string());
+  // Run from an empty working directory: the graph's own sinks (results to
+  // out/paper.jsonl, overlays to out/overlay, relative paths) are left out,
+  // so eval writes only its report.
+  const fs::path cwd = dir / "cwd";
+  fs::create_directories(cwd);
+  const auto r = run_command("cd " + cwd.string() + " && " + cli + " eval " GRASPFLOW_SOURCE_DIR
+                             "/graphs/paper.yaml --input " + rec.out_dir + " --report " +
+                             (dir / "report").string() + " --set overlay.every=1000");
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::is_empty(cwd)) << "eval wrote into its working directory";
+  // A suite with a scene records it under a temporary --work, removed after.
+  const fs::path suite = write_suite("cwd", "graph: " GRASPFLOW_SOURCE_DIR "/graphs/paper.yaml\nsequences:\n"
+                                            "  - {scene: " GRASPFLOW_SOURCE_DIR "/configs/scenes/door_knob.yaml, "
+                                            "frames: 2}\n");
+  const auto rs = run_command("cd " + cwd.string() + " && " + cli + " eval --suite " + suite.string());
+  ASSERT_EQ(rs.exit_code, 0) << rs.output;
+  EXPECT_TRUE(fs::is_empty(cwd)) << "eval --suite wrote into its working directory";
   std::ifstream in(dir / "report" / "report.json");
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["total"]["frames"].get<int>(), 10);
@@ -297,6 +310,22 @@ TEST(EvalSuite, PlotsAndNoiseSectionsAreChecked) {
 }
 
 // The regression suite: floors (`expect`) and drift from the golden figures.
+// The real development set (tests/data/real_devset, four sensors) through the
+// same graph as the simulator: today's floors in configs/eval/real.yaml hold.
+TEST(RealSuite, PaperGraphHoldsItsFloorsOnRealDepth) {
+  const fs::path dir = temp_path("graspflow_real_suite");
+  const auto r = run_command(std::string(GRASPFLOW_CLI) + " eval --suite " GRASPFLOW_SOURCE_DIR
+                             "/configs/eval/real.yaml --check --report " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(dir / "report.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["sequences"].size(), 6u);
+  EXPECT_EQ(j["total"]["frames"].get<int>(), 58);
+  // Every labelled object is scored and precision is reported.
+  EXPECT_GT(j["total"]["objects"]["truth"].get<int>(), 0);
+  EXPECT_GE(j["total"]["objects"]["precision"].get<double>(), 0.0);
+}
+
 TEST(RegressionSuite, PaperGraphHoldsItsFiguresOnEveryMode) {
   const eval::Suite suite = eval::load_suite(GRASPFLOW_SOURCE_DIR "/configs/eval/regression.yaml");
   std::ifstream golden_in(GRASPFLOW_TEST_DATA_DIR "/golden/regression.json");

@@ -18,6 +18,7 @@
 #include "graspflow/graph.h"
 #include "graspflow/registry.h"
 #include "graspflow/testing.h"
+#include "messages/messages.h"
 #include "builtin/result_sinks.h"
 
 namespace graspflow::test {
@@ -108,6 +109,41 @@ TEST(RunningSumNode, KeepsState) {
     dut.run();
   }
   EXPECT_DOUBLE_EQ(dut.output<Scalar>("sum")->value, 6.5);
+}
+
+// The gravity filter forgets across a gap in time: independent shots a second
+// apart (camera moved between them) must not be averaged into a tilted
+// gravity, while frames 1/30 s apart are smoothed.
+TEST(GravityNode, RestartsItsFilterAfterAGapInTime) {
+  NodeHarness dut("gravity", "{smoothing: 0.5}");
+  auto imu = [](Vec3 accel) {
+    ImuSample s;
+    s.accel = accel;  // camera frame = IMU frame; at rest: points up
+    return s;
+  };
+  auto down = [&]() { return dut.output<Gravity>("gravity")->down; };
+  dut.set_frame(0, 100.0).set("imu", imu({0, -9.81, 0}));
+  ASSERT_TRUE(dut.run());
+  EXPECT_NEAR(down()[1], 1.0, 1e-12);
+  // 1/30 s later the camera reads gravity along z: half-way after one sample.
+  dut.clear();
+  dut.set_frame(1, 100.0 + 1.0 / 30).set("imu", imu({0, 0, -9.81}));
+  ASSERT_TRUE(dut.run());
+  EXPECT_NEAR(down()[1], std::sqrt(0.5), 1e-9);
+  EXPECT_NEAR(down()[2], std::sqrt(0.5), 1e-9);
+  // One second later (an independent shot): only the new sample counts.
+  dut.clear();
+  dut.set_frame(2, 101.1).set("imu", imu({-9.81, 0, 0}));
+  ASSERT_TRUE(dut.run());
+  EXPECT_NEAR(down()[0], 1.0, 1e-12);
+  // restart_gap: 0 keeps filtering across any gap.
+  NodeHarness keep("gravity", "{smoothing: 0.5, restart_gap: 0}");
+  keep.set_frame(0, 100.0).set("imu", imu({0, -9.81, 0}));
+  ASSERT_TRUE(keep.run());
+  keep.clear();
+  keep.set_frame(1, 200.0).set("imu", imu({0, 0, -9.81}));
+  ASSERT_TRUE(keep.run());
+  EXPECT_NEAR(keep.output<Gravity>("gravity")->down[2], std::sqrt(0.5), 1e-9);
 }
 
 TEST(ScalarSourceNode, ListedValuesThenEndOfStream) {

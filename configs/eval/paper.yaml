@@ -1,7 +1,7 @@
 # The paper's experiments (Steinkamp et al., III) on the simulator with the
 # CamBoard Nano's noise. `graspflow eval --suite configs/eval/paper.yaml
 # --report docs/results` records every sequence (deterministic: seed) into
-# out/eval/ and evaluates graphs/paper.yaml on it; `--check` fails when an
+# a temporary folder (or --work DIR) and evaluates graphs/paper.yaml on it; `--check` fails when an
 # `expect` figure is not reached. The paper's figure for each experiment is
 # shown beside ours. `bash scripts/results.sh` turns it into docs/results.md.
 name: paper

@@ -67,6 +67,7 @@ class Reader {
     for (const auto& sink : options_.extra_sinks) add_extra_sink(sink);
     for (const auto& o : options_.type_overrides) apply_type_override(o);
     for (const auto& o : options_.overrides) apply_override(o);
+    if (options_.without_file_sinks) drop_file_sinks();
     resolve_aliases();
   }
 
@@ -463,7 +464,18 @@ class Reader {
     error(where, "", "the graph has no source node to replace");
   }
 
+  // After the overrides, so that a --set on such a sink is still checked
+  // against the graph. Sinks have no outputs: nothing else depends on them.
+  void drop_file_sinks() {
+    std::erase_if(out_.nodes, [&](const NodeDecl& n) {
+      const NodeType* t = Registry::instance().node(n.type);
+      return t != nullptr && t->spec.kind() == NodeKind::kSink && t->spec.file_writer() &&
+             told_.count(n.id) == 0;
+    });
+  }
+
   void add_extra_sink(const LoadOptions::ExtraSink& sink) {
+    told_.insert(sink.id);
     NodeDecl decl;
     decl.id = sink.id;
     decl.type = sink.type;
@@ -496,6 +508,7 @@ class Reader {
     for (auto& n : out_.nodes) {
       if (n.type != o.type) continue;
       n.params[o.param] = {value, where, {}};
+      told_.insert(n.id);
       found = true;
     }
     if (!found && o.fallback) add_extra_sink(*o.fallback);
@@ -515,6 +528,7 @@ class Reader {
   std::vector<Diagnostic>& diags_;
   GraphDecl& out_;
   std::set<std::string> seen_ids_;
+  std::set<std::string> told_;  ///< sinks the load options point somewhere
   std::vector<std::string> include_stack_;
 };
 

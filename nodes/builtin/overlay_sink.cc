@@ -109,6 +109,7 @@ NodeSpec OverlayPngNode::spec() {
   return NodeSpec("overlay_png",
                   "Writes Fig. 1-style PNGs: plane red, objects blue, boxes white, grasp points "
                   "pink; frame_NNNNNN_MODE.png.")
+      .writes_files()
       .example(R"(- id: overlay
   type: overlay_png
   inputs: {cloud: cloud/cloud, plane: plane/plane, objects: gate/objects}

@@ -28,13 +28,18 @@ void GravityNode::Params::visit(ParamVisitor& v) {
           "a filtered specific force weaker than this is no gravity (free fall, a zeroed IMU; "
           "m/s^2, at rest ~9.81)",
           Limits::range(0.0, 9.0));
+  v.field("restart_gap", restart_gap,
+          "a gap between frames longer than this (s) restarts the filter: the old estimate is of the "
+          "pose before it (independent shots, a paused stream); 0 = never. 0.5 s: a hand turns a "
+          "wrist-mounted camera fully in less",
+          Limits::range(0.0, 1e6));
 }
 NodeSpec GravityNode::spec() {
   return NodeSpec("gravity",
                   "Gravity in the camera frame: low-pass filtered accelerometer rotated by "
                   "imu_to_camera (down = -specific force), or a fixed vector.")
       .concurrency(Concurrency::kSerial)
-      .state("the low-pass filtered specific force")
+      .state("the low-pass filtered specific force and the last frame's stamp")
       .example(R"(- id: gravity
   type: gravity
   inputs: {imu: source/imu}
@@ -42,6 +47,8 @@ NodeSpec GravityNode::spec() {
 }
 void GravityNode::process(Context& ctx) {
   Gravity g;
+  if (have_ && p_.restart_gap > 0 && std::abs(ctx.stamp() - last_stamp_) > p_.restart_gap) have_ = false;
+  last_stamp_ = ctx.stamp();
   if (const ImuSample* s = ctx.get_if(kPorts.imu)) {
     Vec3 f{};  // specific force in the camera frame
     for (int r = 0; r < 3; ++r)

@@ -51,6 +51,10 @@ class GravityNode final : public Node, public WithPorts<GravityPorts> {
     /// A filtered specific force weaker than this (m/s^2) is no gravity: an IMU
     /// in free fall, or one that reports zeros. At rest it reads ~9.81.
     double min_accel = 1.0;
+    /// A gap between frames longer than this (s) restarts the filter: the
+    /// filtered force describes the pose before the gap, not after it
+    /// (independent shots, a paused recording, a stalled stream). 0 = never.
+    double restart_gap = 0.5;
     void visit(ParamVisitor& v);
   };
   static NodeSpec spec();
@@ -61,6 +65,7 @@ class GravityNode final : public Node, public WithPorts<GravityPorts> {
   Params p_;
   bool have_ = false;
   Vec3 filtered_{0, 0, 0};
+  double last_stamp_ = 0;
 };
 
 /// Ports of RansacPlaneNode.

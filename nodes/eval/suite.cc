@@ -326,6 +326,7 @@ int record(const SuiteSequence& q, const std::string& out_dir) {
 
 EvalReport evaluate_sequence(const SequenceRun& r) {
   LoadOptions load;
+  load.without_file_sinks = true;  // results only where told: output_jsonl
   for (const auto& s : r.sets) load.overrides.push_back(Override::parse(s));
   const auto reader = reader_for(r.input);
   if (!reader) throw std::invalid_argument(r.input + ": no registered reader accepts this path");

@@ -99,7 +99,7 @@ struct SequenceRun {
   std::vector<std::string> sets;
   std::string objects_ref = "gate/objects";  ///< node/port of the Objects result
   std::string truth_ref = "source/truth";      ///< node/port of the GroundTruth
-  std::string output_jsonl;          ///< "" = the graph's own (or none)
+  std::string output_jsonl;          ///< "" = none (the graph's file sinks are left out)
   EvalOptions options;
   /// Called every frame (progress display).
   std::function<void(const FrameRecord&)> on_frame;

@@ -67,6 +67,11 @@ struct LoadOptions {
     std::optional<ExtraSink> fallback;
   };
   std::vector<TypeOverride> type_overrides;
+  /// Leave out every sink whose type writes files (NodeSpec::writes_files),
+  /// except those the options above point somewhere (extra sinks, type
+  /// overrides such as --output). `graspflow eval` and `bench` set it: they
+  /// write only where told, never where the graph file's relative paths say.
+  bool without_file_sinks = false;
 };
 
 /// Read access to every value a finished frame produced, by "node/port".

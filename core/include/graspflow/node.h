@@ -68,6 +68,13 @@ class NodeSpec {
     state_ = std::move(doc);
     return *this;
   }
+  /// The node writes files named by its parameters (a results file, images).
+  /// Commands that run a graph for their own figures (eval, bench) leave such
+  /// sinks out unless told where to write (LoadOptions::without_file_sinks).
+  NodeSpec& writes_files() {
+    writes_files_ = true;
+    return *this;
+  }
   /// A YAML usage snippet (a `nodes:` entry); tests load it so it stays true.
   NodeSpec& example(std::string yaml) {
     example_ = std::move(yaml);
@@ -96,6 +103,7 @@ class NodeSpec {
   const std::vector<PortSpec>& outputs() const { return outputs_; }
   Concurrency concurrency() const { return concurrency_; }
   NodeKind kind() const { return kind_; }
+  bool file_writer() const { return writes_files_; }
 
  private:
   std::string type_;
@@ -106,6 +114,7 @@ class NodeSpec {
   std::vector<PortSpec> outputs_;
   Concurrency concurrency_ = Concurrency::kSerial;
   NodeKind kind_ = NodeKind::kProcess;
+  bool writes_files_ = false;
 };
 
 namespace detail {

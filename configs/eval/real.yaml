@@ -1,0 +1,25 @@
+# Real depth from four sensors (Kinect v1, RealSense SR300 and F200; see
+# tests/data/real_devset/README.md for sources, licences and label accuracy),
+# scored against hand-made ground truth with the same graph as the simulator:
+#
+#   graspflow eval --suite configs/eval/real.yaml --report DIR
+#
+# No figure here is tuned to a recording. The `set:` lines are what the
+# recordings' camera.yaml does not say yet: the scenes beyond the paper's 1 m
+# range need a longer cloud range (issue 10: the range should come from the
+# camera's description). `expect` holds today's floors, so a regression fails
+# `--check`; the targets are accuracy 0.98, recall and precision 0.9.
+name: real
+graph: ../../graphs/paper.yaml
+sequences:
+  - {name: TUM desk (Kinect v1), input: ../../tests/data/real_devset/tum_fr1_xyz_desk,
+     expect: {accuracy: 0.9}}
+  - {name: ARC tote view 0 (SR300), input: ../../tests/data/real_devset/arc_tote_cam0,
+     expect: {accuracy: 0.99}}
+  - {name: ARC tote view 1 (SR300), input: ../../tests/data/real_devset/arc_tote_cam1,
+     expect: {accuracy: 0.99}}
+  - {name: APC shelf bin (F200), input: ../../tests/data/real_devset/apc_shelf_bin}
+  - {name: office door at 5 m (Kinect v1), input: ../../tests/data/real_devset/pcl_office_door,
+     set: ["cloud.max_range=6"], expect: {accuracy: 0.99}}
+  - {name: bottles on a floor (Kinect v1), input: ../../tests/data/real_devset/pcl_floor_bottles,
+     set: ["cloud.max_range=3"], expect: {accuracy: 0.99}}
