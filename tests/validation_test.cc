@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "support/graph_harness.h"
+#include "support/temp_path.h"
 
 namespace graspflow::test {
 namespace {
@@ -235,6 +237,42 @@ TEST(Validation, MissingSubgraphFile) {
   EXPECT_EQ(d[0].node, "sub");
   EXPECT_THAT(d[0].message, HasSubstr("subgraph file 'no_such_module.yaml' not found"));
   expect_at(d[0], 4, 13);
+}
+
+// An include bomb: each of 19 small files includes the next one twice, which
+// would expand to 2^18 nodes. Loading stops at the limit with an error that
+// says why, instead of running for minutes.
+TEST(Validation, SubgraphsThatMultiplyStopAtTheNodeLimit) {
+  const std::filesystem::path dir = temp_path("graspflow_include_bomb");
+  std::filesystem::create_directories(dir);
+  const int depth = 19;
+  for (int k = 0; k < depth; ++k) {
+    std::ofstream f(dir / ("m" + std::to_string(k) + ".yaml"));
+    f << "inputs: {value: Scalar}\noutputs: {result: " << (k + 1 < depth ? "a/result" : "x/out") << "}\nnodes:\n";
+    if (k + 1 < depth) {
+      for (const char* id : {"a", "b"})
+        f << "  - {id: " << id << ", module: m" << k + 1 << ".yaml, inputs: {value: $value}}\n";
+    } else {
+      f << "  - {id: x, type: scale, inputs: {in: $value}}\n";
+    }
+  }
+  const auto d = diagnostics_of("nodes:\n  - {id: source, type: scalar_source}\n"
+                                "  - {id: bomb, module: " + (dir / "m0.yaml").string() +
+                                ", inputs: {value: source/value}}\n");
+  ASSERT_FALSE(d.empty());
+  EXPECT_THAT(d[0].message, HasSubstr("the graph expands to more than 10000 nodes and subgraph instances"));
+  // Nesting deeper than 32 is refused too (a chain of 40, each once).
+  for (int k = 0; k < 40; ++k) {
+    std::ofstream f(dir / ("c" + std::to_string(k) + ".yaml"));
+    f << "inputs: {value: Scalar}\nnodes:\n";
+    if (k + 1 < 40) f << "  - {id: a, module: c" << k + 1 << ".yaml, inputs: {value: $value}}\n";
+    else f << "  - {id: x, type: scale, inputs: {in: $value}}\n";
+  }
+  const auto deep = diagnostics_of("nodes:\n  - {id: source, type: scalar_source}\n"
+                                   "  - {id: chain, module: " + (dir / "c0.yaml").string() +
+                                   ", inputs: {value: source/value}}\n");
+  ASSERT_FALSE(deep.empty());
+  EXPECT_THAT(deep[0].message, HasSubstr("subgraphs nest more than 32 deep"));
 }
 
 TEST(Validation, MissingPluginFile) {

@@ -23,6 +23,12 @@ const std::vector<std::string> kNodeKeys = {"id", "type", "module", "params", "i
 const std::vector<std::string> kModeKeys = {"rule", "params", "subgraph", "inputs",
                                             "description"};
 
+// A graph is loaded in full before it runs; these bound what a file can make
+// the loader build (a file including another twice, nineteen deep, would
+// otherwise make 2^18 nodes and never finish).
+constexpr std::size_t kMaxIncludeDepth = 32;    ///< subgraphs inside subgraphs
+constexpr std::size_t kMaxGraphElements = 10000;  ///< node entries plus subgraph instances
+
 struct ExecutionParams {
   int max_in_flight = 4;
   std::string policy = "block";
@@ -74,6 +80,17 @@ class Reader {
  private:
   void error(const SourceLocation& where, const std::string& node, const std::string& msg) {
     diags_.push_back({where, node, msg});
+  }
+
+  // One more node entry or subgraph instance; false (reported once) past the limit.
+  bool count_element(const SourceLocation& where, const std::string& node) {
+    if (++elements_ <= kMaxGraphElements) return true;
+    if (elements_ == kMaxGraphElements + 1)
+      error(where, node,
+            fmt::format("the graph expands to more than {} nodes and subgraph instances (subgraphs "
+                        "that include others several times multiply); loading stopped here",
+                        kMaxGraphElements));
+    return false;
   }
 
   static std::string canonical(const std::string& file) {
@@ -252,6 +269,7 @@ class Reader {
     }
     decl.inputs = read_inputs(entry["inputs"], file, prefix, bindings, id);
     const bool is_gate = decl.type == gate_type_name();
+    if (!count_element(decl.where, id)) return;
     // The gate is declared before the nodes of its mode subgraphs.
     out_.nodes.push_back(std::move(decl));
     const std::size_t index = out_.nodes.size() - 1;
@@ -343,6 +361,12 @@ class Reader {
       error(where, instance_id, "subgraph '" + path + "' includes itself");
       return;
     }
+    if (include_stack_.size() > kMaxIncludeDepth) {
+      error(where, instance_id,
+            fmt::format("subgraphs nest more than {} deep here (a graph file's limit)", kMaxIncludeDepth));
+      return;
+    }
+    if (!count_element(where, instance_id)) return;
     const std::optional<YAML::Node> parsed = parse_yaml(path, diags_, instance_id);
     if (!parsed) return;
     const YAML::Node& root = *parsed;
@@ -529,6 +553,7 @@ class Reader {
   GraphDecl& out_;
   std::set<std::string> seen_ids_;
   std::set<std::string> told_;  ///< sinks the load options point somewhere
+  std::size_t elements_ = 0;    ///< node entries and subgraph instances read so far
   std::vector<std::string> include_stack_;
 };
 
