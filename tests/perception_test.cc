@@ -327,6 +327,98 @@ TEST(GridComponents, SplitsAtDepthGaps) {
 }
 
 // Renders a noise-free scene with the simulator and runs the tabletop analysis.
+// A bowl (a ring of wall around a hollow) on a table, seen from 50 cm straight
+// above by a 320x240 camera (f = 300 px), with a rod leaning against its inner
+// wall that rises above the rim (a spoon): ray-cast analytically, 1 mm depth
+// noise. The rim is a
+// wide horizontal "top face" with something standing on it, so the stacked-
+// support rule used to take the bowl for a tray and report only the rod.
+DepthFrame bowl_frame(std::uint64_t seed) {
+  const int w = 320, h = 240;
+  const double f = 300, table = 0.5;
+  const double cx0 = 0.06, cy0 = 0.03;                     // bowl axis (x, y); camera at the origin
+  const double r_out = 0.065, r_in = 0.06, rim = table - 0.06, bottom = table - 0.01;
+  const double rod_r = 0.015, rod_top = rim - 0.04;        // the rod: against the inner wall
+  const double rx0 = cx0 - (r_in - rod_r), ry0 = cy0;
+  DepthFrame out;
+  out.camera = {w, h, f, f, 0.5 * (w - 1), 0.5 * (h - 1), 0.05, 5.0};
+  out.depth.assign(static_cast<std::size_t>(w) * h, 0.0f);
+  out.flags.assign(out.depth.size(), kPixelValid);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0, 0.001);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const double dx = (u - out.camera.cx) / f, dy = (v - out.camera.cy) / f;  // ray (dx, dy, 1) t: z = t
+      double z = table;
+      auto radius = [&](double t, double ax, double ay) { return std::hypot(dx * t - ax, dy * t - ay); };
+      auto consider = [&](double t, double zlo, double zhi) {
+        if (t > 0 && t >= zlo && t <= zhi) z = std::min(z, t);
+      };
+      // Vertical cylinder of radius r about the axis (ax, ay): both crossings.
+      auto cylinder = [&](double ax, double ay, double r, double zlo, double zhi) {
+        const double a = dx * dx + dy * dy, b = -2 * (dx * ax + dy * ay), c = ax * ax + ay * ay - r * r;
+        const double disc = b * b - 4 * a * c;
+        if (a <= 0 || disc < 0) return;
+        for (double sgn : {-1.0, 1.0}) consider((-b + sgn * std::sqrt(disc)) / (2 * a), zlo, zhi);
+      };
+      if (const double r = radius(rim, cx0, cy0); r >= r_in && r <= r_out) consider(rim, rim, rim);
+      if (radius(bottom, cx0, cy0) < r_in) consider(bottom, bottom, bottom);
+      if (radius(rod_top, rx0, ry0) < rod_r) consider(rod_top, rod_top, rod_top);
+      cylinder(cx0, cy0, r_out, rim, table);
+      cylinder(cx0, cy0, r_in, rim, bottom);
+      cylinder(rx0, ry0, rod_r, rod_top, bottom);
+      out.depth[static_cast<std::size_t>(v) * w + u] = static_cast<float>(z + g(rng));
+    }
+  return out;
+}
+
+TEST(ObjectsOnPlane, ABowlIsAnObjectNotASupportForWhatStandsInIt) {
+  const PointCloud c = cloud_from_depth(bowl_frame(11), kNoCrop);
+  const PlaneEstimate plane = ransac_plane(c, {});
+  ASSERT_TRUE(plane.found);
+  ASSERT_NEAR(std::abs(plane.normal[2]), 1.0, 1e-3);  // the table
+  const Objects objs = objects_on_plane(c, plane, {});
+  ASSERT_EQ(objs.objects.size(), 1u);
+  const auto& bowl = objs.objects[0];
+  // The whole bowl, with the rod in it: 13 cm across.
+  EXPECT_NEAR(bowl.extent[0], 0.13, 0.01);
+  EXPECT_LT(std::hypot(bowl.centroid[0] - 0.06, bowl.centroid[1] - 0.03), 0.015);
+  // Without the surface test the rim ring is taken for a tray and the rod
+  // (3 cm across, its axis at x = 1.5 cm) is all that is reported.
+  PlaneObjectsOptions ring_is_a_support;
+  ring_is_a_support.stack_min_coverage = 0;
+  const Objects wrong = objects_on_plane(c, plane, ring_is_a_support);
+  ASSERT_EQ(wrong.objects.size(), 1u);
+  EXPECT_LT(wrong.objects[0].extent[0], 0.06);
+  EXPECT_LT(std::hypot(wrong.objects[0].centroid[0] - 0.015, wrong.objects[0].centroid[1] - 0.03), 0.015);
+}
+
+// The smallest object is an area, not a point count: the same 1.5 x 1.5 cm
+// chip is dropped by a 640x480 and a 160x120 camera alike (it is 5.3 px across
+// at 160x120 and 21 px at 640x480), a 3 x 3 cm block by neither.
+TEST(ObjectsOnPlane, MinimumObjectSizeIsAnAreaWhateverTheResolution) {
+  for (const auto& [w, f] : std::vector<std::pair<int, double>>{{160, 80.0}, {640, 320.0}}) {
+    const int h = w * 3 / 4;
+    for (const double size : {0.015, 0.03}) {
+      DepthFrame d;
+      d.camera = {w, h, f, f, 0.5 * (w - 1), 0.5 * (h - 1), 0.05, 5.0};
+      d.depth.assign(static_cast<std::size_t>(w) * h, 0.4f);
+      d.flags.assign(d.depth.size(), kPixelValid);
+      for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u) {
+          const double x = (u - d.camera.cx) / f * 0.38, y = (v - d.camera.cy) / f * 0.38;
+          if (std::abs(x - 0.05) < size / 2 && std::abs(y) < size / 2) d.depth[static_cast<std::size_t>(v) * w + u] = 0.38f;
+        }
+      const PointCloud c = cloud_from_depth(d, kNoCrop);
+      const PlaneEstimate plane = ransac_plane(c, {});
+      ASSERT_TRUE(plane.found);
+      PlaneObjectsOptions o;
+      o.min_points = 1;  // the area alone decides
+      EXPECT_EQ(objects_on_plane(c, plane, o).objects.size(), size < 0.02 ? 0u : 1u) << w << " px, " << size << " m";
+    }
+  }
+}
+
 TEST(ObjectsOnPlane, BoxOnATableGraspPointsWithinAPixel) {
   using namespace graspflow::sources;
   Scene s;

@@ -1,6 +1,7 @@
 #include "perception/tabletop.h"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -8,6 +9,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "perception/boxes.h"
 #include "perception/detail.h"
 #include "perception/grid.h"
 #include "perception/hull.h"
@@ -50,6 +52,79 @@ TopFace top_face(const PointCloud& c, const std::vector<int>& comp, const Vector
   f.level = n.dot(mean) + d;
   f.share_ok = static_cast<double>(f.plane.inliers) >= o.top_face_share * static_cast<double>(comp.size());
   return f;
+}
+
+// Visible area of a set of pixels (m^2): each point's pixel footprint
+// z^2 / (fx fy), facing the camera. Without intrinsics (an unorganized
+// cloud) there is no footprint: +infinity, so that area limits pass.
+double visible_area(const PointCloud& c, const std::vector<int>& pixels) {
+  if (!(c.camera.fx > 0 && c.camera.fy > 0)) return std::numeric_limits<double>::infinity();
+  double sum = 0;
+  for (int i : pixels) sum += static_cast<double>(c.points[i][2]) * c.points[i][2];
+  return sum / (c.camera.fx * c.camera.fy);
+}
+
+// How much of a face is surface rather than hole: occupied / (occupied +
+// enclosed empty), on square cells in the face's plane twice the typical pixel
+// footprint there (z / (f cos), cos between the viewing ray and the face's
+// normal, at least kMinFootprintCos). A cell of a surface holds several
+// pixels, so noise that pushes some out of the face's inlier band leaves it
+// occupied. Empty cells reachable from outside are not holes: coplanar
+// supports side by side (a tray beside a board) stay surfaces; the inside of
+// a ring (the rim of a mug or a bowl) is a hole. An object standing on a
+// support hides its footprint and a shadow behind it: a hole much smaller
+// than the support.
+constexpr double kMinFootprintCos = 0.2;
+constexpr double kMaxCoverageCells = 250000;
+double face_coverage(const PointCloud& c, const std::vector<int>& comp, const PlaneEstimate& face) {
+  if (!(c.camera.fx > 0 && c.camera.fy > 0)) return 1.0;
+  const Vector3d n(face.normal[0], face.normal[1], face.normal[2]);
+  Vector3d e1, e2;
+  plane_basis(n, e1, e2);
+  const double f = std::sqrt(c.camera.fx * c.camera.fy);
+  std::vector<Vector2d> q;
+  std::vector<double> side;
+  Eigen::AlignedBox2d box;
+  for (int i : comp) {
+    if (!face.inlier_mask[i]) continue;
+    const Vector3d p = at(c, i);
+    q.emplace_back(e1.dot(p), e2.dot(p));
+    box.extend(q.back());
+    const double cos = std::max(kMinFootprintCos, std::abs(n.dot(p)) / std::max(1e-9, p.norm()));
+    side.push_back(std::abs(p.z()) / (f * cos));
+  }
+  if (q.size() < 3) return 0.0;
+  std::nth_element(side.begin(), side.begin() + static_cast<std::ptrdiff_t>(side.size() / 2), side.end());
+  const double cell = std::max(2.0 * side[side.size() / 2],
+                               std::sqrt(box.sizes().prod() / kMaxCoverageCells));
+  // One empty cell of margin all round, so that "outside" is connected.
+  const int cols = static_cast<int>(box.sizes().x() / cell) + 3;
+  const int rows = static_cast<int>(box.sizes().y() / cell) + 3;
+  const auto w = static_cast<std::size_t>(cols);
+  std::vector<std::uint8_t> cellv(w * static_cast<std::size_t>(rows), 0);  // 1 occupied, 2 outside
+  for (const auto& x : q) {
+    const auto cx = static_cast<std::size_t>((x.x() - box.min().x()) / cell) + 1;
+    const auto cy = static_cast<std::size_t>((x.y() - box.min().y()) / cell) + 1;
+    cellv[cy * w + cx] = 1;
+  }
+  std::vector<std::size_t> stack{0};
+  cellv[0] = 2;
+  while (!stack.empty()) {
+    const std::size_t k = stack.back();
+    stack.pop_back();
+    const std::size_t x = k % w, y = k / w;
+    auto visit = [&](std::size_t nx, std::size_t ny) {
+      std::uint8_t& v = cellv[ny * w + nx];
+      if (v == 0) v = 2, stack.push_back(ny * w + nx);
+    };
+    if (x > 0) visit(x - 1, y);
+    if (x + 1 < w) visit(x + 1, y);
+    if (y > 0) visit(x, y - 1);
+    if (y + 1 < static_cast<std::size_t>(rows)) visit(x, y + 1);
+  }
+  std::size_t occupied = 0, holes = 0;
+  for (std::uint8_t v : cellv) occupied += v == 1, holes += v == 0;
+  return occupied == 0 ? 0.0 : static_cast<double>(occupied) / static_cast<double>(occupied + holes);
 }
 
 }  // namespace
@@ -113,8 +188,9 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
   std::vector<Found> found;
   for (auto& comp : grid_components(c, mask, o.max_gap, static_cast<std::size_t>(o.min_points))) {
     TopFace face = top_face(c, comp, n, plane.d, o);
+    if (visible_area(c, comp) < o.min_area) continue;
     if (face.plane.found && o.stack_min_height > 0 && face.plane.span[1] >= o.stack_min_span &&
-        face.level >= o.stack_min_height) {
+        face.level >= o.stack_min_height && face_coverage(c, comp, face.plane) >= o.stack_min_coverage) {
       const PlaneEstimate& top = face.plane;
       const Vector3d tn(top.normal[0], top.normal[1], top.normal[2]);
       std::vector<std::uint8_t> on(c.points.size(), 0);
@@ -123,6 +199,7 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
         on[i] = !top.inlier_mask[i] && h >= o.min_height && h <= o.max_height;
       }
       auto parts = grid_components(c, on, o.max_gap, static_cast<std::size_t>(o.min_points), &comp);
+      std::erase_if(parts, [&](const std::vector<int>& part) { return visible_area(c, part) < o.min_area; });
       if (!parts.empty()) {
         for (auto& part : parts) {
           const TopFace pf = top_face(c, part, tn, top.d, o);
@@ -152,6 +229,10 @@ void PlaneObjectsOptions::visit(ParamVisitor& v) {
   v.field("max_gap", max_gap, "grid neighbours farther apart belong to different objects (m)",
           Limits::at_least(1e-4));
   v.field("min_points", min_points, "smaller clusters are dropped", Limits::at_least(1));
+  v.field("min_area", min_area,
+          "clusters that show less area to the camera are dropped (m^2; each point counts its "
+          "pixel's footprint z^2/(fx fy), so this means the same at any resolution and range)",
+          Limits::at_least(0));
   v.field("top_quantile", top_quantile,
           "height quantile taken as the object's top when it has no flat top face",
           Limits::range(0.5, 1.0));
@@ -168,6 +249,10 @@ void PlaneObjectsOptions::visit(ParamVisitor& v) {
           Limits::at_least(0));
   v.field("stack_threshold", stack_threshold, "inlier distance of a cluster's top-face plane (m)",
           Limits::range(1e-4, 0.1));
+  v.field("stack_min_coverage", stack_min_coverage,
+          "... and when that face is a surface: occupied / (occupied + enclosed holes) at least "
+          "this, on cells twice the pixel footprint (not the rim of a mug or a bowl: a ring)",
+          Limits::range(0.0, 1.0));
   v.field("top_face_tolerance_deg", top_face_tolerance_deg,
           "a top face is within this angle of parallel to the plane", Limits::range(0, 45));
   v.field("top_face_share", top_face_share,

@@ -19,6 +19,11 @@ struct PlaneObjectsOptions {
   double max_height = 0.35;
   double max_gap = 0.02;       ///< grid neighbours farther apart split objects
   std::int64_t min_points = 25;
+  /// Smaller clusters are dropped: their visible area, each point counted
+  /// with its pixel's footprint z^2 / (fx fy) (m^2), so the limit means the
+  /// same at any resolution and range (25 points of a 160x120 camera at 30 cm
+  /// are 3.5 cm^2; at 640x480 and 1 m, 3.5 cm^2 is ~100 points).
+  double min_area = 3.5e-4;
   double top_quantile = 0.95;  ///< of heights, taken as the object top (robust to noise)
   int hull_stride = 7;         ///< hull from every n-th inlier ...
   std::int64_t hull_points = 4000;  ///< ... and from at most about this many
@@ -31,6 +36,10 @@ struct PlaneObjectsOptions {
   double stack_min_height = 0.019;  ///< the paper separates stacked planes from 1.9 cm; 0 = off
   double stack_min_span = 0.08;
   double stack_threshold = 0.006;   ///< inlier distance of a top face's plane (m)
+  /// ... and that face is a surface: occupied / (occupied + enclosed holes)
+  /// at least this (a tray with a mug on it ~0.8; the rim of a mug or a
+  /// bowl, a ring around a hole, ~0.2-0.4).
+  double stack_min_coverage = 0.5;
   double top_face_tolerance_deg = 10.0;  ///< a top face is this parallel to the plane
   /// A cluster's top is the fitted level of its flat top face when that face
   /// holds this share of its points (else the top_quantile of its heights).
