@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
+#include <random>
 
 #include "support/temp_path.h"
 #include "graspflow/testing.h"
@@ -658,6 +659,68 @@ TEST(PcdReader, RealFramesLoadWithTheRightSizeAndIntrinsics) {
     EXPECT_NEAR(f.camera.fx, 525, 15) << name;   // a Kinect-class camera
     EXPECT_NEAR(f.camera.cx, 319.5, 5) << name;
   }
+}
+
+// Hostile PCD files fail with a reason before PCL sees them (Debian's PCL
+// 1.13 reader segfaults on several of these), and in a folder a bad file fails
+// its own frame only.
+TEST(PcdReader, BadFilesFailWithAReasonAndOnlyTheirFrame) {
+  const auto dir = fresh_dir("bad_pcd");
+  auto write = [&](const std::string& name, const std::string& bytes) {
+    std::ofstream(dir / name, std::ios::binary) << bytes;
+    return (dir / name).string();
+  };
+  const std::string head = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+  std::string random(4096, '\0');
+  std::mt19937 rng(5);
+  for (char& ch : random) ch = static_cast<char>(rng() & 0xff);
+  const std::string zero_sizes = head + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary_compressed\n" + std::string(8, '\0');
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {write("empty.pcd", ""), "empty file (0 bytes)"},
+      {write("random.pcd", random), "not a PCD header line"},
+      {write("zero_sizes.pcd", zero_sizes), "compressed data of size 0"},
+      {write("no_points.pcd", head + "WIDTH 0\nHEIGHT 1\nPOINTS 0\nDATA ascii\n"), "the cloud has no points"},
+      {write("huge.pcd", head + "WIDTH 400000000\nHEIGHT 1\nPOINTS 400000000\nDATA binary\n"),
+       "more than the reader's limit of 1024 MiB"},
+      {write("no_xyz.pcd", "VERSION 0.7\nFIELDS a b\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\n"
+                           "DATA ascii\n1 2\n"),
+       "no 'x' field (FIELDS a b)"},
+      {write("truncated.pcd", head + "WIDTH 100\nHEIGHT 1\nPOINTS 100\nDATA binary\n" + std::string(100, '\0')),
+       "truncated: the header promises 1200 bytes of points, the file holds 100"},
+      {write("no_data.pcd", head + "WIDTH 1\n"), "the header ends before its DATA line"},
+      {write("points_mismatch.pcd", head + "WIDTH 4\nHEIGHT 2\nPOINTS 7\nDATA ascii\n"), "is not WIDTH x HEIGHT"},
+  };
+  for (const auto& [path, reason] : cases) {
+    try {
+      load_pcd_frame(path, {});
+      ADD_FAILURE() << path << " loaded";
+    } catch (const std::runtime_error& e) {
+      EXPECT_THAT(e.what(), HasSubstr(path)) << path;
+      EXPECT_THAT(e.what(), HasSubstr(reason)) << path;
+    }
+  }
+  // A valid PCD passes the same check unchanged.
+  const PcdHeader h = check_pcd_file(kReal + "/milk_cartoon_all_small_clorox.pcd");
+  EXPECT_EQ(h.width, 640u);
+  EXPECT_EQ(h.points, 307200u);
+  EXPECT_EQ(h.data, "binary_compressed");
+  // A folder of two good frames with the bad ones between them: every frame is
+  // read, the bad ones fail alone.
+  const auto folder = fresh_dir("mixed_pcd");
+  fs::copy_file(kReal + "/frame_20121214T142255.814212.pcd", folder / "a.pcd");
+  fs::copy_file(dir / "random.pcd", folder / "b.pcd");
+  fs::copy_file(dir / "zero_sizes.pcd", folder / "c.pcd");
+  fs::copy_file(kReal + "/frame_20121214T142256.068683.pcd", folder / "d.pcd");
+  LoadOptions load;
+  load.source_type = "pcd_source";
+  load.source_params_yaml = "{path: '" + folder.string() + "'}";
+  const auto r = run_graph(
+      "nodes:\n  - {id: source, type: sim_source, params: {scene: '" + kConfigs +
+          "/scenes/table_objects.yaml'}}\n",
+      {}, {}, load);
+  ASSERT_EQ(r.records.size(), 4u);
+  EXPECT_EQ(r.count(Outcome::kProcessed), 2u);
+  EXPECT_EQ(r.count(Outcome::kFailed), 2u);
 }
 
 TEST(PcdReader, FolderInputThroughTheCliReaderLookup) {

@@ -4,6 +4,7 @@
 // projected with given intrinsics. NaN/Inf points become invalid pixels.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -15,7 +16,23 @@ struct PcdLoadOptions {
   CameraIntrinsics unorganized_camera;  ///< used only for unorganized clouds
 };
 
-/// Loads one PCD file; throws std::runtime_error naming the file.
+/// What a PCD file's header says, checked against the file before any of it
+/// is handed to PCL (whose 1.13 reader crashes on empty, random or
+/// inconsistent files): a header ending in DATA, fields x, y and z (one
+/// float each), SIZE/TYPE/COUNT for every field, at least one point, POINTS =
+/// WIDTH x HEIGHT, data no larger than kMaxPcdBytes, and for binary data the
+/// bytes the header promises. Throws std::runtime_error naming the file and
+/// the problem.
+struct PcdHeader {
+  std::size_t width = 0, height = 0, points = 0;
+  std::size_t point_bytes = 0;   ///< sum of SIZE x COUNT
+  std::string data;              ///< ascii, binary or binary_compressed
+  std::size_t header_bytes = 0;  ///< up to and including the DATA line
+};
+constexpr std::size_t kMaxPcdBytes = std::size_t{1} << 30;  ///< 1 GiB of point data
+PcdHeader check_pcd_file(const std::string& path);
+
+/// Loads one PCD file (after check_pcd_file); throws std::runtime_error naming the file.
 DepthFrame load_pcd_frame(const std::string& path, const PcdLoadOptions& options);
 
 /// A .pcd file, or the sorted .pcd files of a folder; throws when there are none.
