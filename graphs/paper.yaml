@@ -33,7 +33,10 @@ nodes:
   - id: plane
     type: ransac_plane
     inputs: {cloud: cloud/cloud, gravity: gravity/gravity}
-    params: {threshold: 0.012, iterations: 150, seed: 1, orientation_tolerance_deg: 15}
+    # threshold 0: 2.5 sigma of the camera's depth noise at the median depth
+    # (camera.yaml / camera file `depth_noise:`; the CamBoard Nano's 5 mm at
+    # 30 cm gives the paper's ~12 mm), 12 mm when the camera gives no model.
+    params: {threshold: 0, iterations: 150, seed: 1, orientation_tolerance_deg: 15}
     # out: plane (PlaneEstimate: normal, d, inliers, outliers, orientation)
 
   - id: gate

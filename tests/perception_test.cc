@@ -37,7 +37,7 @@ const std::string kPaper = GRASPFLOW_SOURCE_DIR "/graphs/paper.yaml";
 DepthFrame plane_frame(const Vector3d& n, double d, double noise, std::uint64_t seed,
                        double outlier_fraction = 0.0) {
   DepthFrame f;
-  f.camera = {160, 120, 80.0, 80.0, 79.5, 59.5, 0.05, 5.0};
+  f.camera = {160, 120, 80.0, 80.0, 79.5, 59.5, 0.05, 5.0, {}};
   f.depth.assign(160 * 120, 0.0f);
   f.flags.assign(160 * 120, kPixelValid);
   std::mt19937_64 rng(seed);
@@ -125,7 +125,7 @@ TEST(RansacPlane, DegenerateClouds) {
 // at depth z0, seen by the 160x120 test camera; pixels that miss it stay 0.
 DepthFrame cylinder_frame(double r, double z0, double noise, std::uint64_t seed) {
   DepthFrame f;
-  f.camera = {160, 120, 80.0, 80.0, 79.5, 59.5, 0.05, 5.0};
+  f.camera = {160, 120, 80.0, 80.0, 79.5, 59.5, 0.05, 5.0, {}};
   f.depth.assign(160 * 120, 0.0f);
   f.flags.assign(160 * 120, kPixelValid);
   std::mt19937_64 rng(seed);
@@ -162,7 +162,7 @@ TEST(RansacPlane, CurvatureTellsAFlatPlaneFromAPotSide) {
 // (pixels), Gaussian depth noise `noise` (m).
 DepthFrame wall_frame(int w, int h, double f, double z, double noise, std::uint64_t seed) {
   DepthFrame out;
-  out.camera = {w, h, f, f, 0.5 * (w - 1), 0.5 * (h - 1), 0.05, 5.0};
+  out.camera = {w, h, f, f, 0.5 * (w - 1), 0.5 * (h - 1), 0.05, 5.0, {}};
   out.depth.assign(static_cast<std::size_t>(w) * h, 0.0f);
   out.flags.assign(out.depth.size(), kPixelValid);
   std::mt19937_64 rng(seed);
@@ -341,7 +341,7 @@ DepthFrame bowl_frame(std::uint64_t seed) {
   const double rod_r = 0.015, rod_top = rim - 0.04;        // the rod: against the inner wall
   const double rx0 = cx0 - (r_in - rod_r), ry0 = cy0;
   DepthFrame out;
-  out.camera = {w, h, f, f, 0.5 * (w - 1), 0.5 * (h - 1), 0.05, 5.0};
+  out.camera = {w, h, f, f, 0.5 * (w - 1), 0.5 * (h - 1), 0.05, 5.0, {}};
   out.depth.assign(static_cast<std::size_t>(w) * h, 0.0f);
   out.flags.assign(out.depth.size(), kPixelValid);
   std::mt19937_64 rng(seed);
@@ -401,7 +401,7 @@ TEST(ObjectsOnPlane, MinimumObjectSizeIsAnAreaWhateverTheResolution) {
     const int h = w * 3 / 4;
     for (const double size : {0.015, 0.03}) {
       DepthFrame d;
-      d.camera = {w, h, f, f, 0.5 * (w - 1), 0.5 * (h - 1), 0.05, 5.0};
+      d.camera = {w, h, f, f, 0.5 * (w - 1), 0.5 * (h - 1), 0.05, 5.0, {}};
       d.depth.assign(static_cast<std::size_t>(w) * h, 0.4f);
       d.flags.assign(d.depth.size(), kPixelValid);
       for (int v = 0; v < h; ++v)
@@ -704,14 +704,14 @@ TEST(PaperGraph, AllInvalidFramesAreGatedNotCrashed) {
   std::string depth_txt;
   for (int i = 0; i < 3; ++i) {
     DepthFrame f;
-    f.camera = {160, 120, 80, 88.95, 79.5, 59.5, 0.05, 1.0};
+    f.camera = {160, 120, 80, 88.95, 79.5, 59.5, 0.05, 1.0, {}};
     f.depth.assign(160 * 120, 0.0f);
     if (i == 2)
       for (auto& z : f.depth) z = std::nanf("");
     depth_txt += sources::write_tum_depth(dir.string(), i, i * 0.1, f, 5000) + "\n";
   }
   std::ofstream(dir / "depth.txt") << depth_txt;
-  std::ofstream(dir / "camera.yaml") << sources::format_tum_camera({160, 120, 80, 88.95, 79.5, 59.5, 0.05, 1.0},
+  std::ofstream(dir / "camera.yaml") << sources::format_tum_camera({160, 120, 80, 88.95, 79.5, 59.5, 0.05, 1.0, {}},
                                                                    5000, {1, 0, 0, 0, 1, 0, 0, 0, 1}, 60);
   LoadOptions load;
   load.source_type = "tum_source";

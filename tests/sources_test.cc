@@ -13,6 +13,7 @@
 
 #include "support/temp_path.h"
 #include "graspflow/testing.h"
+#include "io/camera_model.h"
 #include "io/pcd_frame.h"
 #include "io/png16.h"
 #include "builtin/result_sinks.h"
@@ -550,6 +551,69 @@ TEST(TumReader, BadCameraYamlAndGroundTruth) {
   EXPECT_THAT(open_error(dir), HasSubstr("groundtruth.jsonl: 1 lines for 4 depth frames"));
   rewrite(dir / "groundtruth.jsonl", "{oops\n");
   EXPECT_THAT(open_error(dir), HasSubstr("groundtruth.jsonl:1: not valid JSON"));
+}
+
+// The depth noise model of a recording's camera.yaml: presets, explicit terms,
+// a stereo camera's baseline and disparity noise; what is inconsistent or out
+// of range is an error naming the file, the line and the valid range.
+TEST(TumReader, CameraYamlDepthNoiseModel) {
+  const auto dir = small_sequence("noise");
+  const std::string base = "width: 160\nheight: 120\nfx: 80\nfy: 80\ncx: 79.5\ncy: 59.5\n";
+  rewrite(dir / "camera.yaml", base + "depth_noise: {preset: kinect_v1}\n");
+  DepthNoise n = open_tum(dir.string(), CameraIntrinsics{}, 5000).camera.noise;
+  EXPECT_DOUBLE_EQ(n.sigma2, 0.001425);
+  EXPECT_NEAR(n.at(2.0), 0.0005 + 4 * 0.001425, 1e-12);
+  // A preset with one term replaced; a stereo camera: sigma2 = 0.08 / (80 x 0.05).
+  rewrite(dir / "camera.yaml", base + "depth_noise: {preset: kinect_v1, sigma0: 0.002}\n");
+  n = open_tum(dir.string(), CameraIntrinsics{}, 5000).camera.noise;
+  EXPECT_DOUBLE_EQ(n.sigma0, 0.002);
+  EXPECT_DOUBLE_EQ(n.sigma2, 0.001425);
+  rewrite(dir / "camera.yaml", base + "depth_noise: {sigma0: 0.001, baseline: 0.05, disparity_std_px: 0.08}\n");
+  n = open_tum(dir.string(), CameraIntrinsics{}, 5000).camera.noise;
+  EXPECT_NEAR(n.sigma2, 0.02, 1e-12);
+  // Without the section: unknown (thresholds fall back to the paper's).
+  rewrite(dir / "camera.yaml", base);
+  EXPECT_FALSE(open_tum(dir.string(), CameraIntrinsics{}, 5000).camera.noise.known());
+  // Bad input, each named by file, line and column.
+  rewrite(dir / "camera.yaml", base + "depth_noise: {sigma1: -0.01}\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("camera.yaml:7:"));
+  EXPECT_THAT(open_error(dir), HasSubstr("sigma1"));
+  EXPECT_THAT(open_error(dir), HasSubstr(">= 0"));
+  rewrite(dir / "camera.yaml", base + "depth_noise: {preset: kinect}\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("kinect_v1"));  // the valid choices are listed
+  rewrite(dir / "camera.yaml", base + "depth_noise: {baseline: 0.05}\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("baseline and disparity_std_px go together"));
+  rewrite(dir / "camera.yaml", base + "depth_noise: {sigma0: 0, sigma2: 0}\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("depth_noise gives no noise"));
+  rewrite(dir / "camera.yaml", base + "depth_noise: {sigma0: .nan}\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("sigma0"));
+  rewrite(dir / "camera.yaml", base + "min_range: 2\nmax_range: 1\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("max_range must exceed min_range"));
+}
+
+// A camera file's simulated noise is what perception is told, unless the file
+// gives a depth_noise section; a recording keeps it in its camera.yaml.
+TEST(CameraModel, DepthNoiseFollowsTheSimulatedNoiseAndIsRecorded) {
+  const CameraModel nano = load_camera(kConfigs + "/cameras/camboard_nano.yaml");
+  EXPECT_NEAR(nano.intrinsics.noise.at(0.3), 0.005, 1e-9);
+  EXPECT_NEAR(nano.intrinsics.noise.at(0.9), 0.008, 1e-9);
+  const auto dir = small_sequence("noise_rec");  // the table scene: the CamBoard Nano
+  const DepthNoise rec = open_tum(dir.string(), CameraIntrinsics{}, 5000).camera.noise;
+  EXPECT_NEAR(rec.at(0.3), 0.005, 1e-9);
+  EXPECT_NEAR(rec.at(0.9), 0.008, 1e-9);
+  // An explicit section wins over the simulated noise.
+  const auto cams = fresh_dir("noise_cam");
+  std::ofstream(cams / "c.yaml") << "width: 160\nheight: 120\nhfov_deg: 90\nvfov_deg: 68\n"
+                                    "depth_noise: {preset: azure_kinect}\n";
+  EXPECT_NEAR(load_camera((cams / "c.yaml").string()).intrinsics.noise.at(1.0), 0.002, 1e-12);
+  std::ofstream(cams / "bad.yaml") << "width: 160\nheight: 120\ndepth_noise: {sigma2: -1}\n";
+  try {
+    load_camera((cams / "bad.yaml").string());
+    ADD_FAILURE() << "a negative sigma2 was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("bad.yaml:3:"));
+    EXPECT_THAT(e.what(), HasSubstr("sigma2"));
+  }
 }
 
 TEST(Png16, RejectsNonPngAndTooShortFiles) {

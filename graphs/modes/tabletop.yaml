@@ -8,4 +8,5 @@ nodes:
   - id: segment
     type: plane_objects
     inputs: {cloud: $cloud, plane: $plane}
-    params: {min_height: 0.012, max_height: 0.35, max_gap: 0.02, min_points: 25}
+    # min_height 0: the plane's inlier band (points within it are the plane)
+    params: {min_height: 0, max_height: 0.35, max_gap: 0.02, min_points: 25}

@@ -101,7 +101,7 @@ NodeSpec TumSourceNode::spec() {
 
 TumSourceNode::TumSourceNode(const Params& p) : params_(p) {
   if (p.path.empty()) throw ConfigError("tum_source: 'path' is required");
-  CameraIntrinsics fallback{p.width, p.height, p.fx, p.fy, p.cx, p.cy, p.min_range, p.max_range};
+  CameraIntrinsics fallback{p.width, p.height, p.fx, p.fy, p.cx, p.cy, p.min_range, p.max_range, {}};
   seq_ = open_tum(resolve_data_path(p.path), fallback, p.depth_scale);
   if (seq_.accel.empty())
     spdlog::warn("{}: no accelerometer.txt: frames carry no gravity", p.path);
@@ -192,7 +192,7 @@ bool PcdSourceNode::pull(Context& ctx) {
   }
   PcdLoadOptions options;
   options.unorganized_camera = {params_.width, params_.height, params_.fx, params_.fy,
-                                params_.cx,    params_.cy,     0.0,        1e9};
+                                params_.cx,    params_.cy,     0.0,        1e9,        {}};
   try {
     ctx.put(kPorts.depth, load_pcd_frame(files_[i], options));
   } catch (const std::exception& ex) {

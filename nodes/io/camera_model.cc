@@ -56,6 +56,56 @@ void ImuModel::visit(ParamVisitor& v) {
   v.field("gyro_bias_std", gyro_bias_std, "per-sequence gyro bias (rad/s)", Limits::at_least(0));
 }
 
+void DepthNoiseFields::visit(ParamVisitor& v) {
+  std::vector<std::string> names;
+  for (const auto& [name, _] : depth_noise_presets()) names.push_back(name);
+  v.field("preset", preset, "a sensor's typical noise (docs/sensors.md)", Limits::one_of(names));
+  v.field("sigma0", sigma0, "sigma(z) = sigma0 + sigma1 z + sigma2 z^2: constant term (m)", Limits::at_least(0));
+  v.field("sigma1", sigma1, "linear term (m per m; time of flight)", Limits::at_least(0));
+  v.field("sigma2", sigma2, "quadratic term (m per m^2; structured light, stereo)", Limits::at_least(0));
+  v.field("baseline", baseline, "stereo or projector-camera baseline (m); with disparity_std_px gives sigma2",
+          Limits::range(1e-4, 10));
+  v.field("disparity_std_px", disparity_std_px, "disparity (or pattern) noise (px)", Limits::range(1e-4, 100));
+}
+
+const std::vector<std::pair<std::string, DepthNoise>>& depth_noise_presets() {
+  // sigma0, sigma1, sigma2. Typical figures from the sensors' literature and
+  // data sheets (docs/sensors.md); a calibrated camera should give its own.
+  static const std::vector<std::pair<std::string, DepthNoise>> presets = {
+      {"camboard_nano", {0.0035, 0.005, 0.0}},     // the paper: 5 mm at 30 cm, 8 mm at 90 cm
+      {"pmd_flexx", {0.0025, 0.005, 0.0}},         // ToF, ~1 % of range
+      {"azure_kinect", {0.0005, 0.0015, 0.0}},     // ToF NFOV: ~2 mm at 1 m
+      {"kinect_v1", {0.0005, 0.0, 0.001425}},      // structured light: 1.425e-3 z^2 (Khoshelham 2012)
+      {"xtion", {0.0005, 0.0, 0.001425}},          // the same PrimeSense design
+      {"realsense_sr300", {0.0005, 0.0, 0.0025}},  // coded light, short range
+      {"realsense_d4xx", {0.0005, 0.0, 0.0038}},   // active stereo: 0.08 px / (424 px x 50 mm)
+      {"phone_lidar", {0.002, 0.008, 0.0}},        // phone / tablet LiDAR, upsampled and smoothed
+  };
+  return presets;
+}
+
+DepthNoise read_depth_noise(const ConfigSection& at, double fx) {
+  DepthNoiseFields f;
+  at.read(f);
+  DepthNoise n;
+  for (const auto& [name, model] : depth_noise_presets())
+    if (name == f.preset) n = model;
+  if ((f.baseline >= 0) != (f.disparity_std_px >= 0))
+    at.error(f.baseline >= 0 ? "baseline" : "disparity_std_px",
+             "baseline and disparity_std_px go together (sigma2 = disparity_std_px / (fx baseline))");
+  if (f.baseline >= 0 && f.disparity_std_px >= 0) {
+    if (f.sigma2 >= 0) at.error("sigma2", "give sigma2 or baseline and disparity_std_px, not both");
+    n.sigma2 = f.disparity_std_px / (fx * f.baseline);
+  }
+  if (f.sigma0 >= 0) n.sigma0 = f.sigma0;
+  if (f.sigma1 >= 0) n.sigma1 = f.sigma1;
+  if (f.sigma2 >= 0) n.sigma2 = f.sigma2;
+  if (!n.known())
+    at.error("", "depth_noise gives no noise (every term 0): name a preset, or give sigma0/sigma1/sigma2 "
+                 "or baseline and disparity_std_px");
+  return n;
+}
+
 namespace {
 
 // The top level of a camera file. NaN: not given (derived from other keys).
@@ -95,7 +145,7 @@ CameraModel load_camera(const std::string& given) {
   CameraModel cam;
   CameraFields f;
   f.name = cam.name;
-  root.read(f, {"noise", "imu"});
+  root.read(f, {"noise", "imu", "depth_noise"});
   if (auto noise = root.section("noise")) noise->read(cam.noise);
   if (auto imu = root.section("imu")) imu->read(cam.imu);
   file.check();  // the checks below need the values read
@@ -120,6 +170,13 @@ CameraModel load_camera(const std::string& given) {
   in.cy = std::isnan(f.cy) ? 0.5 * (in.height - 1) : f.cy;
   in.min_range = f.min_range;
   in.max_range = f.max_range;
+  if (auto dn = root.section("depth_noise")) {
+    in.noise = read_depth_noise(*dn, in.fx);
+  } else if (cam.noise.enabled) {
+    // The simulated Gaussian noise, linear through its 30 and 90 cm figures.
+    in.noise.sigma1 = (cam.noise.std_at_90cm - cam.noise.std_at_30cm) / 0.6;
+    in.noise.sigma0 = std::max(0.0, cam.noise.std_at_30cm - 0.3 * in.noise.sigma1);
+  }
   if (!(in.max_range > in.min_range))
     root.error("max_range", "max_range (" + std::to_string(in.max_range) + ") must exceed min_range (" +
                                 std::to_string(in.min_range) + ")");

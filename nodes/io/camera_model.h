@@ -3,6 +3,10 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
+
+#include "graspflow/config.h"
 
 #include "graspflow/params.h"
 #include "messages/messages.h"
@@ -37,13 +41,33 @@ struct ImuModel {
   void visit(ParamVisitor& v);  ///< the `imu:` section (imu_to_camera is a top-level key)
 };
 
+/// The `depth_noise:` section of a camera file or of a recording's
+/// camera.yaml: a preset (kDepthNoisePresets), and/or the terms of
+/// sigma(z) = sigma0 + sigma1 z + sigma2 z^2, and/or an active-stereo or
+/// structured-light camera's baseline and disparity noise (sigma2 =
+/// disparity_std_px / (fx baseline)). Given terms replace the preset's.
+struct DepthNoiseFields {
+  std::string preset;
+  double sigma0 = -1, sigma1 = -1, sigma2 = -1;  ///< -1: not given
+  double baseline = -1, disparity_std_px = -1;
+  void visit(ParamVisitor& v);
+};
+/// Preset names and their models (sources in docs/sensors.md).
+const std::vector<std::pair<std::string, DepthNoise>>& depth_noise_presets();
+/// Reads a `depth_noise:` section; problems are recorded on the section
+/// (file:line:column), e.g. a baseline without disparity noise or a model
+/// that gives no noise at all.
+DepthNoise read_depth_noise(const ConfigSection& section, double fx);
+
 struct CameraModel {
   std::string name = "camboard_nano";
-  CameraIntrinsics intrinsics{160, 120, 80.0, 88.95, 79.5, 59.5, 0.05, 1.0};
+  CameraIntrinsics intrinsics{160, 120, 80.0, 88.95, 79.5, 59.5, 0.05, 1.0, {}};
   double rate_hz = 60.0;
   double depth_scale = 5000.0;  ///< PNG value per metre
   NoiseModel noise;
   ImuModel imu;
+  /// What perception is told about the noise (intrinsics.noise): the file's
+  /// `depth_noise:` section, else the simulated noise's Gaussian part.
 };
 
 /// Loads a camera file; throws ConfigError with every problem (file:line:column).

@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "io/camera_model.h"
 #include "io/png16.h"
 #include "io/data_path.h"
 
@@ -51,8 +52,9 @@ void read_camera_yaml(const std::string& path, TumSequence& seq) {
   SequenceCamera f;
   f.c = seq.camera;
   f.depth_scale = seq.depth_scale;
-  root.read(f);
+  root.read(f, {"depth_noise"});
   file.check();
+  if (auto dn = root.section("depth_noise")) f.c.noise = sources::read_depth_noise(*dn, f.c.fx);
   if (!(f.c.max_range > f.c.min_range)) root.error("max_range", "max_range must exceed min_range");
   if (!f.imu_to_camera.empty() && f.imu_to_camera.size() != 9)
     root.error("imu_to_camera", "imu_to_camera needs 9 numbers");
@@ -279,7 +281,10 @@ std::string format_tum_camera(const CameraIntrinsics& c, double depth_scale, con
       "width: {}\nheight: {}\nfx: {}\nfy: {}\ncx: {}\ncy: {}\ndepth_scale: {}\n"
       "min_range: {}\nmax_range: {}\nrate_hz: {}\nimu_to_camera: [{}, {}, {}, {}, {}, {}, {}, {}, {}]\n",
       c.width, c.height, c.fx, c.fy, c.cx, c.cy, depth_scale, c.min_range, c.max_range, rate_hz,
-      r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8]);
+      r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8]) +
+         (c.noise.known() ? fmt::format("depth_noise: {{sigma0: {}, sigma1: {}, sigma2: {}}}\n", c.noise.sigma0,
+                                        c.noise.sigma1, c.noise.sigma2)
+                          : std::string());
 }
 
 }  // namespace graspflow::sources

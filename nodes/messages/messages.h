@@ -14,13 +14,26 @@ namespace graspflow {
 using Vec3 = std::array<double, 3>;
 using Mat3 = std::array<double, 9>;  ///< row-major
 
-/// Pinhole intrinsics and the valid depth range of a depth camera.
+/// A depth camera's noise: the standard deviation of one depth reading at
+/// depth z, sigma(z) = sigma0 + sigma1 z + sigma2 z^2 (m). Time of flight is
+/// about linear in z; structured light and active stereo about quadratic
+/// (disparity noise sigma_d px over focal length f px and baseline B m gives
+/// sigma2 = sigma_d / (f B)). All zero: unknown (thresholds fall back to the
+/// paper's values).
+struct DepthNoise {
+  double sigma0 = 0.0, sigma1 = 0.0, sigma2 = 0.0;
+  bool known() const { return sigma0 > 0 || sigma1 > 0 || sigma2 > 0; }
+  double at(double z) const { return sigma0 + sigma1 * z + sigma2 * z * z; }
+};
+
+/// Pinhole intrinsics, the valid depth range and the depth noise of a camera.
 struct CameraIntrinsics {
   int width = 640;
   int height = 480;
   double fx = 525.0, fy = 525.0, cx = 319.5, cy = 239.5;
   double min_range = 0.05;  ///< metres
   double max_range = 1.0;
+  DepthNoise noise;         ///< unknown unless the camera's description gives it
 };
 
 /// Why a pixel has no depth (bit flags; 0 = valid).
@@ -112,6 +125,7 @@ struct PlaneEstimate {
   double angle_to_gravity_deg = -1;        ///< between the normal and "up"; -1 unknown
   std::array<double, 2> span{0, 0};        ///< in-plane extent of the inliers (m): major, minor
   double curvature = 0.0;                  ///< largest principal curvature of the inliers (1/m)
+  double band = 0.0;                       ///< the inlier distance used (m): fixed or from the noise model
   std::vector<std::uint8_t> inlier_mask;   ///< per pixel of the cloud: 1 = on the plane
   /// outliers / inliers, the paper's prominence measure (infinite when no plane).
   double ratio() const { return inliers == 0 ? 1e30 : double(outliers) / double(inliers); }

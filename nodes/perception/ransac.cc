@@ -135,9 +135,24 @@ PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o, const Pl
   return ransac_plane(c, c.valid, o, hint);
 }
 
+double inlier_band(const PointCloud& c, const std::vector<int>& points, const RansacOptions& o) {
+  if (o.threshold > 0) return o.threshold;
+  const DepthNoise& noise = c.camera.noise;
+  if (!noise.known() || points.empty()) return o.fallback_threshold;
+  // The median depth of (up to ~1000 of) the points.
+  const std::size_t stride = std::max<std::size_t>(1, points.size() / 1024);
+  std::vector<float> z;
+  z.reserve(points.size() / stride + 1);
+  for (std::size_t k = 0; k < points.size(); k += stride) z.push_back(c.points[points[k]][2]);
+  std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
+  return o.threshold_sigmas * noise.at(z[z.size() / 2]);
+}
+
 PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, const RansacOptions& o,
                            const PlaneConstraint& hint) {
   PlaneEstimate out;
+  const double band = inlier_band(c, points, o);
+  out.band = band;
   out.inlier_mask.assign(c.points.size(), 0);
   const std::size_t n = points.size();
   const auto min_inliers = static_cast<std::size_t>(std::max<std::int64_t>(0, o.min_inliers));
@@ -183,7 +198,7 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
     std::size_t score = 0;
     for (std::size_t k = 0; k < n; k += score_stride) {
       const auto& p = c.points[points[k]];
-      score += std::abs(nn.x() * p[0] + nn.y() * p[1] + nn.z() * p[2] + dd) < o.threshold;
+      score += std::abs(nn.x() * p[0] + nn.y() * p[1] + nn.z() * p[2] + dd) < band;
     }
     if (score > best_score) {
       best_score = score;
@@ -206,7 +221,7 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
     std::size_t count = 0;
     for (int i : points) {
       const Vector3d p = at(c, i);
-      if (std::abs(nn0.dot(p) + dd0) >= o.threshold) continue;
+      if (std::abs(nn0.dot(p) + dd0) >= band) continue;
       if (count == 0) ref = p;
       const Vector3d q = p - ref;
       sum += q;
@@ -224,7 +239,7 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
   };
   auto support = [&](const Vector3d& nn0, double dd0) {
     std::size_t count = 0;
-    for (int i : points) count += std::abs(nn0.dot(at(c, i)) + dd0) < o.threshold;
+    for (int i : points) count += std::abs(nn0.dot(at(c, i)) + dd0) < band;
     return count;
   };
   Vector3d nn = best_n;
@@ -242,7 +257,7 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
     dd = -dd;
   }
   for (int i : points) {
-    if (std::abs(nn.dot(at(c, i)) + dd) < o.threshold) {
+    if (std::abs(nn.dot(at(c, i)) + dd) < band) {
       out.inlier_mask[i] = 1;
       ++out.inliers;
     }
@@ -297,7 +312,16 @@ void classify_orientation(PlaneEstimate& plane, const Gravity& g, double tol) {
 }
 
 void RansacOptions::visit(ParamVisitor& v) {
-  v.field("threshold", threshold, "inlier distance to the plane (m)", Limits::range(1e-4, 0.5));
+  v.field("threshold", threshold,
+          "inlier distance to the plane (m); 0 = threshold_sigmas x the camera's depth noise at the "
+          "points' median depth (fallback_threshold when the camera gives no noise model)",
+          Limits::range(0.0, 0.5));
+  v.field("threshold_sigmas", threshold_sigmas,
+          "threshold 0: the band in standard deviations of the depth noise (2.5: 98.8 % of a flat "
+          "surface's points under Gaussian noise)",
+          Limits::range(0.5, 10));
+  v.field("fallback_threshold", fallback_threshold,
+          "threshold 0 and no noise model: this (m; the paper's sensor at 30-60 cm)", Limits::range(1e-4, 0.5));
   v.field("iterations", iterations, "at most this many hypotheses", Limits::range(1, 100000));
   v.field("confidence", confidence, "adaptive stop: probability of having drawn an all-inlier sample",
           Limits::range(0.0, 1.0));

@@ -14,7 +14,9 @@
 namespace graspflow::perception {
 
 struct RansacOptions {
-  double threshold = 0.012;   ///< inlier distance (m)
+  double threshold = 0.012;   ///< inlier distance (m); 0 = from the camera's depth noise
+  double threshold_sigmas = 2.5;       ///< threshold 0: this many sigma(z) at the median depth
+  double fallback_threshold = 0.012;   ///< threshold 0 without a noise model
   int iterations = 150;       ///< at most this many hypotheses
   double confidence = 0.999;  ///< stop once a better plane is this unlikely (adaptive RANSAC)
   int sample_stride = 3;      ///< hypotheses drawn from every n-th valid point
@@ -56,6 +58,11 @@ PlaneEstimate ransac_plane(const PointCloud& cloud, const RansacOptions& options
 /// The same over a subset of the cloud's valid points (indices into points).
 PlaneEstimate ransac_plane(const PointCloud& cloud, const std::vector<int>& points,
                            const RansacOptions& options, const PlaneConstraint& constraint = {});
+
+/// The inlier distance ransac_plane uses: options.threshold, or with 0
+/// threshold_sigmas x the cloud's camera noise sigma(z) at the points' median
+/// depth, or fallback_threshold when the camera has no noise model.
+double inlier_band(const PointCloud& cloud, const std::vector<int>& points, const RansacOptions& options);
 
 /// Fills orientation and angle_to_gravity_deg: horizontal when the normal is
 /// within tolerance of "up", vertical when within tolerance of 90 degrees.

@@ -149,13 +149,16 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
     in2.emplace_back(e1.dot(p), e2.dot(p));
   }
   const std::vector<Vector2d> hull = convex_hull(std::move(in2));
+  // Points within the plane's inlier band are the plane: min_height 0 takes
+  // the band (fixed, or from the camera's noise model).
+  const double min_height = o.min_height > 0 ? o.min_height : std::max(plane.band, 1e-4);
   // The prism: above the plane, below max_height, inside the hull.
   std::vector<std::uint8_t> mask(c.points.size(), 0);
   for (int i : c.valid) {
     if (plane.inlier_mask[i]) continue;
     const Vector3d p = at(c, i);
     const double h = n.dot(p) + plane.d;
-    if (h < o.min_height || h > o.max_height) continue;
+    if (h < min_height || h > o.max_height) continue;
     if (!inside_convex(hull, {e1.dot(p), e2.dot(p)})) continue;
     mask[i] = 1;
   }
@@ -196,7 +199,7 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
       std::vector<std::uint8_t> on(c.points.size(), 0);
       for (int i : comp) {
         const double h = tn.dot(at(c, i)) + top.d;
-        on[i] = !top.inlier_mask[i] && h >= o.min_height && h <= o.max_height;
+        on[i] = !top.inlier_mask[i] && h >= min_height && h <= o.max_height;
       }
       auto parts = grid_components(c, on, o.max_gap, static_cast<std::size_t>(o.min_points), &comp);
       std::erase_if(parts, [&](const std::vector<int>& part) { return visible_area(c, part) < o.min_area; });
@@ -224,7 +227,10 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
 }
 
 void PlaneObjectsOptions::visit(ParamVisitor& v) {
-  v.field("min_height", min_height, "points nearer the plane are plane noise (m)", Limits::at_least(0));
+  v.field("min_height", min_height,
+          "points nearer the plane are plane noise (m); 0 = the plane's inlier band (from the camera's "
+          "noise model with ransac_plane threshold 0)",
+          Limits::at_least(0));
   v.field("max_height", max_height, "ignore points farther above the plane (m)", Limits::at_least(0));
   v.field("max_gap", max_gap, "grid neighbours farther apart belong to different objects (m)",
           Limits::at_least(1e-4));
