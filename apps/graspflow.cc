@@ -112,6 +112,18 @@ int cmd_run(const RunArgs& a) {
   if (g_stop_requested.load()) spdlog::warn("interrupted: stopped pulling frames, results flushed");
   std::cout << report.table();
   bool ok = true;
+  // Exit 1 when output was lost or nothing could be processed: a run that
+  // wrote nothing useful must not look like a success.
+  for (const auto& n : report.nodes) {
+    if (n.sink && n.failures > 0) {
+      spdlog::error("output lost: sink '{}' failed {} time(s) (see the errors above)", n.id, n.failures);
+      ok = false;
+    }
+  }
+  if (report.frames > 0 && report.failed == report.frames) {
+    spdlog::error("every frame failed ({} of {}); see the errors above", report.failed, report.frames);
+    ok = false;
+  }
   if (!a.profile.empty()) ok &= write_file(a.profile, report.json());
   if (!a.trace.empty()) ok &= write_file(a.trace, report.trace_json());
   return ok ? kOk : kRuntimeFailure;

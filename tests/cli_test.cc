@@ -68,6 +68,39 @@ TEST(Cli, RunWritesResultsProfileAndTrace) {
   EXPECT_GT(t["traceEvents"].size(), 120u);
 }
 
+// Exit 1 when output is lost or every frame failed; a device or /dev/stdout
+// as --output is written in place, never replaced by a renamed file.
+TEST(Cli, ExitCodesTellLostOutputAndRunsWhereEveryFrameFailed) {
+  ASSERT_TRUE(fs::is_character_file("/dev/full"));
+  const auto full = cli("run " + kDemo + " --frames 20 --output /dev/full --log-level warn");
+  EXPECT_EQ(full.code, 1) << full.out;
+  EXPECT_THAT(full.out, HasSubstr("output lost"));
+  EXPECT_TRUE(fs::is_character_file("/dev/full")) << "the run replaced /dev/full";
+  const auto out = cli("run " + kDemo + " --frames 3 --output /dev/stdout --log-level warn");
+  EXPECT_EQ(out.code, 0) << out.out;
+  EXPECT_THAT(out.out, HasSubstr("{\"frame\":2,"));
+  EXPECT_TRUE(fs::is_character_file("/dev/full"));
+  // A recording whose every depth image is garbage: each frame fails alone,
+  // and the run as a whole is a failure.
+  const auto dir = temp_dir("all_failed");
+  ASSERT_EQ(cli("record " GRASPFLOW_SOURCE_DIR "/configs/scenes/table_objects.yaml --out " + (dir / "rec").string() +
+                " --frames 3")
+                .code,
+            0);
+  for (const auto& e : fs::directory_iterator(dir / "rec" / "depth")) std::ofstream(e.path()) << "not a png";
+  const auto failed = cli("run " GRASPFLOW_SOURCE_DIR "/graphs/paper.yaml --input " + (dir / "rec").string() +
+                          " --output " + (dir / "r.jsonl").string() + " --set overlay.every=1000 --log-level warn");
+  EXPECT_EQ(failed.code, 1) << failed.out;
+  EXPECT_THAT(failed.out, HasSubstr("every frame failed (3 of 3)"));
+  std::ifstream lines(dir / "r.jsonl");
+  int n = 0;
+  for (std::string line; std::getline(lines, line);) {
+    EXPECT_THAT(line, HasSubstr("\"outcome\":\"failed\""));
+    ++n;
+  }
+  EXPECT_EQ(n, 3);  // the results of the failed frames are still written
+}
+
 TEST(Cli, ValidateReportsEveryErrorAndExits2) {
   const auto dir = temp_dir("validate");
   std::ofstream(dir / "bad.yaml") << "nodes:\n"

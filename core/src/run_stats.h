@@ -35,6 +35,7 @@ class RunStats {
       samples_.nodes[n].id = g_.nodes[n].id;
       samples_.nodes[n].type = g_.nodes[n].type;
       samples_.nodes[n].mode = g_.nodes[n].branch;
+      samples_.nodes[n].sink = g_.nodes[n].spec->kind() == NodeKind::kSink;
     }
     const int choices = g_.gate >= 0 ? g_.choices : 0;
     samples_.modes.resize(choices);

@@ -112,6 +112,12 @@ JsonlSinkNode::JsonlSinkNode(const Params& p) : params_(p), temp_path_(partial_n
   // the place is writable, with a file of our own.
   const std::filesystem::path path(params_.path);
   std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  const bool special = std::filesystem::exists(status) && !std::filesystem::is_regular_file(status);
+  if (std::filesystem::is_directory(status))
+    throw std::runtime_error("jsonl_sink: '" + params_.path + "' is a folder, not a file");
+  in_place_ = params_.flush_each_frame || special;
+  if (special) return;  // opening a FIFO here would wait for its reader
   if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
   std::FILE* probe = std::fopen(temp_path_.c_str(), "w");
   if (probe == nullptr)
@@ -125,12 +131,12 @@ JsonlSinkNode::~JsonlSinkNode() {
   // Not closed: the run did not finish. Keep whatever was at `path`.
   if (file_ == nullptr) return;
   std::fclose(file_);
-  if (!params_.flush_each_frame) std::remove(temp_path_.c_str());
+  if (!in_place_) std::remove(temp_path_.c_str());
 }
 
 void JsonlSinkNode::open() {
   // flush_each_frame is for following the file live (tail -f): written in place.
-  const std::string& target = params_.flush_each_frame ? params_.path : temp_path_;
+  const std::string& target = in_place_ ? params_.path : temp_path_;
   file_ = std::fopen(target.c_str(), "w");
   if (file_ == nullptr)
     throw std::runtime_error("jsonl_sink: cannot open '" + target + "' for writing: " +
@@ -158,12 +164,12 @@ void JsonlSinkNode::close() {
   file_ = nullptr;
   if (!ok) {
     const std::string why = std::strerror(errno);
-    if (!params_.flush_each_frame) std::remove(temp_path_.c_str());
+    if (!in_place_) std::remove(temp_path_.c_str());
     throw std::runtime_error("jsonl_sink: writing '" + params_.path + "' failed: " + why);
   }
   // The finished stream replaces the old file in one step: a reader sees the
   // old file or the new one, never half of either.
-  if (!params_.flush_each_frame && std::rename(temp_path_.c_str(), params_.path.c_str()) != 0) {
+  if (!in_place_ && std::rename(temp_path_.c_str(), params_.path.c_str()) != 0) {
     const std::string why = std::strerror(errno);
     std::remove(temp_path_.c_str());
     throw std::runtime_error("jsonl_sink: cannot move the results to '" + params_.path + "': " + why);

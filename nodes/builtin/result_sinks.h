@@ -57,6 +57,10 @@ class JsonlSinkNode final : public SinkNode, public WithPorts<JsonlSinkPorts> {
   std::string temp_path_;  ///< where the stream goes until the run ends
   std::FILE* file_ = nullptr;
   bool opened_ = false, closed_ = false;
+  /// Written in place, not through a temporary file: flush_each_frame, or a
+  /// path that is not a regular file (/dev/stdout, a FIFO, a device: renaming
+  /// a file over it would replace it).
+  bool in_place_ = false;
 };
 
 /// Logs fps, frames per mode and drops at most once per interval.

@@ -18,6 +18,7 @@ struct NodeProfile {
   std::string id;
   std::string type;
   std::string mode;  ///< mode branch the node belongs to, "" when always active
+  bool sink = false;  ///< a sink: its failures are lost output
   std::uint64_t calls = 0;        ///< body invocations
   std::uint64_t failures = 0;     ///< invocations that threw
   std::uint64_t skipped = 0;      ///< not run because an upstream node failed
