@@ -11,6 +11,7 @@
 //
 // Exit codes: 0 ok, 2 bad usage or invalid graph, 1 runtime failure.
 #include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <sys/resource.h>
@@ -102,6 +103,7 @@ int cmd_run(const RunArgs& a) {
   run.trace = !a.trace.empty();
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::signal(SIGHUP, on_signal);  // a closed terminal: stop as on Ctrl-C, results flushed
   graspflow::RunReport report;
   try {
     report = graph->run(run);
@@ -325,7 +327,14 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? kOk : kUsage;
   }
+  // The log goes to stderr, so that stdout carries only what a command prints
+  // (a table, results with --output /dev/stdout) and can be piped.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("graspflow"));
   spdlog::set_level(spdlog::level::from_str(log_level));
+  // A closed pipe (`graspflow run ... | head -1`) makes writes fail with EPIPE
+  // instead of killing the process, so files are still flushed and the exit
+  // code says what was lost.
+  std::signal(SIGPIPE, SIG_IGN);
 
   if (*run) return cmd_run(run_args);
   if (*validate) return cmd_validate(validate_path, validate_plugins);

@@ -169,20 +169,46 @@ TEST(Cli, NodesDocumentsTypesAndDotDrawsModeClusters) {
 }
 
 TEST(Cli, InterruptFlushesResults) {
-  const auto dir = temp_dir("sigint");
-  const std::string out = (dir / "r.jsonl").string();
-  // An endless live source; SIGINT after a moment must end the run cleanly.
-  const std::string cmd = std::string("timeout --preserve-status -s INT 1 ") + GRASPFLOW_CLI + " run " + kDemo +
-                          " --set source.count=0 --set source.realtime=true --output " + out +
-                          " --log-level warn > /dev/null 2>&1";
+  // An endless live source; SIGINT, SIGTERM or SIGHUP (a closed terminal)
+  // after a moment must end the run cleanly, every line written.
+  for (const char* sig : {"INT", "TERM", "HUP"}) {
+    const auto dir = temp_dir(std::string("signal_") + sig);
+    const std::string out = (dir / "r.jsonl").string();
+    const std::string cmd = std::string("timeout --preserve-status -s ") + sig + " 1 " + GRASPFLOW_CLI + " run " +
+                            kDemo + " --set source.count=0 --set source.realtime=true --output " + out +
+                            " --profile " + (dir / "p.json").string() + " --log-level warn > /dev/null 2>&1";
+    const int status = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(status)) << sig;
+    EXPECT_EQ(WEXITSTATUS(status), 0) << sig;
+    std::ifstream in(out);
+    std::string line;
+    std::uint64_t n = 0;
+    while (std::getline(in, line)) EXPECT_EQ(nlohmann::json::parse(line)["frame"], n++) << sig;
+    EXPECT_GT(n, 10u) << sig;  // ~60 frames per second
+    EXPECT_TRUE(fs::exists(dir / "p.json")) << sig;
+  }
+}
+
+// Results piped into a reader that stops early (`| head`): no death by
+// SIGPIPE; the run ends, says output was lost (exit 1), and still writes its
+// profile. The log is on stderr, so stdout carries only the results.
+TEST(Cli, AClosedPipeIsLostOutputNotACrash) {
+  const auto dir = temp_dir("sigpipe");
+  const std::string cmd = std::string("bash -c '") + GRASPFLOW_CLI + " run " + kDemo +
+                          " --frames 20000 --output /dev/stdout --profile " + (dir / "p.json").string() +
+                          " 2> " + (dir / "log.txt").string() + " | head -c 100 > " + (dir / "head.txt").string() +
+                          "; exit ${PIPESTATUS[0]}'";
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0);
-  std::ifstream in(out);
-  std::string line;
-  std::uint64_t n = 0;
-  while (std::getline(in, line)) EXPECT_EQ(nlohmann::json::parse(line)["frame"], n++);
-  EXPECT_GT(n, 10u);  // ~60 frames per second
+  EXPECT_EQ(WEXITSTATUS(status), 1);  // 141 would be death by SIGPIPE
+  EXPECT_TRUE(fs::exists(dir / "p.json"));
+  std::ifstream head(dir / "head.txt");
+  std::string first;
+  std::getline(head, first);
+  EXPECT_THAT(first, testing::StartsWith("{\"frame\":0,"));  // results, not log lines
+  std::ifstream log(dir / "log.txt");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_THAT(text, HasSubstr("output lost"));
 }
 
 }  // namespace
