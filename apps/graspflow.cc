@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <atomic>
 #include <csignal>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 
@@ -52,6 +53,7 @@ struct RunArgs {
   std::string graph;
   std::vector<std::string> sets;
   std::string input, output, profile, trace;
+  bool output_given = false;  ///< --output was on the command line (even as '')
   std::int64_t frames = -1;
   int threads = -1;
   int max_in_flight = -1;
@@ -62,8 +64,21 @@ struct RunArgs {
 graspflow::LoadOptions load_options(const RunArgs& a) {
   graspflow::LoadOptions options;
   for (const auto& s : a.sets) options.overrides.push_back(graspflow::Override::parse(s));
+  if (a.output_given && a.output.empty()) throw std::invalid_argument("--output: an empty path");
   if (!a.output.empty()) options.type_overrides.push_back(graspflow::sinks::jsonl_output(a.output));
   if (!a.input.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::exists(a.input, ec))
+      throw std::invalid_argument("--input " + a.input + ": no such file or folder");
+    // Results written into the recording being read would overwrite it.
+    if (!a.output.empty()) {
+      const auto in = std::filesystem::weakly_canonical(a.input, ec);
+      const auto out = std::filesystem::weakly_canonical(a.output, ec);
+      const auto rel = out.lexically_relative(in);
+      if (out == in || (!rel.empty() && *rel.begin() != ".."))
+        throw std::invalid_argument("--output " + a.output + " is inside the --input recording " + a.input +
+                                    "; write the results elsewhere");
+    }
     const auto reader = graspflow::reader_for(a.input);
     if (!reader)
       throw std::invalid_argument("--input " + a.input +
@@ -238,7 +253,7 @@ int main(int argc, char** argv) {
   run->add_option("graph", run_args.graph, "graph YAML file")->required();
   run->add_option("--set", run_args.sets, "override a parameter: NODE.PARAM=VALUE (YAML value)");
   run->add_option("--input", run_args.input, "read frames from PATH with a matching reader");
-  run->add_option("--output", run_args.output, "write the JSONL result stream here");
+  auto* output_option = run->add_option("--output", run_args.output, "write the JSONL result stream here");
   run->add_option("--frames", run_args.frames, "stop after N frames")->check(CLI::NonNegativeNumber);
   run->add_option("--profile", run_args.profile, "write the profile as JSON");
   run->add_option("--trace", run_args.trace, "write Chrome trace-event JSON (Perfetto)");
@@ -329,6 +344,7 @@ int main(int argc, char** argv) {
   }
   // The log goes to stderr, so that stdout carries only what a command prints
   // (a table, results with --output /dev/stdout) and can be piped.
+  run_args.output_given = output_option->count() > 0;
   spdlog::set_default_logger(spdlog::stderr_color_mt("graspflow"));
   spdlog::set_level(spdlog::level::from_str(log_level));
   // A closed pipe (`graspflow run ... | head -1`) makes writes fail with EPIPE

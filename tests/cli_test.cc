@@ -101,6 +101,42 @@ TEST(Cli, ExitCodesTellLostOutputAndRunsWhereEveryFrameFailed) {
   EXPECT_EQ(n, 3);  // the results of the failed frames are still written
 }
 
+// Options that would silently write the wrong thing are usage errors (exit 2),
+// and nothing is written.
+TEST(Cli, OutputThatWouldGoWrongIsRefused) {
+  const auto dir = temp_dir("refused");
+  const auto empty = cli("run " + kDemo + " --output ''");
+  EXPECT_EQ(empty.code, 2);
+  EXPECT_THAT(empty.out, HasSubstr("--output: an empty path"));
+  const auto missing = cli("run " + kDemo + " --input /no/such/recording");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_THAT(missing.out, HasSubstr("--input /no/such/recording: no such file or folder"));
+  // Into the recording being read: its depth.txt would be overwritten.
+  ASSERT_EQ(cli("record " GRASPFLOW_SOURCE_DIR "/configs/scenes/table_objects.yaml --out " + (dir / "rec").string() +
+                " --frames 2")
+                .code,
+            0);
+  const auto before = fs::file_size(dir / "rec" / "depth.txt");
+  const auto into = cli("run " GRASPFLOW_SOURCE_DIR "/graphs/paper.yaml --input " + (dir / "rec").string() +
+                        " --output " + (dir / "rec" / "depth.txt").string());
+  EXPECT_EQ(into.code, 2);
+  EXPECT_THAT(into.out, HasSubstr("is inside the --input recording"));
+  EXPECT_EQ(fs::file_size(dir / "rec" / "depth.txt"), before);
+  // Two result sinks and one --output: their lines would interleave in one file.
+  std::ofstream(dir / "two.yaml") << "nodes:\n  - {id: source, type: scalar_source, params: {count: 3}}\n"
+                                     "  - {id: a, type: jsonl_sink, inputs: {value: source/value}, params: {path: "
+                                  << (dir / "a.jsonl").string()
+                                  << "}}\n  - {id: b, type: jsonl_sink, inputs: {value: source/value}, params: {path: "
+                                  << (dir / "b.jsonl").string() << "}}\n";
+  const auto two = cli("run " + (dir / "two.yaml").string() + " --output " + (dir / "r.jsonl").string());
+  EXPECT_EQ(two.code, 2) << two.out;
+  EXPECT_THAT(two.out, HasSubstr("--output would send 2 jsonl_sink nodes (a, b) to one file"));
+  EXPECT_FALSE(fs::exists(dir / "r.jsonl"));
+  EXPECT_EQ(cli("run " + (dir / "two.yaml").string()).code, 0);  // each to its own file
+  EXPECT_TRUE(fs::exists(dir / "a.jsonl"));
+  EXPECT_TRUE(fs::exists(dir / "b.jsonl"));
+}
+
 TEST(Cli, ValidateReportsEveryErrorAndExits2) {
   const auto dir = temp_dir("validate");
   std::ofstream(dir / "bad.yaml") << "nodes:\n"

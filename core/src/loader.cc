@@ -529,12 +529,18 @@ class Reader {
       return;
     }
     bool found = false;
+    std::vector<std::string> ids;
     for (auto& n : out_.nodes) {
       if (n.type != o.type) continue;
       n.params[o.param] = {value, where, {}};
       told_.insert(n.id);
+      ids.push_back(n.id);
       found = true;
     }
+    if (o.single && ids.size() > 1)
+      error(where, "",
+            fmt::format("{} would send {} {} nodes ({}) to one file; set their '{}' separately with --set",
+                        o.origin.empty() ? "this option" : o.origin, ids.size(), o.type, join(ids), o.param));
     if (!found && o.fallback) add_extra_sink(*o.fallback);
   }
 

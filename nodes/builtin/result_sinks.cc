@@ -75,6 +75,7 @@ LoadOptions::TypeOverride jsonl_output(const std::string& path) {
   o.param = "path";
   o.value_yaml = quoted.c_str();
   o.origin = "--output";
+  o.single = true;
   o.fallback = LoadOptions::ExtraSink{"output", "jsonl_sink", "{path: " + o.value_yaml + "}"};
   return o;
 }

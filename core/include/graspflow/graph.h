@@ -65,6 +65,9 @@ struct LoadOptions {
     std::string value_yaml;
     std::string origin;  ///< where it came from, for diagnostics ("--output")
     std::optional<ExtraSink> fallback;
+    /// At most one node may take it (one output file for one sink): more is
+    /// an error naming them, not lines of several sinks interleaved in one file.
+    bool single = false;
   };
   std::vector<TypeOverride> type_overrides;
   /// Leave out every sink whose type writes files (NodeSpec::writes_files),
