@@ -155,7 +155,10 @@ TEST(Cli, RunOfAnInvalidGraphExits2) {
   EXPECT_EQ(cli("run /no/such/graph.yaml").code, 2);
   EXPECT_EQ(cli("run " + kDemo + " --set nosuch.x=1").code, 2);
   EXPECT_EQ(cli("run " + kDemo + " --set malformed").code, 2);
-  const auto r = cli("run " + kDemo + " --input /no/reader/for/this.xyz");
+  // An existing file no reader accepts (a missing one: OutputThatWouldGoWrongIsRefused).
+  const auto dir = temp_dir("no_reader");
+  std::ofstream(dir / "this.xyz") << "data";
+  const auto r = cli("run " + kDemo + " --input " + (dir / "this.xyz").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.out, HasSubstr("no registered reader"));
 }
