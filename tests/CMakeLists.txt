@@ -6,6 +6,10 @@ graspflow_target_options(graspflow_test_nodes)
 target_include_directories(graspflow_test_nodes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(graspflow_test_nodes PUBLIC graspflow_core)
 
+# A library that loads but registers nothing (a plug-in built wrong).
+add_library(graspflow_empty_plugin MODULE support/empty_plugin.cc)
+graspflow_target_options(graspflow_empty_plugin)
+
 add_executable(graspflow_tests
   cli_test.cc
   eval_test.cc
@@ -23,8 +27,9 @@ target_include_directories(graspflow_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(graspflow_tests PRIVATE
   GRASPFLOW_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  GRASPFLOW_CLI="$<TARGET_FILE:graspflow>")
-add_dependencies(graspflow_tests graspflow)
+  GRASPFLOW_CLI="$<TARGET_FILE:graspflow>"
+  GRASPFLOW_EMPTY_PLUGIN="$<TARGET_FILE:graspflow_empty_plugin>")
+add_dependencies(graspflow_tests graspflow graspflow_empty_plugin)
 gtest_discover_tests(graspflow_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 
 # The out-of-tree plug-in example, built against the *installed* package.

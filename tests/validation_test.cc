@@ -275,6 +275,16 @@ TEST(Validation, SubgraphsThatMultiplyStopAtTheNodeLimit) {
   EXPECT_THAT(deep[0].message, HasSubstr("subgraphs nest more than 32 deep"));
 }
 
+TEST(Validation, APluginThatRegistersNothingIsAnError) {
+  const auto d = diagnostics_of(std::string("plugins: [") + GRASPFLOW_EMPTY_PLUGIN +
+                                "]\nnodes:\n  - {id: source, type: scalar_source}\n");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("registered no node type and no mode rule"));
+  EXPECT_THAT(d[0].message, HasSubstr("libgraspflow_empty_plugin.so"));
+  // Loading it again (a second graph in the same process) says so again.
+  EXPECT_THROW(load_plugin(GRASPFLOW_EMPTY_PLUGIN), std::runtime_error);
+}
+
 TEST(Validation, MissingPluginFile) {
   const auto d = diagnostics_of(R"(plugins: [libnot_there.so]
 nodes:

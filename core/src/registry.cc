@@ -112,12 +112,20 @@ std::optional<std::string> reader_for(const std::string& path) {
 void load_plugin(const std::string& path) {
   static std::mutex mutex;
   static std::set<std::string> loaded;  // dlopen handles are kept for the process lifetime
+  static std::set<std::string> empty;   // loaded, but registered nothing
   std::lock_guard lock(mutex);
   std::error_code ec;
   const std::string canonical = std::filesystem::weakly_canonical(path, ec).string();
+  auto nothing = [&] {
+    return std::runtime_error("plug-in " + path +
+                              " registered no node type and no mode rule (is it a graspflow plug-in, built "
+                              "with GRASPFLOW_REGISTER_NODE or GRASPFLOW_REGISTER_MODE?)");
+  };
+  if (empty.count(canonical)) throw nothing();
   if (loaded.count(canonical)) return;
   if (!std::filesystem::exists(canonical))
     throw std::runtime_error("plug-in file not found: " + path);
+  const std::size_t before = Registry::instance().node_names().size() + Registry::instance().mode_names().size();
   Registry::instance().set_origin(canonical);
   void* handle = dlopen(canonical.c_str(), RTLD_NOW | RTLD_GLOBAL);
   Registry::instance().set_origin("builtin");
@@ -126,6 +134,12 @@ void load_plugin(const std::string& path) {
     throw std::runtime_error("cannot load plug-in " + path + ": " + (why ? why : "unknown error"));
   }
   loaded.insert(canonical);
+  // A library that adds nothing is almost always the wrong file (or one built
+  // without its GRASPFLOW_REGISTER_NODE / _MODE lines): say so.
+  if (Registry::instance().node_names().size() + Registry::instance().mode_names().size() == before) {
+    empty.insert(canonical);
+    throw nothing();
+  }
   spdlog::debug("loaded plug-in {}", canonical);
 }
 
