@@ -546,6 +546,15 @@ TEST(TumReader, BadCameraYamlAndGroundTruth) {
   EXPECT_THAT(open_error(dir), HasSubstr("unknown key 'heigth'"));
   rewrite(dir / "camera.yaml", "width: [1\n");
   EXPECT_THAT(open_error(dir), HasSubstr("YAML syntax error"));
+  // Only a width: the rest is not made up from a default camera.
+  rewrite(dir / "camera.yaml", "width: 160\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("camera.yaml has no 'height'"));
+  EXPECT_THAT(open_error(dir), HasSubstr("camera.yaml has no 'fx'"));
+  EXPECT_THAT(open_error(dir), HasSubstr("camera.yaml has no 'fy'"));
+  rewrite(dir / "camera.yaml", "width: 160\nheight: 120\nfx: 80\nfy: 80\n");
+  const TumSequence centred = open_tum(dir.string(), CameraIntrinsics{}, 5000);
+  EXPECT_DOUBLE_EQ(centred.camera.cx, 79.5);
+  EXPECT_DOUBLE_EQ(centred.camera.cy, 59.5);
   fs::remove(dir / "camera.yaml");
   rewrite(dir / "groundtruth.jsonl", "{\"mode\": \"tabletop\"}\n");
   EXPECT_THAT(open_error(dir), HasSubstr("groundtruth.jsonl: 1 lines for 4 depth frames"));

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include "io/camera_model.h"
 #include "io/png16.h"
@@ -53,6 +54,14 @@ void read_camera_yaml(const std::string& path, TumSequence& seq) {
   f.c = seq.camera;
   f.depth_scale = seq.depth_scale;
   root.read(f, {"depth_noise"});
+  // The image size and focal lengths must come from the camera: a default
+  // (Kinect-class 640x480, fx 525) would silently change every result.
+  for (const char* key : {"width", "height", "fx", "fy"})
+    if (!root.has(key))
+      root.error("", std::string("camera.yaml has no '") + key +
+                         "': give the camera's width, height, fx and fy (cx, cy default to the image centre)");
+  if (!root.has("cx")) f.c.cx = 0.5 * (f.c.width - 1);
+  if (!root.has("cy")) f.c.cy = 0.5 * (f.c.height - 1);
   file.check();
   if (auto dn = root.section("depth_noise")) f.c.noise = sources::read_depth_noise(*dn, f.c.fx);
   if (!(f.c.max_range > f.c.min_range)) root.error("max_range", "max_range must exceed min_range");
@@ -117,7 +126,13 @@ TumSequence open_tum(const std::string& dir, const CameraIntrinsics& fallback,
   seq.depth_scale = fallback_depth_scale;
   if (!fs::is_directory(dir)) throw ConfigError(dir + ": not a folder");
   const std::string cam = (fs::path(dir) / "camera.yaml").string();
-  if (fs::exists(cam)) read_camera_yaml(cam, seq);
+  if (fs::exists(cam)) {
+    read_camera_yaml(cam, seq);
+  } else {
+    spdlog::warn("{}: no camera.yaml; assuming {}x{} with fx {} fy {} cx {} cy {} (tum_source parameters). "
+                 "Write the camera's width, height, fx, fy, cx, cy (and depth_scale) into camera.yaml",
+                 dir, fallback.width, fallback.height, fallback.fx, fallback.fy, fallback.cx, fallback.cy);
+  }
 
   // depth.txt: "timestamp depth/NAME.png", strictly increasing timestamps.
   const std::string depth_txt = (fs::path(dir) / "depth.txt").string();
