@@ -22,7 +22,7 @@ add_executable(graspflow_tests
 graspflow_target_options(graspflow_tests)
 target_link_libraries(graspflow_tests PRIVATE graspflow_core graspflow_nodes graspflow_eval
                       graspflow_test_nodes GTest::gtest_main
-                      GTest::gmock nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen)
+                      GTest::gmock nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen spdlog::spdlog fmt::fmt)
 target_include_directories(graspflow_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(graspflow_tests PRIVATE
   GRASPFLOW_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

@@ -11,6 +11,8 @@
 #include <set>
 #include <sstream>
 #include <nlohmann/json.hpp>
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/spdlog.h>
 
 #include "support/temp_path.h"
 #include "builtin/scalar_band_mode.h"
@@ -144,6 +146,24 @@ TEST(GravityNode, RestartsItsFilterAfterAGapInTime) {
   keep.set_frame(1, 200.0).set("imu", imu({0, 0, -9.81}));
   ASSERT_TRUE(keep.run());
   EXPECT_NEAR(keep.output<Gravity>("gravity")->down[2], std::sqrt(0.5), 1e-9);
+}
+
+// An accelerometer of zeros is no gravity, and the run says so once.
+TEST(GravityNode, AZeroAccelerometerIsNoGravityWithAWarning) {
+  auto ring = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(16);
+  auto previous = spdlog::default_logger();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>("capture", ring));
+  NodeHarness dut("gravity");
+  for (int i = 0; i < 3; ++i) {
+    dut.clear();
+    dut.set_frame(static_cast<std::uint64_t>(i), 0.1 * i).set("imu", ImuSample{});
+    ASSERT_TRUE(dut.run());
+    EXPECT_FALSE(dut.output<Gravity>("gravity")->known);
+  }
+  spdlog::set_default_logger(previous);
+  const auto lines = ring->last_formatted();
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_THAT(lines[0], HasSubstr("accelerometer reads 0.00 m/s^2"));
 }
 
 TEST(ScalarSourceNode, ListedValuesThenEndOfStream) {

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <spdlog/spdlog.h>
+
 #include "graspflow/registry.h"
 
 namespace graspflow::perception {
@@ -62,6 +64,12 @@ void GravityNode::process(Context& ctx) {
   }
   const double n = std::sqrt(filtered_[0] * filtered_[0] + filtered_[1] * filtered_[1] +
                              filtered_[2] * filtered_[2]);
+  if (have_ && n <= p_.min_accel && !warned_) {
+    spdlog::warn("gravity: the accelerometer reads {:.2f} m/s^2 (at rest ~9.81): taken as no gravity, so "
+                 "plane orientation cannot be judged (an IMU that reports zeros, or free fall)",
+                 n);
+    warned_ = true;
+  }
   if (have_ && n > p_.min_accel) {
     for (int k = 0; k < 3; ++k) g.down[k] = -filtered_[k] / n;
     g.known = true;

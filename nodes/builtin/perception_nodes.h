@@ -66,6 +66,7 @@ class GravityNode final : public Node, public WithPorts<GravityPorts> {
   bool have_ = false;
   Vec3 filtered_{0, 0, 0};
   double last_stamp_ = 0;
+  bool warned_ = false;  ///< about an accelerometer that reads no gravity
 };
 
 /// Ports of RansacPlaneNode.
