@@ -551,6 +551,14 @@ TEST(TumReader, BadCameraYamlAndGroundTruth) {
   EXPECT_THAT(open_error(dir), HasSubstr("camera.yaml has no 'height'"));
   EXPECT_THAT(open_error(dir), HasSubstr("camera.yaml has no 'fx'"));
   EXPECT_THAT(open_error(dir), HasSubstr("camera.yaml has no 'fy'"));
+  // imu_to_camera must be a rotation: zeros or a mirror would turn gravity around.
+  for (const char* m : {"[0, 0, 0, 0, 0, 0, 0, 0, 0]", "[1, 0, 0, 0, 1, 0, 0, 0, -1]", "[1, 0, 0, 0, 1, 0]"}) {
+    rewrite(dir / "camera.yaml", std::string("width: 160\nheight: 120\nfx: 80\nfy: 80\nimu_to_camera: ") + m + "\n");
+    EXPECT_THAT(open_error(dir), HasSubstr("camera.yaml:5:")) << m;
+    EXPECT_THAT(open_error(dir), HasSubstr("imu_to_camera")) << m;
+  }
+  rewrite(dir / "camera.yaml", "width: 160\nheight: 120\nfx: 80\nfy: 80\nimu_to_camera: [0, -1, 0, 0, 0, -1, 1, 0, 0]\n");
+  EXPECT_NO_THROW(open_tum(dir.string(), CameraIntrinsics{}, 5000));
   rewrite(dir / "camera.yaml", "width: 160\nheight: 120\nfx: 80\nfy: 80\n");
   const TumSequence centred = open_tum(dir.string(), CameraIntrinsics{}, 5000);
   EXPECT_DOUBLE_EQ(centred.camera.cx, 79.5);

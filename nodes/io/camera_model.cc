@@ -68,6 +68,27 @@ void DepthNoiseFields::visit(ParamVisitor& v) {
   v.field("disparity_std_px", disparity_std_px, "disparity (or pattern) noise (px)", Limits::range(1e-4, 100));
 }
 
+bool is_rotation(const std::vector<double>& m) {
+  if (m.size() != 9) return false;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      double dot = 0;
+      for (int k = 0; k < 3; ++k) dot += m[3 * i + k] * m[3 * j + k];
+      if (std::abs(dot - (i == j ? 1.0 : 0.0)) > 1e-3) return false;
+    }
+  const double det = m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) +
+                     m[2] * (m[3] * m[7] - m[4] * m[6]);
+  return det > 0;
+}
+
+std::string imu_to_camera_problem(const std::vector<double>& m) {
+  if (m.size() != 9) return "imu_to_camera needs 9 numbers";
+  if (!is_rotation(m))
+    return "imu_to_camera is not a rotation (rows must be orthonormal, determinant +1; e.g. [1, 0, 0, 0, 1, "
+           "0, 0, 0, 1]): gravity would be wrong";
+  return "";
+}
+
 const std::vector<std::pair<std::string, DepthNoise>>& depth_noise_presets() {
   // sigma0, sigma1, sigma2. Typical figures from the sensors' literature and
   // data sheets (docs/sensors.md); a calibrated camera should give its own.
@@ -183,7 +204,7 @@ CameraModel load_camera(const std::string& given) {
   cam.rate_hz = f.rate_hz;
   cam.depth_scale = f.depth_scale;
   if (!f.imu_to_camera.empty()) {
-    if (f.imu_to_camera.size() != 9) root.error("imu_to_camera", "imu_to_camera needs 9 numbers");
+    if (const std::string why = imu_to_camera_problem(f.imu_to_camera); !why.empty()) root.error("imu_to_camera", why);
     else std::copy(f.imu_to_camera.begin(), f.imu_to_camera.end(), cam.imu.imu_to_camera.begin());
   }
   file.check();

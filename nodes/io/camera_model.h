@@ -52,6 +52,12 @@ struct DepthNoiseFields {
   double baseline = -1, disparity_std_px = -1;
   void visit(ParamVisitor& v);
 };
+/// Whether 9 numbers (row-major) are a rotation: orthonormal rows within 1e-3
+/// and determinant +1 (an all-zero or mirrored matrix is not).
+bool is_rotation(const std::vector<double>& m);
+/// The error for imu_to_camera when it is not 9 numbers forming a rotation; "" when fine.
+std::string imu_to_camera_problem(const std::vector<double>& m);
+
 /// Preset names and their models (sources in docs/sensors.md).
 const std::vector<std::pair<std::string, DepthNoise>>& depth_noise_presets();
 /// Reads a `depth_noise:` section; problems are recorded on the section

@@ -65,8 +65,8 @@ void read_camera_yaml(const std::string& path, TumSequence& seq) {
   file.check();
   if (auto dn = root.section("depth_noise")) f.c.noise = sources::read_depth_noise(*dn, f.c.fx);
   if (!(f.c.max_range > f.c.min_range)) root.error("max_range", "max_range must exceed min_range");
-  if (!f.imu_to_camera.empty() && f.imu_to_camera.size() != 9)
-    root.error("imu_to_camera", "imu_to_camera needs 9 numbers");
+  if (!f.imu_to_camera.empty())
+    if (const std::string why = imu_to_camera_problem(f.imu_to_camera); !why.empty()) root.error("imu_to_camera", why);
   file.check();
   seq.camera = f.c;
   seq.depth_scale = f.depth_scale;
