@@ -137,6 +137,29 @@ TEST(Cli, OutputThatWouldGoWrongIsRefused) {
   EXPECT_TRUE(fs::exists(dir / "b.jsonl"));
 }
 
+// A file in the working directory that shadows a shipped one of the same
+// relative name is used, and the log says so.
+TEST(Cli, AWorkingDirectoryFileThatShadowsAShippedOneIsNamed) {
+  const auto dir = temp_dir("shadow");
+  fs::create_directories(dir / "configs" / "scenes");
+  std::ifstream in(GRASPFLOW_SOURCE_DIR "/configs/scenes/door_knob.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find("../cameras/");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 11, GRASPFLOW_SOURCE_DIR "/configs/cameras/");
+  std::ofstream(dir / "configs" / "scenes" / "table_objects.yaml") << text;
+  // (The overlay sink writes out/overlay relative to the working directory: here, the temp dir.)
+  const CommandResult r = run_command("cd " + dir.string() + " && " + GRASPFLOW_CLI + " run " GRASPFLOW_SOURCE_DIR
+                                      "/graphs/paper.yaml --frames 1 --output " + (dir / "r2.jsonl").string() +
+                                      " --set overlay.every=1000");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("configs/scenes/table_objects.yaml: using the file in the working directory"));
+  std::ifstream res(dir / "r2.jsonl");
+  std::string line;
+  ASSERT_TRUE(std::getline(res, line));
+  EXPECT_THAT(line, HasSubstr("\"mode\":\"doorknob\""));  // the shadowing scene (a door) was used
+}
+
 TEST(Cli, ValidateReportsEveryErrorAndExits2) {
   const auto dir = temp_dir("validate");
   std::ofstream(dir / "bad.yaml") << "nodes:\n"

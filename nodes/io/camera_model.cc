@@ -5,6 +5,10 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
+#include <set>
+
+#include <spdlog/spdlog.h>
 
 #include "io/data_path.h"
 
@@ -13,11 +17,28 @@ namespace graspflow::sources {
 std::string resolve_data_path(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (path.empty() || fs::path(path).is_absolute() || fs::exists(path, ec)) return path;
+  if (path.empty() || fs::path(path).is_absolute()) return path;
   std::vector<std::string> roots;
   if (const char* env = std::getenv("GRASPFLOW_DATA_DIR")) roots.push_back(env);
   roots.push_back(GRASPFLOW_SOURCE_DATA_DIR);
   roots.push_back(GRASPFLOW_INSTALL_DATA_DIR);
+  if (fs::exists(path, ec)) {
+    // The working directory wins, but not silently over a shipped file of the
+    // same name (a stray configs/scenes/x.yaml would change every result).
+    for (const auto& root : roots) {
+      const fs::path shipped = fs::path(root) / path;
+      if (fs::exists(shipped, ec) && !fs::equivalent(shipped, path, ec)) {
+        static std::mutex mutex;
+        static std::set<std::string> told;
+        std::lock_guard lock(mutex);
+        if (told.insert(path).second)
+          spdlog::warn("{}: using the file in the working directory ({}), not {}", path,
+                       fs::absolute(path, ec).string(), shipped.string());
+        break;
+      }
+    }
+    return path;
+  }
   for (const auto& root : roots) {
     const fs::path candidate = fs::path(root) / path;
     if (fs::exists(candidate, ec)) return candidate.string();
