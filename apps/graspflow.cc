@@ -137,6 +137,10 @@ int cmd_run(const RunArgs& a) {
       ok = false;
     }
   }
+  if (report.source_gave_up) {
+    spdlog::error("the source gave up after too many failures in a row: what came after them was never read");
+    ok = false;
+  }
   if (report.frames > 0 && report.failed == report.frames) {
     spdlog::error("every frame failed ({} of {}); see the errors above", report.failed, report.frames);
     ok = false;
@@ -247,6 +251,10 @@ int main(int argc, char** argv) {
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+  bool no_plugins = false;
+  app.add_flag("--no-plugins", no_plugins,
+               "load no plug-in (a graph's plugins: runs code at load, even under validate): for graphs "
+               "from someone else");
 
   RunArgs run_args;
   auto* run = app.add_subcommand("run", "run a graph file");
@@ -345,6 +353,7 @@ int main(int argc, char** argv) {
   // The log goes to stderr, so that stdout carries only what a command prints
   // (a table, results with --output /dev/stdout) and can be piped.
   run_args.output_given = output_option->count() > 0;
+  if (no_plugins) graspflow::set_plugins_allowed(false);
   spdlog::set_default_logger(spdlog::stderr_color_mt("graspflow"));
   spdlog::set_level(spdlog::level::from_str(log_level));
   // A closed pipe (`graspflow run ... | head -1`) makes writes fail with EPIPE

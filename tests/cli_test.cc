@@ -99,6 +99,15 @@ TEST(Cli, ExitCodesTellLostOutputAndRunsWhereEveryFrameFailed) {
     ++n;
   }
   EXPECT_EQ(n, 3);  // the results of the failed frames are still written
+  // A source that fails 1000 times in a row is given up on, with 30 good
+  // frames behind the failures never read: exit 1, though some frames were good.
+  std::string fails = "[";
+  for (int i = 5; i < 1005; ++i) fails += std::to_string(i) + (i + 1 < 1005 ? "," : "]");
+  std::ofstream(dir / "giveup.yaml") << "nodes:\n  - {id: source, type: scalar_source, params: {count: 1035, "
+                                        "fail_frames: " << fails << "}}\n";
+  const auto gaveup = cli("run " + (dir / "giveup.yaml").string() + " --log-level warn");
+  EXPECT_EQ(gaveup.code, 1) << gaveup.out;
+  EXPECT_THAT(gaveup.out, HasSubstr("the source gave up"));
 }
 
 // Options that would silently write the wrong thing are usage errors (exit 2),

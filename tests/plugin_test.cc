@@ -4,6 +4,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "graspflow/registry.h"
 #include "support/command.h"
 #include "support/graph_harness.h"
@@ -62,6 +64,28 @@ TEST(ExamplePlugin, CliListsPluginTypes) {
   EXPECT_EQ(r.exit_code, 0) << r.output;
   const std::string& out = r.output;
   EXPECT_THAT(out, HasSubstr("clamp  [process, unlimited, from "));
+}
+
+// A graph from someone else can be checked without running its code:
+// --no-plugins refuses the graph's plugins: (at its line) and --plugin alike.
+TEST(ExamplePlugin, NoPluginsValidatesAGraphWithoutLoadingItsCode) {
+  const std::string dir = ::testing::TempDir();
+  const std::string graph = dir + "/graspflow_plugin_graph.yaml";
+  {
+    std::FILE* f = std::fopen(graph.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs(kGraph.c_str(), f);
+    std::fclose(f);
+  }
+  const CommandResult v = run_command(std::string(GRASPFLOW_CLI) + " --no-plugins validate " + graph);
+  EXPECT_EQ(v.exit_code, 2) << v.output;
+  EXPECT_THAT(v.output, HasSubstr(graph + ":1:"));
+  EXPECT_THAT(v.output, HasSubstr("not loaded: plug-ins are disabled (--no-plugins)"));
+  const CommandResult n =
+      run_command(std::string(GRASPFLOW_CLI) + " --no-plugins nodes clamp --plugin " + GRASPFLOW_EXAMPLE_PLUGIN);
+  EXPECT_EQ(n.exit_code, 2) << n.output;
+  EXPECT_THAT(n.output, HasSubstr("plug-ins are disabled"));
+  EXPECT_EQ(run_command(std::string(GRASPFLOW_CLI) + " validate " + graph).exit_code, 0);  // allowed by default
 }
 
 }  // namespace

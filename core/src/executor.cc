@@ -50,7 +50,9 @@ class Executor {
         stats_->sink_close_failed(s);
       }
     }
-    return stats_->finish();
+    RunReport report = stats_->finish();
+    report.source_gave_up = gave_up_;
+    return report;
   }
 
  private:
@@ -183,9 +185,11 @@ class Executor {
     if ((options_.stop && options_.stop->load()) ||
         (options_.max_frames && next_seq_ >= *options_.max_frames) ||
         source_failures_ >= kMaxConsecutiveSourceFailures) {
-      if (source_failures_ >= kMaxConsecutiveSourceFailures)
+      if (source_failures_ >= kMaxConsecutiveSourceFailures) {
         spdlog::error("source '{}' failed {} times in a row; stopping", g_.nodes[g_.source].id,
                       source_failures_);
+        gave_up_ = true;
+      }
       fc.stop();
       return {};
     }
@@ -342,6 +346,7 @@ class Executor {
   std::optional<Admission> admission_;
   std::uint64_t next_seq_ = 0;
   int source_failures_ = 0;
+  bool gave_up_ = false;  // stopped after kMaxConsecutiveSourceFailures
   std::int64_t t0_ = 0;
   std::optional<detail::RunStats> stats_;
 };

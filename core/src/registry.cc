@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <filesystem>
 #include <set>
 #include <stdexcept>
@@ -109,7 +110,15 @@ std::optional<std::string> reader_for(const std::string& path) {
   return std::nullopt;
 }
 
+namespace {
+std::atomic<bool> g_plugins_allowed{true};
+}  // namespace
+
+void set_plugins_allowed(bool allowed) { g_plugins_allowed.store(allowed); }
+
 void load_plugin(const std::string& path) {
+  if (!g_plugins_allowed.load())
+    throw std::runtime_error("plug-in " + path + " not loaded: plug-ins are disabled (--no-plugins)");
   static std::mutex mutex;
   static std::set<std::string> loaded;  // dlopen handles are kept for the process lifetime
   static std::set<std::string> empty;   // loaded, but registered nothing

@@ -144,6 +144,11 @@ std::optional<std::string> reader_for(const std::string& path);
 /// Loads a plug-in shared library (registers its node types and modes).
 /// Throws std::runtime_error naming the file and dlerror(). Idempotent per path.
 void load_plugin(const std::string& path);
+/// Forbids (false) or allows loading plug-ins for the rest of the process.
+/// A graph file's `plugins:` runs code from a shared library at load, even
+/// under `validate`; `graspflow --no-plugins` turns that off for graphs from
+/// someone else. Then load_plugin throws, naming the path.
+void set_plugins_allowed(bool allowed);
 
 /// Documentation of every registered node type and mode rule (for `graspflow nodes`).
 std::string describe_node_types(const std::string& only_type = "");

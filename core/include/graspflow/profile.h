@@ -45,6 +45,9 @@ struct TraceSpan {
 
 struct RunReport {
   std::uint64_t frames = 0, processed = 0, gated = 0, dropped = 0, failed = 0;
+  /// The source failed so many times in a row that the run stopped pulling:
+  /// whatever came after was never read.
+  bool source_gave_up = false;
   double wall_s = 0;
   double fps = 0;
   int threads = 0;
