@@ -66,6 +66,20 @@ TEST(Cli, RunWritesResultsProfileAndTrace) {
   std::ifstream trace(dir / "t.json");
   const auto t = nlohmann::json::parse(trace);
   EXPECT_GT(t["traceEvents"].size(), 120u);
+  // --profile and --trace create their folder like --output; one that cannot
+  // be written says why, exits 1, and an existing file there is left whole.
+  const auto nested = cli("run " + kDemo + " --frames 5 --profile " + (dir / "a" / "b" / "p.json").string() +
+                          " --log-level warn");
+  EXPECT_EQ(nested.code, 0) << nested.out;
+  EXPECT_TRUE(fs::exists(dir / "a" / "b" / "p.json"));
+  fs::create_directories(dir / "folder.json");
+  const auto folder = cli("run " + kDemo + " --frames 5 --trace " + (dir / "folder.json").string() + " --log-level warn");
+  EXPECT_EQ(folder.code, 1);
+  EXPECT_THAT(folder.out, HasSubstr("it is a folder"));
+  const auto full = cli("run " + kDemo + " --frames 5 --profile /dev/full --log-level warn");
+  EXPECT_EQ(full.code, 1);
+  EXPECT_THAT(full.out, HasSubstr("cannot write /dev/full: No space left on device"));
+  EXPECT_TRUE(fs::is_character_file("/dev/full"));
 }
 
 // Exit 1 when output is lost or every frame failed; a device or /dev/stdout
