@@ -11,6 +11,7 @@ add_library(graspflow_core SHARED
   src/executor.cc
   src/graph.cc
   src/loader.cc
+  src/output_file.cc
   src/params.cc
   src/profile.cc
   src/testing.cc

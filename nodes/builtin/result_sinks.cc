@@ -2,13 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include <unistd.h>
-
-#include <atomic>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
@@ -99,82 +93,25 @@ NodeSpec JsonlSinkNode::spec() {
   params: {path: results.jsonl})");
 }
 
-namespace {
-// A temporary name of its own for every sink (process id, instance count).
-std::string partial_name(const std::string& path) {
-  static std::atomic<int> count{0};
-  return path + ".partial-" + std::to_string(::getpid()) + "-" + std::to_string(count++);
-}
-}  // namespace
-
-JsonlSinkNode::JsonlSinkNode(const Params& p) : params_(p), temp_path_(partial_name(params_.path)) {
+JsonlSinkNode::JsonlSinkNode(const Params& p) : params_(p), out_(params_.path, params_.flush_each_frame) {
   // Nothing is written here: building a graph (validate, dot, a run that
   // fails to load) must not touch an existing results file. Only check that
   // the place is writable, with a file of our own.
-  const std::filesystem::path path(params_.path);
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  const bool special = std::filesystem::exists(status) && !std::filesystem::is_regular_file(status);
-  if (std::filesystem::is_directory(status))
-    throw std::runtime_error("jsonl_sink: '" + params_.path + "' is a folder, not a file");
-  in_place_ = params_.flush_each_frame || special;
-  if (special) return;  // opening a FIFO here would wait for its reader
-  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
-  std::FILE* probe = std::fopen(temp_path_.c_str(), "w");
-  if (probe == nullptr)
-    throw std::runtime_error("jsonl_sink: cannot open '" + params_.path +
-                             "' for writing: " + std::strerror(errno));
-  std::fclose(probe);
-  std::remove(temp_path_.c_str());
-}
-
-JsonlSinkNode::~JsonlSinkNode() {
-  // Not closed: the run did not finish. Keep whatever was at `path`.
-  if (file_ == nullptr) return;
-  std::fclose(file_);
-  if (!in_place_) std::remove(temp_path_.c_str());
-}
-
-void JsonlSinkNode::open() {
-  // flush_each_frame is for following the file live (tail -f): written in place.
-  const std::string& target = in_place_ ? params_.path : temp_path_;
-  file_ = std::fopen(target.c_str(), "w");
-  if (file_ == nullptr)
-    throw std::runtime_error("jsonl_sink: cannot open '" + target + "' for writing: " +
-                             std::strerror(errno));
-  opened_ = true;
+  out_.check_writable();
 }
 
 void JsonlSinkNode::consume(const FrameRecord& record, Context& ctx) {
   if (closed_) throw std::runtime_error("jsonl_sink: file already closed");
-  if (file_ == nullptr) open();
-  const std::string line = format_result_line(record, ctx.get_if(kPorts.value), ctx.get_if(kPorts.plane),
-                                              ctx.get_if(kPorts.objects)) +
-                           "\n";
-  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size())
-    throw std::runtime_error("jsonl_sink: write to '" + params_.path +
-                             "' failed: " + std::strerror(errno));
-  if (params_.flush_each_frame) std::fflush(file_);
+  out_.write(format_result_line(record, ctx.get_if(kPorts.value), ctx.get_if(kPorts.plane),
+                                ctx.get_if(kPorts.objects)) +
+             "\n");
+  if (params_.flush_each_frame) out_.flush();
 }
 
 void JsonlSinkNode::close() {
   if (closed_) return;
-  if (!opened_) open();  // a run without frames leaves an empty file
   closed_ = true;
-  const bool ok = std::fclose(file_) == 0;
-  file_ = nullptr;
-  if (!ok) {
-    const std::string why = std::strerror(errno);
-    if (!in_place_) std::remove(temp_path_.c_str());
-    throw std::runtime_error("jsonl_sink: writing '" + params_.path + "' failed: " + why);
-  }
-  // The finished stream replaces the old file in one step: a reader sees the
-  // old file or the new one, never half of either.
-  if (!in_place_ && std::rename(temp_path_.c_str(), params_.path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(temp_path_.c_str());
-    throw std::runtime_error("jsonl_sink: cannot move the results to '" + params_.path + "': " + why);
-  }
+  out_.commit();  // a run without frames leaves an empty file
 }
 GRASPFLOW_REGISTER_NODE(JsonlSinkNode);
 

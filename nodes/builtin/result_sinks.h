@@ -16,6 +16,7 @@
 
 #include "graspflow/graph.h"
 #include "graspflow/node.h"
+#include "graspflow/output_file.h"
 #include "messages/messages.h"
 
 namespace graspflow::sinks {
@@ -46,21 +47,15 @@ class JsonlSinkNode final : public SinkNode, public WithPorts<JsonlSinkPorts> {
   };
   static NodeSpec spec();
   explicit JsonlSinkNode(const Params& p);
-  ~JsonlSinkNode() override;
   void consume(const FrameRecord& record, Context& ctx) override;
   void close() override;
 
  private:
-  void open();
-
   Params params_;
-  std::string temp_path_;  ///< where the stream goes until the run ends
-  std::FILE* file_ = nullptr;
-  bool opened_ = false, closed_ = false;
-  /// Written in place, not through a temporary file: flush_each_frame, or a
-  /// path that is not a regular file (/dev/stdout, a FIFO, a device: renaming
-  /// a file over it would replace it).
-  bool in_place_ = false;
+  /// Replaces `path` when the run ends (never closed: the run did not finish,
+  /// the old file stays); in place with flush_each_frame.
+  OutputFile out_;
+  bool closed_ = false;
 };
 
 /// Logs fps, frames per mode and drops at most once per interval.

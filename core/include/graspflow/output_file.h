@@ -1,0 +1,44 @@
+// A file that a run writes, replaced only when the writing succeeded.
+//
+// The text goes to a temporary file beside `path` (PATH.partial-PID-N), which
+// replaces `path` in one rename on commit(); a failed or interrupted run
+// removes it and leaves an existing file whole. A path that exists and is not
+// a regular file (/dev/stdout, a FIFO, a device: renaming over it would
+// replace it), or one opened `in_place` (followed live with tail -f), is
+// written directly. Every failure throws std::runtime_error with the reason.
+#pragma once
+
+#include <cstdio>
+#include <string>
+
+namespace graspflow {
+
+class OutputFile {
+ public:
+  /// Checks the place (a folder is an error) and creates the parent folders.
+  /// Nothing is opened: building a graph must not touch an existing file.
+  explicit OutputFile(std::string path, bool in_place = false);
+  ~OutputFile();  ///< not committed: the temporary file goes, `path` is untouched
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+
+  /// Creates and removes the temporary file: throws now, not at the first
+  /// frame, when the place is not writable (nothing to check on a FIFO or a
+  /// device: opening one may wait for its reader).
+  void check_writable() const;
+  bool is_open() const { return file_ != nullptr; }
+  void open();
+  void write(const std::string& text);
+  void flush();
+  /// Closes and moves the text into place.
+  void commit();
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_, temp_;
+  bool special_ = false;   ///< exists and is not a regular file
+  bool in_place_ = false;
+  std::FILE* file_ = nullptr;
+};
+
+}  // namespace graspflow
