@@ -46,9 +46,15 @@ std::string resolve_data_path(const std::string& path) {
   return path;  // the caller reports it missing, under the name it was given
 }
 
+DepthNoise NoiseModel::gaussian() const {
+  DepthNoise n;
+  n.sigma1 = (std_at_90cm - std_at_30cm) / 0.6;  // linear through the 30 and 90 cm figures
+  n.sigma0 = std_at_30cm - 0.3 * n.sigma1;
+  return n;
+}
+
 double NoiseModel::std_at(double z) const {
-  const double slope = (std_at_90cm - std_at_30cm) / 0.6;
-  return std::max(0.25 * std_at_30cm, std_at_30cm + slope * (z - 0.3));
+  return std::max(0.25 * std_at_30cm, std_at_30cm + gaussian().sigma1 * (z - 0.3));
 }
 
 void NoiseModel::visit(ParamVisitor& v) {
@@ -215,9 +221,8 @@ CameraModel load_camera(const std::string& given) {
   if (auto dn = root.section("depth_noise")) {
     in.noise = read_depth_noise(*dn, in.fx);
   } else if (cam.noise.enabled) {
-    // The simulated Gaussian noise, linear through its 30 and 90 cm figures.
-    in.noise.sigma1 = (cam.noise.std_at_90cm - cam.noise.std_at_30cm) / 0.6;
-    in.noise.sigma0 = std::max(0.0, cam.noise.std_at_30cm - 0.3 * in.noise.sigma1);
+    in.noise = cam.noise.gaussian();  // the simulated Gaussian noise
+    in.noise.sigma0 = std::max(0.0, in.noise.sigma0);
   }
   if (!(in.max_range > in.min_range))
     root.error("max_range", "max_range (" + std::to_string(in.max_range) + ") must exceed min_range (" +

@@ -29,6 +29,8 @@ struct NoiseModel {
 
   /// Std of the Gaussian depth noise at depth z (m).
   double std_at(double z) const;
+  /// The line std_at follows (above its floor) as a DepthNoise: what perception is told.
+  DepthNoise gaussian() const;
   void visit(ParamVisitor& v);  ///< the `noise:` section of a camera file
 };
 
