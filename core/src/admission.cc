@@ -7,17 +7,12 @@ namespace flow = oneapi::tbb::flow;
 Admission::Admission(flow::graph& graph, const ExecutionSettings& exec, flow::input_node<Token>& input,
                      flow::receiver<Token>& entry, std::function<void(const Token&)> dropped)
     : exec_(exec), entry_(entry), dropped_(std::move(dropped)) {
-  // block admits every frame, in frame order: its admission number is the
-  // frame number. latest numbers the frames it admits (admit / release).
-  const bool block = exec_.policy == Policy::kBlock;
-  ordered_ = std::make_unique<flow::sequencer_node<Token>>(graph, [block](const Token& t) {
-    return static_cast<std::size_t>(block ? t->seq : t->admitted);
-  });
-  flow::make_edge(*ordered_, entry_);
-  if (block) {
+  // block admits every frame: its admission number is the frame number.
+  // latest numbers the frames it admits (admit / release).
+  if (exec_.policy == Policy::kBlock) {
     limiter_ = std::make_unique<flow::limiter_node<Token>>(graph, static_cast<std::size_t>(exec_.max_in_flight));
     flow::make_edge(input, *limiter_);
-    flow::make_edge(*limiter_, *ordered_);
+    flow::make_edge(*limiter_, entry_);
   } else {
     admit_ = std::make_unique<flow::function_node<Token, flow::continue_msg>>(
         graph, flow::serial, [this](const Token& t) {
@@ -47,7 +42,7 @@ void Admission::admit(const Token& t) {
     dropped->error = "graph full (policy latest): a newer frame replaced it";
     dropped_(dropped);
   }
-  if (admitted) ordered_->try_put(t);
+  if (admitted) entry_.try_put(t);
 }
 
 void Admission::release() {
@@ -65,7 +60,7 @@ void Admission::release() {
       --in_flight_;
     }
   }
-  if (next) ordered_->try_put(next);
+  if (next) entry_.try_put(next);
 }
 
 }  // namespace graspflow::detail

@@ -6,11 +6,10 @@
 //   latest (live): at most one frame waits; a newer one replaces it and the
 //          older is dropped with a reason (counted, never lost silently).
 //
-// Either way frames reach the entry in admission order: a sequencer_node keyed
-// by it sits in front, because the frames the limiter (or a release) lets in
-// are forwarded by whichever thread let them in, and two such threads can
-// overtake each other (seen under load: a serial running sum behind the entry
-// added frames out of order).
+// Frames reach the entry in whatever order the threads that let them in run;
+// each admitted frame carries its admission number (FrameState::admitted), and
+// the executor's sequencer in front of every serial node outside the mode
+// branches puts frames back in that order.
 #pragma once
 
 #include <oneapi/tbb/flow_graph.h>
@@ -42,7 +41,6 @@ class Admission {
   ExecutionSettings exec_;
   oneapi::tbb::flow::receiver<Token>& entry_;
   std::function<void(const Token&)> dropped_;
-  std::unique_ptr<oneapi::tbb::flow::sequencer_node<Token>> ordered_;
   std::unique_ptr<oneapi::tbb::flow::limiter_node<Token>> limiter_;
   std::unique_ptr<oneapi::tbb::flow::function_node<Token, oneapi::tbb::flow::continue_msg>> admit_;
   std::mutex mutex_;

@@ -75,10 +75,10 @@ class Executor {
         });
     flow::make_edge(*sequencer_, *finisher_);
 
-    // Serial, so that frames leave it in admission (= frame) order: a serial,
-    // stateful node fed by the source (a low-pass filter) then sees them in
-    // frame order whatever the scheduling. Unlimited let two frames in flight
-    // overtake each other here under load, and results changed run to run.
+    // The frames' way in from admission (serial: one bookkeeping step a frame).
+    // Frames may overtake each other on the way here; every serial node
+    // outside the branches puts them back in order with a sequencer of its own
+    // (make_node).
     entry_ = std::make_unique<flow::function_node<Token, Token>>(
         tg, flow::serial, [this](Token t) {
           t->timings[g_.source].end_ns = now_ns();  // admitted: successors may start
