@@ -48,16 +48,4 @@ bool inside_convex(const std::vector<Vector2d>& h, const Vector2d& p) {
   }
   return true;
 }
-
-double polygon_area(const std::vector<Vector2d>& h) {
-  if (h.size() < 3) return 0.0;
-  double twice = 0;
-  for (std::size_t i = 0; i < h.size(); ++i) {
-    const Vector2d& a = h[i];
-    const Vector2d& b = h[(i + 1) % h.size()];
-    twice += a.x() * b.y() - b.x() * a.y();
-  }
-  return 0.5 * std::abs(twice);
-}
-
 }  // namespace graspflow::perception

@@ -14,7 +14,5 @@ namespace graspflow::perception {
 /// Convex hull (counter-clockwise) of 2D points; monotone chain.
 std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points);
 bool inside_convex(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& p);
-/// Area of a simple polygon (shoelace; either orientation); 0 below 3 vertices.
-double polygon_area(const std::vector<Eigen::Vector2d>& polygon);
 
 }  // namespace graspflow::perception

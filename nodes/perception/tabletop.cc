@@ -190,8 +190,8 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
   };
   std::vector<Found> found;
   for (auto& comp : grid_components(c, mask, o.max_gap, static_cast<std::size_t>(o.min_points))) {
-    TopFace face = top_face(c, comp, n, plane.d, o);
     if (visible_area(c, comp) < o.min_area) continue;
+    TopFace face = top_face(c, comp, n, plane.d, o);
     if (face.plane.found && o.stack_min_height > 0 && face.plane.span[1] >= o.stack_min_span &&
         face.level >= o.stack_min_height && face_coverage(c, comp, face.plane) >= o.stack_min_coverage) {
       const PlaneEstimate& top = face.plane;
