@@ -131,7 +131,7 @@ TEST(Evaluator, PrecisionMatchesDetectionsToTrueObjectsOneToOne) {
   EXPECT_EQ(r.truth_objects, 2u);
   EXPECT_EQ(r.found_objects, 2u);
   EXPECT_EQ(r.detections, 5u);
-  EXPECT_EQ(r.true_detections, 2u);
+  EXPECT_EQ(r.true_detections(), 2u);
   EXPECT_DOUBLE_EQ(r.precision(), 0.4);
   EXPECT_DOUBLE_EQ(r.recall(), 1.0);
   ASSERT_EQ(r.grasp_error_mm.size(), 2u);

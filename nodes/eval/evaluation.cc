@@ -73,7 +73,7 @@ double EvalReport::recall() const {
 }
 
 double EvalReport::precision() const {
-  return detections == 0 ? -1 : static_cast<double>(true_detections) / static_cast<double>(detections);
+  return detections == 0 ? -1 : static_cast<double>(true_detections()) / static_cast<double>(detections);
 }
 
 void EvalReport::merge(const EvalReport& o) {
@@ -84,7 +84,6 @@ void EvalReport::merge(const EvalReport& o) {
   truth_objects += o.truth_objects;
   found_objects += o.found_objects;
   detections += o.detections;
-  true_detections += o.true_detections;
   auto append = [](std::vector<double>& a, const std::vector<double>& b) { a.insert(a.end(), b.begin(), b.end()); };
   append(grasp_error_mm, o.grasp_error_mm);
   append(width_error_mm, o.width_error_mm);
@@ -150,7 +149,6 @@ void Evaluator::add(const FrameRecord& f, const Objects* objects,
     if (best == nullptr) continue;
     const GroundTruthObject& g = truth->objects[t];
     ++report_.found_objects;
-    ++report_.true_detections;
     report_.grasp_error_mm.push_back(1000.0 * grasp_error(best->grasp, g.grasp));
     report_.width_error_mm.push_back(
         1000.0 * std::abs(dist(best->grasp[0], best->grasp[1]) - dist(g.grasp[0], g.grasp[1])));
@@ -196,7 +194,7 @@ nlohmann::ordered_json report_json(const EvalReport& r, const EvalOptions& o) {
   j["overall_accuracy"] = r.overall_accuracy();
   j["objects"] = {{"truth", r.truth_objects},         {"found", r.found_objects},
                   {"recall", r.recall()},               {"detections", r.detections},
-                  {"true_detections", r.true_detections}, {"precision", r.precision()}};
+                  {"true_detections", r.true_detections()}, {"precision", r.precision()}};
   j["grasp_error_mm"] = stats_json(r.grasp_error_mm);
   j["width_error_mm"] = stats_json(r.width_error_mm);
   nlohmann::ordered_json bins = nlohmann::ordered_json::array();

@@ -44,10 +44,10 @@ struct EvalReport {
   std::map<std::string, std::map<std::string, std::size_t>> confusion;
   std::map<std::string, std::size_t> outcomes;  ///< processed / gated / dropped / failed
   std::size_t truth_objects = 0, found_objects = 0;  ///< for recall
-  /// For precision: objects detected on frames with ground truth, and those
-  /// matched to a true object (one to one: a second fragment of one object is
-  /// a false detection).
-  std::size_t detections = 0, true_detections = 0;
+  /// For precision: objects detected on frames with ground truth. Those
+  /// matched to a true object are found_objects (one to one: a second
+  /// fragment of one object is a false detection).
+  std::size_t detections = 0;
   std::vector<double> grasp_error_mm;   ///< per found object: the worse of the two points
   std::vector<double> width_error_mm;   ///< per found object: |est width - true width|
   std::vector<double> distance_m;       ///< per found object: its distance from the camera
@@ -59,6 +59,7 @@ struct EvalReport {
   double accuracy(const std::string& mode) const;  ///< right / frames of that true mode; -1 when none
   double overall_accuracy() const;
   double recall() const;
+  std::size_t true_detections() const { return found_objects; }  ///< matching is one to one
   double precision() const;  ///< true_detections / detections; -1 when nothing was detected
   void merge(const EvalReport& other);  ///< pools the samples (the suite's total)
 };
