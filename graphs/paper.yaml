@@ -42,6 +42,10 @@ nodes:
   - id: gate
     type: mode_gate
     inputs: {plane: plane/plane, cloud: cloud/cloud, gravity: gravity/gravity}
+    # Every mode competes by confidence (the paper consults the pot test only
+    # without a prominent plane: `policy: fallback, fallback: [pot_handle]`);
+    # a handle straight ahead wins over the counter it stands on.
+    params: {policy: confidence}
     modes:
       # A plane is prominent when outliers/inliers < max_ratio (the paper's rule;
       # it gives no value: 6 keeps a table 80 % hidden, ratio ~5, as it reports),
@@ -53,8 +57,8 @@ nodes:
       doorknob:                              # prominent vertical plane
         params: {max_ratio: 6.0}
         subgraph: modes/doorknob.yaml
-      pot_handle:                            # no prominent plane + elongated unsupported cluster
-        params: {max_ratio: 6.0, min_height: 0.05}
+      pot_handle:                            # elongated unsupported cluster; confidence: near the camera axis
+        params: {min_height: 0.05}
         subgraph: modes/pot_handle.yaml        # its `handle` input: the rule's evidence
     # A subgraph's inputs bind by name to its rule's evidence, else to the
     # gate's inputs. out: tabletop, doorknob, pot_handle, none (GateDecision,

@@ -44,6 +44,7 @@ nodes:
   - id: gate
     type: mode_gate
     inputs: {plane: plane/plane, cloud: cloud/cloud, gravity: gravity/gravity}
+    params: {policy: confidence}
     modes:
       tabletop:                              # prominent horizontal plane
         params: {max_ratio: 6.0}
@@ -51,8 +52,8 @@ nodes:
       doorknob:                              # prominent vertical plane
         params: {max_ratio: 6.0}
         subgraph: modes/doorknob.yaml
-      pot_handle:                            # no prominent plane + elongated unsupported cluster
-        params: {max_ratio: 6.0, min_height: 0.05}
+      pot_handle:                            # elongated unsupported cluster; confidence: near the camera axis
+        params: {min_height: 0.05}
         subgraph: modes/pot_handle.yaml        # its `handle` input: the rule's evidence
     # A subgraph's inputs bind by name to its rule's evidence, else to the
     # gate's inputs. out: tabletop, doorknob, pot_handle, none (GateDecision,

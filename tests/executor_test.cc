@@ -98,6 +98,47 @@ TEST(Executor, GateRoutesEachFrameToExactlyOneBranch) {
   EXPECT_EQ(r.report.gated, 30u);
 }
 
+// The gate's policy: fallback modes are consulted only when no other applies;
+// under `policy: confidence` every mode competes and the most confident wins.
+std::string policy_graph(const std::string& params) {
+  return R"(nodes:
+  - {id: source, type: scalar_source, params: {values: [1, 3, -1]}}
+  - id: gate
+    type: mode_gate
+    inputs: {value: source/value}
+    params: )" + params + R"(
+    modes:
+      near: {rule: scalar_band, params: {min: 0, softness: 10}}
+      far: {rule: scalar_band, params: {min: 2}}
+)";
+}
+
+TEST(Executor, GatePolicyDecidesWhetherFallbackModesCompete) {
+  // Confidence of near: 1 - exp(-v / 10) (0.10 at 1, 0.26 at 3); far: 1 from 2 up.
+  using V = std::vector<std::string>;
+  EXPECT_EQ(run_graph(policy_graph("{policy: confidence}")).modes(), (V{"near", "far", "none"}));
+  EXPECT_EQ(run_graph(policy_graph("{policy: fallback, fallback: [far]}")).modes(),
+            (V{"near", "near", "none"}));
+  EXPECT_EQ(run_graph(policy_graph("{policy: fallback, fallback: [near]}")).modes(),
+            (V{"near", "far", "none"}));
+  // A fallback list means nothing under policy confidence.
+  EXPECT_EQ(run_graph(policy_graph("{policy: confidence, fallback: [far]}")).modes(),
+            (V{"near", "far", "none"}));
+}
+
+TEST(Executor, GatePolicyErrorsNameTheGateAndTheValue) {
+  auto d = diagnostics_of(policy_graph("{fallback: [farr]}"));
+  ASSERT_FALSE(d.empty());
+  EXPECT_TRUE(any_message(d, "params.fallback names 'farr', which is not one of this gate's "
+                             "modes (near, far)"))
+      << d[0].message;
+  EXPECT_EQ(d[0].node, "gate");
+  d = diagnostics_of(policy_graph("{policy: loudest}"));
+  ASSERT_FALSE(d.empty());
+  EXPECT_TRUE(any_message(d, "loudest")) << d[0].message;
+  EXPECT_TRUE(any_message(d, "fallback")) << d[0].message;
+}
+
 TEST(Executor, UnchosenBranchesDoNoWork) {
   // A branch whose node fails on every frame it runs: it must never run.
   const std::string graph = R"(nodes:

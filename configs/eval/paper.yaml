@@ -19,6 +19,10 @@ sequences:
   - {name: door lever, scene: ../scenes/door_lever.yaml, expect: {accuracy: 0.99}, paper: "doorknob 100 %"}
   - {name: keypad, scene: ../scenes/keypad.yaml, paper: "doorknob mode (keypads, II.C)"}
   - {name: pot handle, scene: ../scenes/pot_handle.yaml, expect: {accuracy: 0.9}, paper: "pot handle 85 %"}
+  # Beyond the paper: the counter in view is the prominent plane, and the hand
+  # goes for the handle (the gate's `policy: confidence`).
+  - {name: pot on a counter, scene: ../scenes/pot_on_counter.yaml, expect: {accuracy: 0.65},
+     paper: "– (tabletop by the paper's rule)"}
   - {name: shelf, scene: ../scenes/shelf.yaml, paper: "–"}
   # Grasp accuracy against distance (III.B, Fig. 7): an eraser from above, 80 to 20 cm.
   - {name: eraser from above, scene: ../scenes/eraser_topdown.yaml,

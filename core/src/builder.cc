@@ -13,7 +13,16 @@ namespace graspflow::detail {
 
 // ---------------------------------------------------------------- the gate
 
-GateNode::GateNode(const Params& p) : min_confidence_(p.min_confidence) {}
+GateNode::GateNode(const Params& p)
+    : min_confidence_(p.min_confidence),
+      fallback_(p.policy == "confidence" ? std::vector<std::string>{} : p.fallback) {}
+
+std::vector<std::string> GateNode::unknown_fallbacks() const {
+  std::vector<std::string> out;
+  for (const std::string& f : fallback_)
+    if (std::find(names_.begin(), names_.end(), f) == names_.end()) out.push_back(f);
+  return out;
+}
 
 NodeSpec GateNode::spec() {
   return NodeSpec("mode_gate",
@@ -37,10 +46,11 @@ std::string evidence_port(const std::string& mode, const std::string& port) {
   return mode + "." + port;
 }
 
-int GateNode::choose(FrameState& frame, double& confidence) const {
+int GateNode::best_of(FrameState& frame, bool fallbacks, double& confidence) const {
   int best = -1;
   confidence = 0.0;
   for (std::size_t i = 0; i < rules_.size(); ++i) {
+    if ((is_fallback_[i] != 0) != fallbacks) continue;
     Context ctx(frame, bindings_[i]);
     const std::optional<double> score = rules_[i]->score(ctx);
     if (!score) continue;
@@ -51,6 +61,14 @@ int GateNode::choose(FrameState& frame, double& confidence) const {
       confidence = s;
     }
   }
+  return best;
+}
+
+int GateNode::choose(FrameState& frame, double& confidence) const {
+  // Policy fallback: the fallback modes only when no other applies. Policy
+  // confidence: no mode is a fallback, all compete in the first round.
+  int best = best_of(frame, false, confidence);
+  if (best < 0) best = best_of(frame, true, confidence);
   for (std::size_t i = 0; i < rules_.size(); ++i) {
     if (static_cast<int>(i) == best) continue;
     for (const BoundPort& out : bindings_[i].outputs) frame.slots[out.slot].reset();
@@ -183,6 +201,12 @@ class Builder {
                                  "the decision, when the gate chose " + m.name, true});
       g_.gate_output_choice.push_back(static_cast<int>(rule_specs_.size()));
       rule_specs_.push_back(&type->spec);
+    }
+    if (n.valid) {
+      for (const std::string& f : gate->unknown_fallbacks())
+        error(d.where, d.id,
+              fmt::format("params.fallback names '{}', which is not one of this gate's modes ({})",
+                          f, join(gate->names())));
     }
     outputs.push_back(PortSpec{nullptr, "none", MessageTraits<GateDecision>::kName,
                                "the decision, when no mode applies", true});

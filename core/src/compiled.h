@@ -1,6 +1,7 @@
 // The validated graph: runtime nodes, edges, slots and activation tables.
 #pragma once
 
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <string>
@@ -16,11 +17,22 @@ namespace graspflow::detail {
 /// branches' shared outputs are merged back (see CompiledGraph::merged).
 class GateNode final : public Node, public WithPorts<NoPorts> {
  public:
+  /// How the modes' rules decide (README, "The mode gate's policy").
   struct Params {
     double min_confidence = 0.0;
+    std::string policy = "fallback";
+    std::vector<std::string> fallback;
     void visit(ParamVisitor& v) {
       v.field("min_confidence", min_confidence,
               "a mode is chosen only when its confidence reaches this", Limits::range(0.0, 1.0));
+      v.field("policy", policy,
+              "fallback: the modes listed in 'fallback' are consulted only when no other mode "
+              "applies; confidence: every mode competes. Either way the applicable mode with the "
+              "highest confidence wins",
+              Limits::one_of({"fallback", "confidence"}));
+      v.field("fallback", fallback,
+              "modes consulted only when no other applies (policy fallback; the paper's "
+              "pot-handle test runs only without a prominent plane)");
     }
   };
   static NodeSpec spec();
@@ -28,10 +40,13 @@ class GateNode final : public Node, public WithPorts<NoPorts> {
   void process(Context&) override {}
 
   void add_mode(std::string name, std::unique_ptr<ModeRule> rule) {
+    is_fallback_.push_back(std::find(fallback_.begin(), fallback_.end(), name) != fallback_.end());
     names_.push_back(std::move(name));
     rules_.push_back(std::move(rule));
     bindings_.emplace_back();
   }
+  /// The names in `fallback` that are not modes of this gate.
+  std::vector<std::string> unknown_fallbacks() const;
   /// What rule `mode` reads (gate input slots) and writes (its evidence slots).
   void bind_mode(std::size_t mode, PortBinding binding) { bindings_[mode] = std::move(binding); }
   /// Scores every rule on the frame; returns the chosen mode's index (-1:
@@ -41,7 +56,12 @@ class GateNode final : public Node, public WithPorts<NoPorts> {
   const std::vector<std::string>& names() const { return names_; }
 
  private:
+  /// The best applicable mode among those with is_fallback_ == fallbacks.
+  int best_of(FrameState& frame, bool fallbacks, double& confidence) const;
+
   double min_confidence_;
+  std::vector<std::string> fallback_;  ///< empty under policy confidence
+  std::vector<char> is_fallback_;      ///< per mode
   std::vector<std::string> names_;
   std::vector<std::unique_ptr<ModeRule>> rules_;
   std::vector<PortBinding> bindings_;

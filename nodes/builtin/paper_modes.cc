@@ -1,5 +1,6 @@
 #include "builtin/paper_modes.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "graspflow/registry.h"
@@ -25,20 +26,31 @@ bool ProminenceParams::prominent(const PlaneEstimate& p) const {
 GRASPFLOW_REGISTER_MODE(TabletopMode);
 GRASPFLOW_REGISTER_MODE(DoorknobMode);
 
+void PotHandleMode::Params::visit(ParamVisitor& v) {
+  handle.visit(v);
+  v.field("aim_sigma_deg", aim_sigma_deg,
+          "the hand's aiming error about the camera axis (deg): a handle this far off the axis "
+          "scores 0.61",
+          Limits::range(0.1, 90));
+}
+
 ModeSpec PotHandleMode::spec() {
   return ModeSpec("pot_handle",
-                  "No prominent plane, and a prominent elongated cluster with a small minor "
-                  "axis, above a plane but not supported by it; hands the handle to its branch.");
+                  "A prominent elongated cluster with a small minor axis, above a plane but not "
+                  "supported by it; confidence: how near it lies to the camera axis (where the "
+                  "hand is heading). Hands the handle to its branch.");
 }
 std::optional<double> PotHandleMode::score(Context& ctx) const {
   const PlaneEstimate& p = ctx.get(kPorts.plane);
-  if (p_.plane.prominent(p)) return std::nullopt;
   const Gravity* g = ctx.get_if(kPorts.gravity);
   auto h = find_handle(ctx.get(kPorts.cloud), p, g ? *g : Gravity{}, p_.handle);
   if (!h) return std::nullopt;
-  const double confidence = std::min(1.0, h->fraction / p_.handle.confident_fraction);
+  const Vector3d c(h->centre[0], h->centre[1], h->centre[2]);
+  if (c.norm() <= 0) return std::nullopt;
+  const double off = std::acos(std::clamp(c.z() / c.norm(), -1.0, 1.0));
+  const double sigma = p_.aim_sigma_deg * M_PI / 180.0;
   ctx.put(kPorts.handle, std::move(*h));
-  return confidence;
+  return std::exp(-0.5 * off * off / (sigma * sigma));
 }
 GRASPFLOW_REGISTER_MODE(PotHandleMode);
 

@@ -9,9 +9,18 @@
 // inliers span at least min_span in both in-plane directions and bend by at most
 // max_curvature (ours: the side of a pot is locally flat enough for RANSAC but
 // small and curved).
-// Confidence: inliers / (inliers + outliers) for the plane modes; the
-// handle's share of the valid points, reaching 1 at `confident_fraction`, for
-// pot_handle.
+// Confidence: inliers / (inliers + outliers) for the plane modes (the
+// paper's ratio as a confidence); for pot_handle, how near the handle lies to
+// where the hand is heading: the wrist camera's optical axis is the hand's
+// approach, aimed with an error of about `aim_sigma_deg`, so a handle at angle
+// a off the axis scores exp(-a^2 / (2 sigma^2)) (1 on the axis, 0.61 at
+// 15 degrees, 0.14 at 30).
+//
+// The paper consults the pot-handle test only when no plane is prominent: in
+// a graph that is the gate's policy (`policy: fallback`, `fallback:
+// [pot_handle]`). Under `policy: confidence` the test runs on every frame and
+// a handle straight ahead wins over the counter it stands on (a counter in
+// view scores 0.7-0.9).
 //
 // The pot_handle rule finds the handle while scoring and hands it to its
 // branch as evidence (`handle`); the branch's handle_object node only fits the
@@ -83,12 +92,9 @@ struct PotHandleModePorts {
 class PotHandleMode final : public ModeRule, public WithPorts<PotHandleModePorts> {
  public:
   struct Params {
-    ProminenceParams plane;  ///< a plane this prominent rules the pot test out
     HandleOptions handle;
-    void visit(ParamVisitor& v) {
-      plane.visit(v);
-      handle.visit(v);
-    }
+    double aim_sigma_deg = 15.0;  ///< the hand's aiming error about the camera axis
+    void visit(ParamVisitor& v);
   };
   static ModeSpec spec();
   explicit PotHandleMode(const Params& p) : p_(p) {}

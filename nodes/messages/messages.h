@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -89,6 +90,9 @@ struct PointCloud {
   std::vector<std::array<float, 3>> points;  ///< row-major; NaN = invalid
   std::vector<int> valid;                    ///< indices of finite points
   CameraIntrinsics camera;                   ///< of the (possibly decimated) grid
+  /// Depth beyond which points were cut away (range_to_cloud's max_range; m).
+  /// What reaches it may continue past it: a part of something, not a whole.
+  float max_depth = std::numeric_limits<float>::infinity();
   bool is_valid(int i) const { return points[i][2] == points[i][2]; }
 };
 

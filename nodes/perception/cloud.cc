@@ -34,6 +34,7 @@ PointCloud cloud_from_depth(const DepthFrame& f, const CloudOptions& o) {
   c.camera.fy = k.fy / stride;
   c.camera.cx = k.cx / stride;
   c.camera.cy = k.cy / stride;
+  c.max_depth = static_cast<float>(o.max_range);
   c.points.assign(static_cast<std::size_t>(c.width) * c.height, {kNaN, kNaN, kNaN});
   c.valid.reserve(c.points.size());
   const bool has_flags = f.flags.size() == f.depth.size();

@@ -60,6 +60,11 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
   const std::vector<std::uint8_t> body = dilate(erode(closed, w, h, r), w, h, r);
   for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = mask[i] && !body[i];
   const Vector3d up = g.known ? -Vector3d(g.down[0], g.down[1], g.down[2]) : Vector3d(0, -1, 0);
+  // A handle is prominent among what stands above the support (at least
+  // min_share of it: not a sliver of a shelf's or a crowded table's contents)
+  // and sticks out of a body (at most max_share: an eraser lying on a book is
+  // all there is above the table, and it is thin and elongated too).
+  const auto n_above = static_cast<double>(std::count(above.begin(), above.end(), std::uint8_t{1}));
   std::optional<HandleCandidate> best;
   for (auto& comp : grid_components(c, mask, o.max_gap, min_points)) {
     const DetectedObject obj = object_by_pca(c, comp, up);
@@ -67,10 +72,18 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
     if (obj.extent[0] / middle < o.min_elongation || middle > o.max_width) continue;
     const double fraction = static_cast<double>(comp.size()) / static_cast<double>(c.valid.size());
     if (fraction < o.min_fraction) continue;
+    // A thin part that reaches the range cut (within a gap of it) may go on
+    // past it: the sliver of something far that the cut left, not a handle.
+    float farthest = 0.0f;
+    for (int i : comp) farthest = std::max(farthest, c.points[i][2]);
+    if (farthest >= c.max_depth - static_cast<float>(o.max_gap)) continue;
+    const double share = static_cast<double>(comp.size()) / n_above;
+    if (share < o.min_share || share > o.max_share) continue;
     if (!best || fraction > best->fraction) {
       best = HandleCandidate{};
       best->pixels = std::move(comp);
       best->fraction = fraction;
+      best->centre = obj.centroid;
     }
   }
   if (!best) return best;
@@ -120,8 +133,12 @@ void HandleOptions::visit(ParamVisitor& v) {
           Limits::at_least(0.001));
   v.field("min_elongation", min_elongation, "major / middle extent at least", Limits::at_least(1));
   v.field("min_fraction", min_fraction, "handle's share of valid points at least", Limits::range(0, 1));
-  v.field("confident_fraction", confident_fraction,
-          "confidence 1 from this share of the valid points up (linear below)", Limits::range(1e-6, 1));
+  v.field("min_share", min_share,
+          "handle at least this share of the points above the support (prominent among them)",
+          Limits::range(0, 1));
+  v.field("max_share", max_share,
+          "handle at most this share of the points above the support (it sticks out of a body)",
+          Limits::range(0, 1));
   v.field("level_bin", level_bin, "height bins when looking for the support's level (m)",
           Limits::at_least(1e-4));
   v.field("level_contrast", level_contrast,

@@ -17,6 +17,7 @@ namespace graspflow::perception {
 struct HandleCandidate {
   std::vector<int> pixels;         ///< the thin part's pixels
   double fraction = 0.0;           ///< its share of the valid points
+  Vec3 centre{0, 0, 0};            ///< the thin part's box centre (camera frame, m)
   std::vector<std::uint8_t> above; ///< per pixel: above the support (candidates for its root)
   Vec3 up{0, -1, 0};               ///< up in the camera frame (gravity, or the image's up)
   double reach = 0.0;              ///< the root may extend this far beyond the thin part's ends (m)
@@ -40,8 +41,9 @@ struct HandleOptions {
   double min_elongation = 2.5;    ///< major / middle extent
   double max_width = 0.06;        ///< middle extent (m): "a small minor axis"
   double thin = 0.035;            ///< parts thinner than this (m) in the image are candidates
-  double min_fraction = 0.02;     ///< of the valid points: "prominent"
-  double confident_fraction = 0.08;  ///< the rule's confidence is 1 from this share up
+  double min_fraction = 0.01;     ///< of the valid points: big enough to measure
+  double min_share = 0.03;        ///< of the points above the support: prominent among them
+  double max_share = 0.5;         ///< of the points above the support: it sticks out of a body
   double level_bin = 0.01;        ///< height bins (m) when looking for the support's level
   double level_contrast = 2.0;    ///< a level's bin holds this many times the bins 2 away
   void visit(ParamVisitor& v);
