@@ -18,6 +18,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
+#include <cstdint>
 #include <csignal>
 #include <filesystem>
 #include <cstdio>
@@ -33,6 +35,23 @@
 #include "sim/record.h"
 
 namespace {
+
+// A whole number in [lo, hi] ("abc", "1.5", "-3" rejected with what was wrong).
+CLI::Validator whole_number(std::uint64_t lo, std::uint64_t hi = UINT64_MAX) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        if (s.empty() || s.size() > 19 || !std::all_of(s.begin(), s.end(), [](unsigned char c) {
+              return std::isdigit(c) != 0;
+            }))
+          return "'" + s + "' is not a whole number";
+        const std::uint64_t v = std::stoull(s);
+        if (v < lo || v > hi)
+          return hi == UINT64_MAX ? fmt::format("{} is below {}", v, lo)
+                                  : fmt::format("{} is outside {}..{}", v, lo, hi);
+        return "";
+      },
+      hi == UINT64_MAX ? fmt::format("INT>={}", lo) : fmt::format("INT in {}..{}", lo, hi));
+}
 
 using graspflow::apps::write_file;
 
@@ -262,13 +281,13 @@ int main(int argc, char** argv) {
   run->add_option("--set", run_args.sets, "override a parameter: NODE.PARAM=VALUE (YAML value)");
   run->add_option("--input", run_args.input, "read frames from PATH with a matching reader");
   auto* output_option = run->add_option("--output", run_args.output, "write the JSONL result stream here");
-  run->add_option("--frames", run_args.frames, "stop after N frames")->check(CLI::NonNegativeNumber);
+  run->add_option("--frames", run_args.frames, "stop after N frames")->check(whole_number(0));
   run->add_option("--profile", run_args.profile, "write the profile as JSON");
   run->add_option("--trace", run_args.trace, "write Chrome trace-event JSON (Perfetto)");
   run->add_option("--threads", run_args.threads, "worker threads (0 = one per core)")
-      ->check(CLI::Range(0, 256));
+      ->check(whole_number(0, 256));
   run->add_option("--max-in-flight", run_args.max_in_flight, "frames inside the graph at once")
-      ->check(CLI::Range(1, 1024));
+      ->check(whole_number(1, 1024));
   run->add_option("--policy", run_args.policy, "block or latest")
       ->check(CLI::IsMember({"block", "latest"}));
   run->add_option("--plugin", run_args.plugins, "load a plug-in library before the graph");
@@ -300,12 +319,12 @@ int main(int argc, char** argv) {
   record->add_option("scene", rec.scene, "scene YAML file (configs/scenes/)")->required();
   record->add_option("--out", rec.out_dir, "output folder")->required();
   record->add_option("--frames", rec_frames, "frames (default: the scene's)")
-      ->check(CLI::PositiveNumber);
-  record->add_option("--seed", rec_seed, "noise / tremor / IMU seed");
+      ->check(whole_number(1));
+  record->add_option("--seed", rec_seed, "noise / tremor / IMU seed")->check(whole_number(0));
   record->add_option("--camera", rec.camera, "camera YAML (default: the scene's)");
   record->add_flag("--no-noise", rec_clean, "ideal depth: no ToF noise or invalid pixels");
   record->add_option("--every", rec.every, "keep every n-th frame (same trajectory, rate / n)")
-      ->check(CLI::Range(1, 1000));
+      ->check(whole_number(1, 1000));
   record->add_option("--then", rec.then, "record this scene next in the same sequence (repeatable): "
                                           "the true mode changes between them");
 
@@ -314,13 +333,13 @@ int main(int argc, char** argv) {
   bench->add_option("graph", bench_args.run.graph, "graph YAML file")->required();
   bench->add_option("--set", bench_args.run.sets, "override a parameter: NODE.PARAM=VALUE");
   bench->add_option("--input", bench_args.run.input, "read frames from PATH with a matching reader");
-  bench->add_option("--frames", bench_args.run.frames, "frames per run")->check(CLI::NonNegativeNumber);
+  bench->add_option("--frames", bench_args.run.frames, "frames per run")->check(whole_number(0));
   bench->add_option("--threads", bench_args.threads, "thread counts to compare")
       ->delimiter(',')
-      ->check(CLI::Range(1, 256))
+      ->check(whole_number(1, 256))
       ->capture_default_str();
   bench->add_option("--repeat", bench_args.repeat, "runs per thread count (median reported)")
-      ->check(CLI::Range(1, 1000))
+      ->check(whole_number(1, 1000))
       ->capture_default_str();
   bench->add_option("--json", bench_args.json, "write every figure as JSON");
   bench->add_option("--plugin", bench_args.run.plugins, "load a plug-in library before the graph");

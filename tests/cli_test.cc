@@ -16,6 +16,7 @@
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using graspflow::test::CommandResult;
 using graspflow::test::run_command;
 using graspflow::test::temp_path;
@@ -235,6 +236,32 @@ TEST(Cli, BadUsageExits2) {
   EXPECT_EQ(cli("").code, 2);
   EXPECT_EQ(cli("frobnicate").code, 2);
   EXPECT_EQ(cli("run " + kDemo + " --frames -3").code, 2);
+  // A number that is not one says so (not a 309-digit range).
+  for (const char* bad : {"abc", "1.5", "-3"}) {
+    const auto r = cli("run " + kDemo + " --frames " + bad);
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_THAT(r.out, HasSubstr(std::string("--frames: '") + bad + "' is not a whole number"));
+    EXPECT_LT(r.out.size(), 300u) << r.out;
+  }
+  const auto r = cli("run " + kDemo + " --threads 300");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("--threads: 300 is outside 0..256"));
+}
+
+TEST(Cli, DeepNestingAndFoldersAreNamedNotBadFile) {
+  const auto dir = temp_dir("nesting");
+  std::ofstream(dir / "deep.yaml") << "nodes: " << std::string(100000, '[') << "\n";
+  auto r = cli("validate " + (dir / "deep.yaml").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("deep.yaml:1:108: '[' and '{' nest more than 100 deep"));
+  // Quoted brackets and comments do not count; 100 levels are fine for YAML.
+  std::ofstream(dir / "quoted.yaml") << "# " << std::string(200, '[') << "\nname: '"
+                                     << std::string(200, '{') << "'\nnodes: []\n";
+  r = cli("validate " + (dir / "quoted.yaml").string());
+  EXPECT_THAT(r.out, Not(HasSubstr("nest more than")));
+  r = cli("validate " + dir.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("cannot read: it is a folder"));
 }
 
 TEST(Cli, NodesDocumentsTypesAndDotDrawsModeClusters) {

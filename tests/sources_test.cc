@@ -643,6 +643,28 @@ TEST(Png16, RejectsNonPngAndTooShortFiles) {
   EXPECT_EQ(read_png16((dir / "b.png").string()).pixels, img.pixels);
 }
 
+TEST(Png16, TruncatedFilesAndFoldersSayWhatIsWrong) {
+  const auto dir = fresh_dir("png16_bad");
+  Gray16Image img{64, 48, std::vector<std::uint16_t>(64 * 48)};
+  for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = static_cast<std::uint16_t>(i * 37);
+  write_png16((dir / "whole.png").string(), img);
+  const auto size = fs::file_size(dir / "whole.png");
+  fs::copy_file(dir / "whole.png", dir / "cut.png");
+  fs::resize_file(dir / "cut.png", size / 2);
+  auto message = [](const fs::path& p) {
+    try {
+      read_png16(p.string());
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(read without error)");
+  };
+  EXPECT_THAT(message(dir / "cut.png"), HasSubstr("cut.png: truncated PNG"));
+  fs::create_directories(dir / "folder.png");
+  EXPECT_THAT(message(dir / "folder.png"), HasSubstr("folder.png: is a folder, not a PNG file"));
+  EXPECT_THAT(message(dir / "none.png"), HasSubstr("none.png: cannot open: No such file"));
+}
+
 TEST(SceneFiles, ErrorsNameTheFileAndLine) {
   const auto dir = fresh_dir("scenes");
   rewrite(dir / "s.yaml", "name: x\nobjects:\n  - {type: cube, size: [1, 1, 1]}\n");

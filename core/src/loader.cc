@@ -1,5 +1,9 @@
 // Graph files -> declarations: modules, mode subgraphs, plug-ins, --set.
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <set>
 
 #include <fmt/format.h>
@@ -565,10 +569,79 @@ class Reader {
 
 }  // namespace
 
+namespace {
+
+constexpr int kMaxYamlNesting = 100;  ///< flow collections ([ and {) inside each other
+
+// Where flow collections nest deeper than kMaxYamlNesting (yaml-cpp recurses
+// once per level: 100 000 '[' would exhaust the stack or fail as "bad file").
+// Quoted scalars and comments are skipped.
+std::optional<SourceLocation> too_deep(const std::string& text, const std::string& file) {
+  int depth = 0, line = 1, column = 0;
+  char quote = 0;
+  bool comment = false;
+  char prev = '\n';
+  for (const char ch : text) {
+    ++column;
+    if (ch == '\n') {
+      ++line, column = 0, comment = false;
+      if (quote == 0) prev = ch;
+      continue;
+    }
+    if (comment) continue;
+    if (quote != 0) {
+      if (ch == quote) quote = 0;
+      continue;
+    }
+    if (ch == '#' && (prev == ' ' || prev == '\t' || prev == '\n')) {
+      comment = true;
+    } else if (ch == '"' || (ch == '\'' && (prev == ' ' || prev == '[' || prev == '{' ||
+                                             prev == ',' || prev == ':' || prev == '\n'))) {
+      quote = ch;
+    } else if (ch == '[' || ch == '{') {
+      if (++depth > kMaxYamlNesting) return SourceLocation{file, line, column};
+    } else if ((ch == ']' || ch == '}') && depth > 0) {
+      --depth;
+    }
+    prev = ch;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 std::optional<YAML::Node> parse_yaml(const std::string& file, std::vector<Diagnostic>& diagnostics,
                                      const std::string& node, const std::string* text) {
+  std::string content;
+  if (text == nullptr) {
+    std::error_code ec;
+    if (fs::is_directory(file, ec)) {
+      diagnostics.push_back({SourceLocation{file, 0, 0}, node, "cannot read: it is a folder"});
+      return std::nullopt;
+    }
+    std::ifstream in(file, std::ios::binary);
+    if (!in) {
+      diagnostics.push_back({SourceLocation{file, 0, 0}, node,
+                             std::string("cannot read: ") + std::strerror(errno)});
+      return std::nullopt;
+    }
+    content.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (in.bad()) {
+      diagnostics.push_back({SourceLocation{file, 0, 0}, node,
+                             std::string("cannot read: ") + std::strerror(errno)});
+      return std::nullopt;
+    }
+    text = &content;
+  }
+  if (const auto at = too_deep(*text, file)) {
+    diagnostics.push_back({*at, node,
+                           fmt::format("'[' and '{{' nest more than {} deep here (a YAML file's "
+                                       "limit in graspflow)",
+                                       kMaxYamlNesting)});
+    return std::nullopt;
+  }
   try {
-    return text != nullptr ? YAML::Load(*text) : YAML::LoadFile(file);
+    return YAML::Load(*text);
   } catch (const YAML::ParserException& e) {
     diagnostics.push_back({SourceLocation{file, e.mark.line + 1, e.mark.column + 1}, node,
                            "YAML syntax error: " + e.msg});

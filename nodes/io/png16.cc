@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 
@@ -90,6 +91,9 @@ bool peek_size(std::FILE* file, png_uint_32& width, png_uint_32& height) {
 }  // namespace
 
 Gray16Image read_png16(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw std::runtime_error(path + ": is a folder, not a PNG file");
   std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "rb"));
   if (!file) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
   png_uint_32 width = 0, height = 0;
@@ -102,7 +106,13 @@ Gray16Image read_png16(const std::string& path) {
   image.pixels.resize(static_cast<std::size_t>(width) * height);
   std::vector<png_bytep> rows(height);
   const std::string error = read_impl(file.get(), image, rows);
-  if (!error.empty()) throw std::runtime_error(path + ": " + error);
+  if (!error.empty()) {
+    // libpng says "Read Error" when the data ends early.
+    if (std::feof(file.get()) != 0)
+      throw std::runtime_error(path + ": truncated PNG: the file ends before its image data (" +
+                               error + ")");
+    throw std::runtime_error(path + ": corrupt PNG: " + error);
+  }
   return image;
 }
 
