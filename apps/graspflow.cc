@@ -24,6 +24,7 @@
 #include <filesystem>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -134,7 +135,31 @@ int cmd_run(const RunArgs& a) {
                                                             : graspflow::Policy::kBlock;
   run.execution = exec;
   run.stop = &g_stop_requested;
-  run.trace = !a.trace.empty();
+  // The trace is streamed into its file as the run goes (memory stays flat
+  // over a day), and moved into place when the run ends.
+  std::optional<graspflow::OutputFile> trace_out;
+  bool trace_ok = true;
+  if (!a.trace.empty()) {
+    try {
+      trace_out.emplace(a.trace);
+      trace_out->open();
+      std::vector<std::string> tracks{"frames"};
+      for (auto& id : graph->node_ids()) tracks.push_back(std::move(id));
+      trace_out->write(graspflow::RunReport::trace_prologue(tracks));
+    } catch (const std::exception& e) {
+      spdlog::error("{}", e.what());
+      return kRuntimeFailure;
+    }
+    run.on_span = [&](const graspflow::TraceSpan& span) {
+      if (!trace_ok) return;
+      try {
+        trace_out->write("," + graspflow::RunReport::trace_event(span) + "\n");
+      } catch (const std::exception& e) {
+        spdlog::error("{}", e.what());
+        trace_ok = false;
+      }
+    };
+  }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGHUP, on_signal);  // a closed terminal: stop as on Ctrl-C, results flushed
@@ -165,7 +190,16 @@ int cmd_run(const RunArgs& a) {
     ok = false;
   }
   if (!a.profile.empty()) ok &= write_file(a.profile, report.json());
-  if (!a.trace.empty()) ok &= write_file(a.trace, report.trace_json());
+  if (trace_out && trace_ok) {
+    try {
+      trace_out->write(graspflow::RunReport::trace_epilogue());
+      trace_out->commit();
+    } catch (const std::exception& e) {
+      spdlog::error("{}", e.what());
+      trace_ok = false;
+    }
+  }
+  ok &= trace_ok;
   return ok ? kOk : kRuntimeFailure;
 }
 

@@ -20,3 +20,10 @@ graspflow_target_options(pcl_pipeline_bench)
 target_include_directories(pcl_pipeline_bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(pcl_pipeline_bench PRIVATE graspflow_nodes benchmark::benchmark ${PCL_LIBRARIES})
 target_compile_definitions(pcl_pipeline_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Resident memory over a long run of the paper graph (with and without a trace).
+add_executable(soak_bench soak_bench.cc)
+graspflow_target_options(soak_bench)
+target_link_libraries(soak_bench PRIVATE graspflow_core graspflow_nodes fmt::fmt spdlog::spdlog
+                      nlohmann_json::nlohmann_json)
+target_compile_definitions(soak_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -101,6 +101,9 @@ camboard_nano = 160x120, pmd_224x172, qvga_320x240, vga_640x480.
   ExtractPolygonalPrismData, EuclideanClusterExtraction, PCA) in one process.
 - graspflow bench: graphs/paper.yaml end to end on a recording (PNG decoding
   included, overlay off) with 1 and 2 threads, per-node latency, peak memory.
+- soak_bench: resident memory (RSS, /proc/self/statm) of the paper graph on
+  the live simulator at checkpoints up to 100 000 frames, without and with a
+  streamed trace (latency series and traces must not grow with the run).
 HEAD
   echo
   echo "Run on $(date -u +%Y-%m-%d), $(nproc) cores:"
@@ -127,5 +130,11 @@ HEAD
       --threads 1,2 --set overlay.every=1000000 --set results.path=out/results/bench.jsonl 2>&1
     echo '```'
   done
+  echo
+  echo "## soak_bench: resident memory over a long run (paper graph, live simulator)"
+  echo
+  echo '```'
+  "$BUILD/bench/soak_bench" --frames "${SOAK_FRAMES:-100000}" 2>&1
+  echo '```'
 } > docs/benchmarks.md
 echo "wrote docs/benchmarks.md"

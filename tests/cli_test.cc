@@ -248,7 +248,7 @@ TEST(Cli, BadUsageExits2) {
   EXPECT_THAT(r.out, HasSubstr("--threads: 300 is outside 0..256"));
 }
 
-TEST(Cli, DeepNestingAndFoldersAreNamedNotBadFile) {
+TEST(Cli, DeepNestingFoldersDevicesAndHugeFilesAreNamedNotReadForever) {
   const auto dir = temp_dir("nesting");
   std::ofstream(dir / "deep.yaml") << "nodes: " << std::string(100000, '[') << "\n";
   auto r = cli("validate " + (dir / "deep.yaml").string());
@@ -262,6 +262,17 @@ TEST(Cli, DeepNestingAndFoldersAreNamedNotBadFile) {
   r = cli("validate " + dir.string());
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.out, HasSubstr("cannot read: it is a folder"));
+  // A module that is a device would be read forever.
+  std::ofstream(dir / "zero.yaml") << "nodes:\n  - {id: source, type: scalar_source}\n"
+                                      "  - {id: m, module: /dev/zero}\n";
+  r = cli("validate " + (dir / "zero.yaml").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("/dev/zero: node 'm': cannot read: not a regular file"));
+  // Nor is a 17 MB file a graph.
+  std::ofstream(dir / "huge.yaml") << "# " << std::string(17u << 20, 'x') << "\n";
+  r = cli("validate " + (dir / "huge.yaml").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.out, HasSubstr("more than a YAML file's limit of 16 MB"));
 }
 
 TEST(Cli, NodesDocumentsTypesAndDotDrawsModeClusters) {

@@ -395,6 +395,86 @@ TEST(Executor, TraceHasATrackPerNode) {
   EXPECT_THAT(json, HasSubstr("high/double"));
 }
 
+TEST(Executor, AStreamedTraceGetsEverySpanAndKeepsNone) {
+  RunOptions kept;
+  kept.trace = true;
+  const auto a = run_graph(gated_graph(30), {}, kept);
+  RunOptions streamed;
+  std::vector<TraceSpan> spans;
+  streamed.on_span = [&](const TraceSpan& s) { spans.push_back(s); };
+  const auto b = run_graph(gated_graph(30), {}, streamed);
+  EXPECT_TRUE(b.report.spans.empty());
+  ASSERT_EQ(spans.size(), a.report.spans.size());
+  for (std::size_t i = 0; i < spans.size(); ++i) {
+    EXPECT_EQ(spans[i].track, a.report.spans[i].track) << i;
+    EXPECT_EQ(spans[i].frame, a.report.spans[i].frame) << i;
+    EXPECT_EQ(spans[i].name, a.report.spans[i].name) << i;
+  }
+  // The pieces make the same document as trace_json.
+  std::string doc = RunReport::trace_prologue(a.report.tracks);
+  for (const auto& s : a.report.spans) doc += "," + RunReport::trace_event(s);
+  EXPECT_EQ(doc + RunReport::trace_epilogue(), a.report.trace_json());
+}
+
+TEST(LatencySketch, ExactWhenShortWithinHalfAPercentWhenLongAndBounded) {
+  LatencySketch small;
+  std::vector<double> values;
+  for (int i = 0; i < 1000; ++i) {
+    const double v = 0.01 * ((i * 7919) % 1000) + 0.5;
+    small.add(v);
+    values.push_back(v);
+  }
+  const LatencyStats exact = LatencyStats::from_samples(values);
+  const LatencyStats s = small.stats();
+  EXPECT_EQ(s.count, exact.count);
+  EXPECT_DOUBLE_EQ(s.p50_ms, exact.p50_ms);
+  EXPECT_DOUBLE_EQ(s.p99_ms, exact.p99_ms);
+  EXPECT_DOUBLE_EQ(s.max_ms, exact.max_ms);
+
+  // A day at 60 Hz in miniature: 1e6 samples, 1 to 100 ms, spread evenly; the
+  // nearest-rank percentile of 1 + 99 k/n is known.
+  LatencySketch day;
+  const int n = 1000000;
+  double sum = 0;
+  std::size_t bytes_at_10k = 0;
+  for (int i = 0; i < n; ++i) {
+    const double v = 1.0 + 99.0 * static_cast<double>((static_cast<long long>(i) * 7919) % n) / n;
+    day.add(v);
+    sum += v;
+    if (i == 10000) bytes_at_10k = day.bytes();
+  }
+  const LatencyStats d = day.stats();
+  EXPECT_EQ(d.count, static_cast<std::uint64_t>(n));
+  EXPECT_NEAR(d.mean_ms, sum / n, 1e-9);
+  EXPECT_NEAR(d.p50_ms, 1.0 + 99.0 * 0.5, 0.005 * 50.5);
+  EXPECT_NEAR(d.p95_ms, 1.0 + 99.0 * 0.95, 0.005 * 95.05);
+  EXPECT_NEAR(d.p99_ms, 1.0 + 99.0 * 0.99, 0.005 * 99.01);
+  EXPECT_LE(d.max_ms, 100.0);
+  EXPECT_GT(d.max_ms, 99.99);
+  EXPECT_EQ(day.bytes(), bytes_at_10k);  // flat: no growth from 10k to 1M samples
+  EXPECT_LT(day.bytes(), 32u * 1024u);
+}
+
+TEST(Executor, OnOneThreadNodeTimesAreBodiesAndSumToNoMoreThanTheWallTime) {
+  // A fast source in front of slow nodes, 4 frames in flight: frames wait to
+  // be let in. That wait is the source's queue wait, not its body time (it
+  // was counted in the body: the source showed ~3 frames' work per frame).
+  const std::string graph = R"(execution: {max_in_flight: 4, threads: 1}
+nodes:
+  - {id: source, type: scalar_source, params: {count: 200}}
+  - {id: a, type: work, inputs: {in: source/value}, params: {micros: 300}}
+  - {id: b, type: work, inputs: {in: a/out}, params: {micros: 300}}
+)";
+  const auto r = run_graph(graph);
+  ASSERT_EQ(r.report.processed, 200u);
+  double body_ms = 0;
+  for (const auto& n : r.report.nodes) body_ms += n.latency.mean_ms * static_cast<double>(n.calls);
+  EXPECT_LE(body_ms, r.report.wall_s * 1000.0);
+  const auto& source = node_profile(r.report, "source");
+  EXPECT_LT(source.latency.mean_ms, 0.1 * node_profile(r.report, "a").latency.mean_ms);
+  EXPECT_GT(source.queue_wait.mean_ms, 0.3);  // ~3 frames of 0.6 ms ahead of it
+}
+
 TEST(Executor, ProfileJsonAndTable) {
   const auto r = run_graph(gated_graph(30));
   const std::string table = r.report.table();

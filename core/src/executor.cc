@@ -39,7 +39,7 @@ class Executor {
     const int threads = exec_.threads > 0 ? exec_.threads
                                           : static_cast<int>(std::thread::hardware_concurrency());
     t0_ = now_ns();
-    stats_.emplace(g_, exec_, threads, options_.trace, t0_);
+    stats_.emplace(g_, exec_, threads, options_.trace, options_.on_span, t0_);
     oneapi::tbb::task_arena arena(std::max(threads, 1));
     arena.execute([&] { run_in_arena(); });
     for (int s : g_.sinks) {
@@ -81,7 +81,7 @@ class Executor {
     // (make_node).
     entry_ = std::make_unique<flow::function_node<Token, Token>>(
         tg, flow::serial, [this](Token t) {
-          t->timings[g_.source].end_ns = now_ns();  // admitted: successors may start
+          t->admitted_ns = now_ns();  // successors may start (the source's body ended before)
           if (g_.base_outstanding == 0) complete(t);
           return t;
         });

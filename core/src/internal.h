@@ -56,6 +56,7 @@ struct FrameState {
   std::uint64_t admitted = 0;  ///< admission order (policy latest: frames dropped have none)
   double stamp = 0.0;
   std::int64_t created_ns = 0;
+  std::int64_t admitted_ns = 0;  ///< let into the graph: the source's successors may start
   std::int64_t done_ns = 0;
   std::vector<std::shared_ptr<const void>> slots;
   std::unique_ptr<std::atomic<int>[]> pending;  ///< per node: arrivals still awaited

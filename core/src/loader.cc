@@ -572,6 +572,7 @@ class Reader {
 namespace {
 
 constexpr int kMaxYamlNesting = 100;  ///< flow collections ([ and {) inside each other
+constexpr std::uintmax_t kMaxYamlBytes = std::uintmax_t{16} << 20;
 
 // Where flow collections nest deeper than kMaxYamlNesting (yaml-cpp recurses
 // once per level: 100 000 '[' would exhaust the stack or fail as "bad file").
@@ -617,6 +618,19 @@ std::optional<YAML::Node> parse_yaml(const std::string& file, std::vector<Diagno
     std::error_code ec;
     if (fs::is_directory(file, ec)) {
       diagnostics.push_back({SourceLocation{file, 0, 0}, node, "cannot read: it is a folder"});
+      return std::nullopt;
+    }
+    // A device or FIFO (/dev/zero, /dev/stdin) would be read forever; a YAML
+    // file past kMaxYamlBytes is not a graph, scene or camera description.
+    if (fs::exists(file, ec) && !fs::is_regular_file(file, ec)) {
+      diagnostics.push_back({SourceLocation{file, 0, 0}, node,
+                             "cannot read: not a regular file (a device, FIFO or socket)"});
+      return std::nullopt;
+    }
+    if (const auto bytes = fs::file_size(file, ec); !ec && bytes > kMaxYamlBytes) {
+      diagnostics.push_back({SourceLocation{file, 0, 0}, node,
+                             fmt::format("cannot read: {} bytes, more than a YAML file's limit of {} MB",
+                                         bytes, kMaxYamlBytes >> 20)});
       return std::nullopt;
     }
     std::ifstream in(file, std::ios::binary);

@@ -28,6 +28,69 @@ LatencyStats LatencyStats::from_samples(std::vector<double> s) {
   return out;
 }
 
+namespace {
+constexpr double kSketchLo = 1e-4;  ///< ms: 0.1 us; below it, the first bin
+constexpr double kSketchRatio = 1.01;
+const double kLogRatio = std::log(kSketchRatio);
+const std::size_t kSketchBins =
+    static_cast<std::size_t>(std::ceil(std::log(1e6 / kSketchLo) / std::log(kSketchRatio))) + 1;
+}  // namespace
+
+void LatencySketch::bin(double ms) {
+  const double v = std::max(ms, kSketchLo);
+  const auto i = static_cast<std::size_t>(std::log(v / kSketchLo) / kLogRatio);
+  ++bins_[std::min(i, kSketchBins - 1)];
+}
+
+void LatencySketch::add(double ms) {
+  if (!(ms == ms)) return;  // NaN: not a time
+  min_ = count_ == 0 ? ms : std::min(min_, ms);
+  max_ = count_ == 0 ? ms : std::max(max_, ms);
+  ++count_;
+  sum_ += ms;
+  if (bins_.empty()) {
+    if (exact_.size() < kExact) {
+      exact_.push_back(ms);
+      return;
+    }
+    bins_.assign(kSketchBins, 0);
+    for (double e : exact_) bin(e);
+    std::vector<double>().swap(exact_);
+  }
+  bin(ms);
+}
+
+LatencyStats LatencySketch::stats() const {
+  if (bins_.empty()) return LatencyStats::from_samples(exact_);
+  LatencyStats out;
+  out.count = count_;
+  out.mean_ms = sum_ / static_cast<double>(count_);
+  out.max_ms = max_;
+  // Nearest rank, as from_samples: the bin holding the rank-th sample, at its
+  // geometric middle (within half a bin, 0.5 %), inside the exact min and max.
+  auto pct = [&](double p) {
+    const auto rank = std::clamp<std::uint64_t>(
+        static_cast<std::uint64_t>(std::ceil(p * static_cast<double>(count_))), 1, count_);
+    std::uint64_t seen = 0;
+    for (std::size_t i = 0; i < bins_.size(); ++i) {
+      seen += bins_[i];
+      if (seen >= rank) {
+        const double mid = kSketchLo * std::pow(kSketchRatio, static_cast<double>(i) + 0.5);
+        return std::clamp(mid, min_, max_);
+      }
+    }
+    return max_;
+  };
+  out.p50_ms = pct(0.50);
+  out.p95_ms = pct(0.95);
+  out.p99_ms = pct(0.99);
+  return out;
+}
+
+std::size_t LatencySketch::bytes() const {
+  return exact_.capacity() * sizeof(double) + bins_.capacity() * sizeof(std::uint64_t);
+}
+
 std::string RunReport::table() const {
   std::string out = fmt::format(
       "frames {}  processed {}  gated {}  dropped {}  failed {}  |  {:.3f} s  {:.1f} frames/s  "
@@ -92,22 +155,31 @@ std::string RunReport::json() const {
   return j.dump(2);
 }
 
-std::string RunReport::trace_json() const {
-  nlohmann::json events = nlohmann::json::array();
+std::string RunReport::trace_prologue(const std::vector<std::string>& tracks) {
+  std::string out = R"({"displayTimeUnit":"ms","traceEvents":[)";
   for (std::size_t t = 0; t < tracks.size(); ++t) {
-    events.push_back({{"name", "thread_name"}, {"ph", "M"}, {"pid", 1}, {"tid", t},
-                      {"args", {{"name", tracks[t]}}}});
-    events.push_back({{"name", "thread_sort_index"}, {"ph", "M"}, {"pid", 1}, {"tid", t},
-                      {"args", {{"sort_index", t}}}});
+    const nlohmann::json name = {{"name", "thread_name"}, {"ph", "M"}, {"pid", 1}, {"tid", t},
+                                 {"args", {{"name", tracks[t]}}}};
+    const nlohmann::json order = {{"name", "thread_sort_index"}, {"ph", "M"}, {"pid", 1},
+                                  {"tid", t}, {"args", {{"sort_index", t}}}};
+    out += (t == 0 ? "" : ",") + name.dump() + "," + order.dump();
   }
-  for (const auto& s : spans)
-    events.push_back({{"name", s.name}, {"cat", s.track == 0 ? "frame" : "node"}, {"ph", "X"},
-                      {"pid", 1}, {"tid", s.track}, {"ts", s.start_us}, {"dur", s.dur_us},
-                      {"args", {{"frame", s.frame}}}});
-  nlohmann::json j;
-  j["traceEvents"] = std::move(events);
-  j["displayTimeUnit"] = "ms";
-  return j.dump();
+  return out;
+}
+
+std::string RunReport::trace_event(const TraceSpan& s) {
+  const nlohmann::json e = {{"name", s.name}, {"cat", s.track == 0 ? "frame" : "node"},
+                            {"ph", "X"}, {"pid", 1}, {"tid", s.track}, {"ts", s.start_us},
+                            {"dur", s.dur_us}, {"args", {{"frame", s.frame}}}};
+  return e.dump();
+}
+
+std::string RunReport::trace_epilogue() { return "]}\n"; }
+
+std::string RunReport::trace_json() const {
+  std::string out = trace_prologue(tracks);
+  for (const auto& s : spans) out += "," + trace_event(s);
+  return out + trace_epilogue();
 }
 
 }  // namespace graspflow

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "compiled.h"
@@ -11,12 +12,13 @@
 namespace graspflow::detail {
 
 /// Per-run aggregation, touched only by the serial finisher.
+/// Every series is a LatencySketch: memory stays flat however long the run.
 struct RunSamples {
-  std::vector<std::vector<double>> latency, wait;
+  std::vector<LatencySketch> latency, wait;
   std::vector<NodeProfile> nodes;
   std::vector<ModeProfile> modes;
-  std::vector<std::vector<double>> mode_latency;
-  std::vector<double> frame_latency;
+  std::vector<LatencySketch> mode_latency;
+  LatencySketch frame_latency;
   RunReport report;
 };
 
@@ -24,9 +26,11 @@ struct RunSamples {
 /// Touched only by the executor's serial finisher (one frame at a time).
 class RunStats {
  public:
+  /// `on_span` set: trace spans go there as they are made instead of into the
+  /// report (a streamed trace: memory flat).
   RunStats(const CompiledGraph& g, const ExecutionSettings& exec, int threads, bool trace,
-           std::int64_t t0_ns)
-      : g_(g), exec_(exec), trace_(trace), t0_(t0_ns) {
+           std::function<void(const TraceSpan&)> on_span, std::int64_t t0_ns)
+      : g_(g), exec_(exec), trace_(trace || on_span), on_span_(std::move(on_span)), t0_(t0_ns) {
     const std::size_t count = g_.nodes.size();
     samples_.latency.assign(count, {});
     samples_.wait.assign(count, {});
@@ -59,7 +63,7 @@ class RunStats {
       case Outcome::kFailed: ++rep.failed; break;
     }
     if (r.outcome == Outcome::kDropped) return;
-    samples_.frame_latency.push_back(r.latency_ms);
+    samples_.frame_latency.add(r.latency_ms);
     const int c = t->choice < 0 ? g_.num_modes() : t->choice;
     for (std::size_t n = 0; n < g_.nodes.size(); ++n) {
       const detail::NodeTiming& tm = t->timings[n];
@@ -75,22 +79,26 @@ class RunStats {
       }
       ++p.calls;
       if (tm.state == RunState::kFailed) ++p.failures;
-      samples_.latency[n].push_back(static_cast<double>(tm.end_ns - tm.start_ns) * 1e-6);
-      if (static_cast<int>(n) != g_.source && node.kind() != NodeKind::kSink) {
+      samples_.latency[n].add(static_cast<double>(tm.end_ns - tm.start_ns) * 1e-6);
+      // Waiting is reported apart from the body: for the source, its frame
+      // waiting to be let in (backpressure); for the others, inputs ready to
+      // body started (a frame's inputs from the source are ready on admission).
+      if (static_cast<int>(n) == g_.source) {
+        if (t->admitted_ns > 0) samples_.wait[n].add(static_cast<double>(t->admitted_ns - tm.end_ns) * 1e-6);
+      } else if (node.kind() != NodeKind::kSink) {
         std::int64_t ready = 0;
         for (const detail::Edge& e : node.preds)
-          ready = std::max(ready, t->timings[e.pred].end_ns);
-        if (ready > 0) samples_.wait[n].push_back(static_cast<double>(tm.start_ns - ready) * 1e-6);
+          ready = std::max(ready, e.pred == g_.source ? t->admitted_ns : t->timings[e.pred].end_ns);
+        if (ready > 0) samples_.wait[n].add(static_cast<double>(tm.start_ns - ready) * 1e-6);
       }
       if (trace_)
-        rep.spans.push_back({static_cast<int>(n) + 1, t->seq,
-                             static_cast<double>(tm.start_ns - t0_) * 1e-3,
-                             static_cast<double>(tm.end_ns - tm.start_ns) * 1e-3, node.id});
+        span({static_cast<int>(n) + 1, t->seq, static_cast<double>(tm.start_ns - t0_) * 1e-3,
+              static_cast<double>(tm.end_ns - tm.start_ns) * 1e-3, node.id});
     }
     if (trace_)
-      rep.spans.push_back({0, t->seq, static_cast<double>(t->created_ns - t0_) * 1e-3,
-                           static_cast<double>(t->done_ns - t->created_ns) * 1e-3,
-                           "frame " + std::to_string(t->seq) + " " + r.mode});
+      span({0, t->seq, static_cast<double>(t->created_ns - t0_) * 1e-3,
+            static_cast<double>(t->done_ns - t->created_ns) * 1e-3,
+            "frame " + std::to_string(t->seq) + " " + r.mode});
     if (g_.gate >= 0) {
       ModeProfile& m = samples_.modes[c];
       ++m.frames;
@@ -100,7 +108,7 @@ class RunStats {
       }
       m.avoided += static_cast<std::uint64_t>(g_.gated_nodes.size()) -
                    static_cast<std::uint64_t>(g_.active_count[c]);
-      samples_.mode_latency[c].push_back(r.latency_ms);
+      samples_.mode_latency[c].add(r.latency_ms);
     }
   }
 
@@ -108,14 +116,14 @@ class RunStats {
     RunReport rep = std::move(samples_.report);
     rep.wall_s = static_cast<double>(now_ns() - t0_) * 1e-9;
     rep.fps = rep.wall_s > 0 ? static_cast<double>(rep.frames - rep.dropped) / rep.wall_s : 0;
-    rep.frame_latency = LatencyStats::from_samples(std::move(samples_.frame_latency));
+    rep.frame_latency = samples_.frame_latency.stats();
     for (std::size_t n = 0; n < samples_.nodes.size(); ++n) {
-      samples_.nodes[n].latency = LatencyStats::from_samples(std::move(samples_.latency[n]));
-      samples_.nodes[n].queue_wait = LatencyStats::from_samples(std::move(samples_.wait[n]));
+      samples_.nodes[n].latency = samples_.latency[n].stats();
+      samples_.nodes[n].queue_wait = samples_.wait[n].stats();
     }
     rep.nodes = std::move(samples_.nodes);
     for (std::size_t c = 0; c < samples_.modes.size(); ++c)
-      samples_.modes[c].frame_latency = LatencyStats::from_samples(std::move(samples_.mode_latency[c]));
+      samples_.modes[c].frame_latency = samples_.mode_latency[c].stats();
     rep.modes = std::move(samples_.modes);
     return rep;
   }
@@ -124,9 +132,17 @@ class RunStats {
   void sink_close_failed(int node) { ++samples_.nodes[node].failures; }
 
  private:
+  void span(TraceSpan s) {
+    if (on_span_)
+      on_span_(s);
+    else
+      samples_.report.spans.push_back(std::move(s));
+  }
+
   const CompiledGraph& g_;
   ExecutionSettings exec_;
   bool trace_;
+  std::function<void(const TraceSpan&)> on_span_;
   std::int64_t t0_;
   RunSamples samples_;
 };

@@ -101,7 +101,11 @@ struct RunOptions {
   /// Same, with the frame's values (for tests and tools); valid during the call.
   std::function<void(const FrameRecord&, const FrameValues&)> on_frame_values;
   const std::atomic<bool>* stop = nullptr;  ///< set it (e.g. from SIGINT) to end cleanly
-  bool trace = false;  ///< keep per-node spans for RunReport::write_trace
+  bool trace = false;  ///< keep per-node spans in RunReport::spans (trace_json)
+  /// A streamed trace: every span as it is made, in frame order (from one
+  /// thread at a time), none kept in the report; memory stays flat. Set, it
+  /// implies `trace`. RunReport::trace_event and trace_prologue format them.
+  std::function<void(const TraceSpan&)> on_span;
 };
 
 class Graph {

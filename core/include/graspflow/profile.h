@@ -11,7 +11,29 @@ namespace graspflow {
 struct LatencyStats {
   std::uint64_t count = 0;
   double mean_ms = 0, p50_ms = 0, p95_ms = 0, p99_ms = 0, max_ms = 0;
+  /// Exact (nearest-rank percentiles).
   static LatencyStats from_samples(std::vector<double> samples_ms);
+};
+
+/// A latency series in bounded memory, for runs of any length: the first
+/// kExact samples are kept and summarised exactly; past them the series is a
+/// histogram of log-spaced bins 1 % wide (0.1 us to 1000 s; 18 KB), so a
+/// percentile is within 0.5 % of the exact one. Count, mean and max stay exact.
+class LatencySketch {
+ public:
+  static constexpr std::size_t kExact = 2048;
+  void add(double ms);
+  LatencyStats stats() const;
+  std::uint64_t count() const { return count_; }
+  /// Heap bytes held (bounded whatever the count).
+  std::size_t bytes() const;
+
+ private:
+  std::vector<double> exact_;
+  std::vector<std::uint64_t> bins_;  ///< empty until the exact samples overflow
+  std::uint64_t count_ = 0;
+  double sum_ = 0, max_ = 0, min_ = 0;
+  void bin(double ms);
 };
 
 struct NodeProfile {
@@ -63,8 +85,13 @@ struct RunReport {
   std::string table() const;
   /// The same numbers as JSON (`--profile FILE.json`).
   std::string json() const;
-  /// Chrome trace-event JSON (`--trace FILE.json`), one track per node.
+  /// Chrome trace-event JSON (`--trace FILE.json`), one track per node:
+  /// trace_prologue(tracks), then ",", trace_event(span) per span, then
+  /// trace_epilogue() (how a streamed trace is written, RunOptions::on_span).
   std::string trace_json() const;
+  static std::string trace_prologue(const std::vector<std::string>& tracks);
+  static std::string trace_event(const TraceSpan& span);
+  static std::string trace_epilogue();
 };
 
 }  // namespace graspflow

@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (clang-14, ASan + UBSan, tests/fuzz) and runs
+# each for SECONDS, then every saved regression input once.
+#
+#   bash scripts/fuzz.sh [SECONDS] [TARGET...]     # default 60 s, every target
+#
+# Corpora start from tests/fuzz/seeds/TARGET plus the repository's own files of
+# that kind (graphs, scenes, PNGs); they grow in a temporary folder, never in
+# the checkout. A crash, leak, timeout (10 s) or memory blow-up (2.5 GB) fails
+# the run; the input is kept under $FUZZ_OUT (default: the temporary folder)
+# and its path printed. Turn it into a regression input by copying it to
+# tests/data/fuzz/TARGET/ with the fix. Prints one line per target:
+# runs, coverage, corpus size, result.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+secs=${1:-60}
+shift || true
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_graph fuzz_set fuzz_tum fuzz_png fuzz_pcd fuzz_scene)
+
+need=()
+for p in clang-14 libfuzzer-14-dev; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || need+=("$p")
+done
+if ((${#need[@]})); then
+  echo "fuzz: installing ${need[*]}"
+  sudo_cmd=()
+  [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo_cmd[@]}" apt-get update -qq
+  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${need[@]}"
+fi
+
+build=${FUZZ_BUILD_DIR:-build-fuzz}
+bash scripts/setup.sh "$build" -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+  -DGRASPFLOW_FUZZ=ON -DGRASPFLOW_WERROR=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
+
+work=$(mktemp -d -t graspflow_fuzz.XXXXXX)
+out=${FUZZ_OUT:-$work/findings}
+mkdir -p "$out"
+
+# The repository's own inputs of each kind, added to the seeds.
+extra_seeds() {
+  case "$1" in
+    fuzz_graph) ls graphs/*.yaml graphs/modes/*.yaml tests/data/modules/*.yaml ;;
+    fuzz_scene) ls configs/scenes/*.yaml configs/scenes/sweeps/*.yaml ;;
+    fuzz_png) ls tests/data/tum_table3/depth/*.png ;;
+    *) ;;
+  esac
+}
+max_len() {
+  case "$1" in
+    fuzz_png) echo 65536 ;;
+    fuzz_pcd) echo 16384 ;;
+    *) echo 8192 ;;
+  esac
+}
+
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+failed=0
+printf '%-11s %10s %8s %8s  %s\n' target runs cov corpus result
+for t in "${targets[@]}"; do
+  bin="$build/tests/fuzz/$t"
+  corpus="$work/corpus/$t"
+  mkdir -p "$corpus"
+  [ -d "tests/fuzz/seeds/$t" ] && cp tests/fuzz/seeds/"$t"/* "$corpus"/ 2>/dev/null || true
+  for f in $(extra_seeds "$t"); do cp "$f" "$corpus/$(echo "$f" | tr / _)"; done
+  log="$work/$t.log"
+  result=ok
+  if ! "$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2560 -max_len="$(max_len "$t")" \
+      -print_final_stats=1 -artifact_prefix="$out/$t-" "$corpus" > "$log" 2>&1; then
+    result="FAILED: $(ls "$out"/"$t"-* 2>/dev/null | head -1)"
+    failed=1
+  fi
+  # Saved regression inputs: each must run clean.
+  if [ -d "tests/data/fuzz/$t" ] && ls tests/data/fuzz/"$t"/* > /dev/null 2>&1; then
+    if ! "$bin" -timeout=10 -rss_limit_mb=2560 tests/data/fuzz/"$t"/* >> "$log" 2>&1; then
+      result="FAILED on a regression input (tests/data/fuzz/$t)"
+      failed=1
+    fi
+  fi
+  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
+  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*')
+  printf '%-11s %10s %8s %8s  %s\n' "$t" "${runs:-?}" "${cov:-?}" "$(ls "$corpus" | wc -l)" "$result"
+  if [ "$result" != ok ]; then
+    echo "---- $t: last lines of $log"
+    tail -40 "$log"
+  fi
+done
+[ "$failed" = 0 ] && rm -rf "$work/corpus"
+exit "$failed"

@@ -1,0 +1,3 @@
+nodes:
+  - {id: source, type: scalar_source}
+  - {id: m, module: /dev/zero}
