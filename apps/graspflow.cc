@@ -78,6 +78,7 @@ struct RunArgs {
   int threads = -1;
   int max_in_flight = -1;
   std::string policy;
+  bool realtime = false;
   std::vector<std::string> plugins;
 };
 
@@ -107,6 +108,7 @@ graspflow::LoadOptions load_options(const RunArgs& a) {
     options.source_type = *reader;
     options.source_params_yaml = "{path: '" + a.input + "'}";
   }
+  if (a.realtime) options.source_params.push_back({"realtime", "true", "--realtime"});
   return options;
 }
 
@@ -134,6 +136,11 @@ int cmd_run(const RunArgs& a) {
   if (!a.policy.empty()) exec.policy = a.policy == "latest" ? graspflow::Policy::kLatest
                                                             : graspflow::Policy::kBlock;
   run.execution = exec;
+  if (exec.policy == graspflow::Policy::kLatest && !a.realtime)
+    spdlog::warn("policy latest without --realtime: unless the graph's source paces itself, a "
+                 "recording or the simulator is read as fast as it can be, so the reader outruns "
+                 "the graph and most frames are dropped (with one thread nearly all); --realtime "
+                 "paces frames as a live camera would");
   run.stop = &g_stop_requested;
   // The trace is streamed into its file as the run goes (memory stays flat
   // over a day), and moved into place when the run ends.
@@ -322,6 +329,9 @@ int main(int argc, char** argv) {
       ->check(whole_number(0, 256));
   run->add_option("--max-in-flight", run_args.max_in_flight, "frames inside the graph at once")
       ->check(whole_number(1, 1024));
+  run->add_flag("--realtime", run_args.realtime,
+                "pace the source as a live camera: a recording at its timestamps, the simulator "
+                "at its frame rate (with --policy latest: drops as live)");
   run->add_option("--policy", run_args.policy, "block or latest")
       ->check(CLI::IsMember({"block", "latest"}));
   run->add_option("--plugin", run_args.plugins, "load a plug-in library before the graph");

@@ -275,6 +275,31 @@ TEST(Cli, DeepNestingFoldersDevicesAndHugeFilesAreNamedNotReadForever) {
   EXPECT_THAT(r.out, HasSubstr("more than a YAML file's limit of 16 MB"));
 }
 
+TEST(Cli, RealtimePacesTheSourceWhateverItIsCalled) {
+  const auto dir = temp_dir("realtime");
+  // 30 frames at 100 Hz: 0.29 s paced, a few ms as fast as possible.
+  std::ofstream(dir / "g.yaml") << "execution: {threads: 1}\nnodes:\n"
+                                   "  - {id: camera, type: scalar_source, params: {count: 30, frame_hz: 100}}\n";
+  const std::string profile = (dir / "p.json").string();
+  auto wall = [&](const std::string& extra) {
+    const auto r = cli("run " + (dir / "g.yaml").string() + " --profile " + profile + extra);
+    EXPECT_EQ(r.code, 0) << r.out;
+    std::ifstream in(profile);
+    return nlohmann::json::parse(in)["wall_s"].get<double>();
+  };
+  EXPECT_GE(wall(" --realtime"), 0.27);
+  EXPECT_LT(wall(""), 0.2);
+  // latest without pacing: said, not silently starved.
+  const auto r = cli("run " + (dir / "g.yaml").string() + " --policy latest");
+  EXPECT_THAT(r.out, HasSubstr("policy latest without --realtime"));
+  // A source that cannot be paced says so, naming the option.
+  const auto pcd = cli("run " + kDemo + " --input " + std::string(GRASPFLOW_SOURCE_DIR) +
+                       "/tests/data/real/milk_cartoon_all_small_clorox.pcd --realtime");
+  EXPECT_EQ(pcd.code, 2);
+  EXPECT_THAT(pcd.out, HasSubstr("--realtime"));
+  EXPECT_THAT(pcd.out, HasSubstr("realtime"));
+}
+
 TEST(Cli, NodesDocumentsTypesAndDotDrawsModeClusters) {
   const auto all = cli("nodes");
   ASSERT_EQ(all.code, 0);

@@ -76,6 +76,7 @@ class Reader {
     apply_source_replacement();
     for (const auto& sink : options_.extra_sinks) add_extra_sink(sink);
     for (const auto& o : options_.type_overrides) apply_type_override(o);
+    apply_source_params();
     for (const auto& o : options_.overrides) apply_override(o);
     if (options_.without_file_sinks) drop_file_sinks();
     resolve_aliases();
@@ -468,6 +469,28 @@ class Reader {
       return;
     }
     decl->params[o.param] = {value, where, {}};
+  }
+
+  // Parameters for the graph's source, whatever its id (the CLI's --realtime).
+  void apply_source_params() {
+    for (const auto& p : options_.source_params) {
+      const SourceLocation where{p.origin, 0, 0};
+      YAML::Node value;
+      try {
+        value = YAML::Load(p.value_yaml);
+      } catch (const YAML::Exception& e) {
+        error(where, "", "value is not valid YAML: " + e.msg);
+        continue;
+      }
+      bool found = false;
+      for (auto& n : out_.nodes) {
+        const NodeType* t = Registry::instance().node(n.type);
+        if (t == nullptr || t->spec.kind() != NodeKind::kSource) continue;
+        n.params[p.param] = {value, where, {}};
+        found = true;
+      }
+      if (!found) error(where, "", "the graph has no source node");
+    }
   }
 
   void apply_source_replacement() {

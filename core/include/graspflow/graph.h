@@ -70,6 +70,15 @@ struct LoadOptions {
     bool single = false;
   };
   std::vector<TypeOverride> type_overrides;
+  /// Parameters set on the graph's source node, whatever its id or type
+  /// (the CLI's --realtime: `realtime: true`). A source type without the
+  /// parameter is the usual unknown-parameter error, naming `origin`.
+  struct SourceParam {
+    std::string param;
+    std::string value_yaml;
+    std::string origin;  ///< for diagnostics ("--realtime")
+  };
+  std::vector<SourceParam> source_params;
   /// Leave out every sink whose type writes files (NodeSpec::writes_files),
   /// except those the options above point somewhere (extra sinks, type
   /// overrides such as --output). `graspflow eval` and `bench` set it: they
