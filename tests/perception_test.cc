@@ -303,6 +303,34 @@ TEST(Morphology, OpeningRemovesThinPartsAndKeepsBlobs) {
   for (int u = 14; u < 24; ++u) EXPECT_EQ(opened[10 * w + u], 0) << u;
 }
 
+TEST(Morphology, RunningCountFiltersMatchTheSquareWindowDefinition) {
+  // Erosion: every pixel of the (2r+1)^2 window set and inside the image;
+  // dilation: any pixel of it set. Random masks, several radii and sizes.
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int w = 5 + trial % 7 * 3, h = 4 + trial % 5 * 4, r = trial % 4;
+    std::vector<std::uint8_t> m(static_cast<std::size_t>(w) * h);
+    for (auto& p : m) p = static_cast<std::uint8_t>(rng() % 4 != 0);
+    const auto e = erode(m, w, h, r), d = dilate(m, w, h, r);
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        bool all = true, any = false;
+        for (int dv = -r; dv <= r; ++dv) {
+          for (int du = -r; du <= r; ++du) {
+            const int x = u + du, y = v + dv;
+            const bool in = x >= 0 && y >= 0 && x < w && y < h;
+            const bool set = in && m[static_cast<std::size_t>(y) * w + x] != 0;
+            all = all && set;
+            any = any || set;
+          }
+        }
+        ASSERT_EQ(e[static_cast<std::size_t>(v) * w + u] != 0, all) << trial << " " << u << "," << v;
+        ASSERT_EQ(d[static_cast<std::size_t>(v) * w + u] != 0, any) << trial << " " << u << "," << v;
+      }
+    }
+  }
+}
+
 TEST(ConvexHull, SquareAndInside) {
   const auto h = convex_hull({{0, 0}, {1, 0}, {1, 1}, {0, 1}, {0.5, 0.5}, {0.2, 0.7}});
   EXPECT_EQ(h.size(), 4u);

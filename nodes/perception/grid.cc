@@ -61,21 +61,25 @@ std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::ve
 }
 
 namespace {
-// Separable min (erode) or max (dilate) filter over a square window.
+// Separable min (erode) or max (dilate) filter over a square window of
+// 2r+1: each pass keeps a running count of set pixels in the window, so it
+// costs the same whatever r is. Outside the image counts as empty.
 std::vector<std::uint8_t> morph(const std::vector<std::uint8_t>& in, int w, int h, int r, bool take_min) {
   std::vector<std::uint8_t> tmp(in.size()), out(in.size());
+  const int window = 2 * r + 1;
   auto pass = [&](const std::vector<std::uint8_t>& src, std::vector<std::uint8_t>& dst, bool rows) {
     const int n = rows ? w : h, lines = rows ? h : w;
+    const std::size_t step = rows ? 1 : static_cast<std::size_t>(w);
     for (int l = 0; l < lines; ++l) {
+      const std::size_t base = rows ? static_cast<std::size_t>(l) * w : static_cast<std::size_t>(l);
+      auto at = [&](int k) { return src[base + static_cast<std::size_t>(k) * step] ? 1 : 0; };
+      int count = 0;  // set pixels in [k - r, k + r] inside the line
+      for (int j = 0; j <= std::min(n - 1, r); ++j) count += at(j);
       for (int k = 0; k < n; ++k) {
-        std::uint8_t acc = take_min ? 1 : 0;
-        for (int j = std::max(0, k - r); j <= std::min(n - 1, k + r); ++j) {
-          const std::uint8_t v = src[rows ? l * w + j : j * w + l] ? 1 : 0;
-          acc = take_min ? std::min(acc, v) : std::max(acc, v);
-        }
-        // Outside the image counts as empty for erosion.
-        if (take_min && (k - r < 0 || k + r > n - 1)) acc = 0;
-        dst[rows ? l * w + k : k * w + l] = acc;
+        const bool set = take_min ? count == window : count > 0;
+        dst[base + static_cast<std::size_t>(k) * step] = set ? 1 : 0;
+        if (k + r + 1 < n) count += at(k + r + 1);
+        if (k - r >= 0) count -= at(k - r);
       }
     }
   };

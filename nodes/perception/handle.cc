@@ -56,9 +56,31 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
   const double z = depths[depths.size() / 2];
   const int r = std::max(1, static_cast<int>(std::ceil(0.5 * o.thin * c.camera.fx / z)));
   const int w = c.width, h = c.height;
-  const std::vector<std::uint8_t> closed = erode(dilate(mask, w, h, 1), w, h, 1);
-  const std::vector<std::uint8_t> body = dilate(erode(closed, w, h, r), w, h, r);
-  for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = mask[i] && !body[i];
+  // Only the box around what stands above the support is filtered (r + 2
+  // pixels of margin, clipped to the image: the result is the same as over the
+  // whole image, where nothing is set outside it); on a table that is a small
+  // part of the view.
+  int u0 = w, u1 = -1, v0 = h, v1 = -1;
+  for (int i : c.valid) {
+    if (!mask[i]) continue;
+    const int u = i % w, v = i / w;
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  }
+  const int m = r + 2;
+  u0 = std::max(0, u0 - m), v0 = std::max(0, v0 - m);
+  u1 = std::min(w - 1, u1 + m), v1 = std::min(h - 1, v1 + m);
+  const int bw = u1 - u0 + 1, bh = v1 - v0 + 1;
+  std::vector<std::uint8_t> box(static_cast<std::size_t>(bw) * bh);
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u)
+      box[static_cast<std::size_t>(v - v0) * bw + (u - u0)] = mask[static_cast<std::size_t>(v) * w + u];
+  const std::vector<std::uint8_t> closed = erode(dilate(box, bw, bh, 1), bw, bh, 1);
+  const std::vector<std::uint8_t> body = dilate(erode(closed, bw, bh, r), bw, bh, r);
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * w + u;
+      mask[i] = mask[i] && !body[static_cast<std::size_t>(v - v0) * bw + (u - u0)];
+    }
   const Vector3d up = g.known ? -Vector3d(g.down[0], g.down[1], g.down[2]) : Vector3d(0, -1, 0);
   // A handle is prominent among what stands above the support (at least
   // min_share of it: not a sliver of a shelf's or a crowded table's contents)
