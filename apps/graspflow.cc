@@ -37,6 +37,44 @@
 
 namespace {
 
+std::string version_string() {
+  const std::string git = GRASPFLOW_GIT;
+  return std::string("graspflow ") + GRASPFLOW_VERSION + (git.empty() ? "" : " (" + git + ")");
+}
+
+std::string absolute(const std::string& p) {
+  std::error_code ec;
+  const auto a = std::filesystem::absolute(p, ec);
+  return ec ? p : a.lexically_normal().string();
+}
+
+// OUTPUT.meta.json beside a results file: what produced it (version, graph,
+// input, overrides, every node's parameters as it ran, the run's counts), so
+// a result can be traced to its settings. Not for devices or FIFOs.
+bool write_meta(const std::string& output, const std::vector<std::string>& argv_sets,
+                const std::string& graph_path, const std::string& input,
+                const graspflow::Graph& graph, const graspflow::RunReport& report) {
+  std::error_code ec;
+  if (std::filesystem::exists(output, ec) && !std::filesystem::is_regular_file(output, ec)) return true;
+  nlohmann::ordered_json j;
+  j["graspflow"] = version_string();
+  j["graph"] = absolute(graph_path);
+  j["input"] = input.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(absolute(input));
+  j["set"] = argv_sets;
+  j["frames"] = report.frames;
+  j["outcomes"] = {{"processed", report.processed}, {"gated", report.gated},
+                   {"dropped", report.dropped}, {"failed", report.failed}};
+  j["threads"] = report.threads;
+  j["policy"] = report.policy;
+  j["nodes"] = nlohmann::ordered_json::array();
+  for (const auto& n : graph.parameters()) {
+    nlohmann::ordered_json params = nlohmann::ordered_json::object();
+    for (const auto& [name, value] : n.params) params[name] = value;
+    j["nodes"].push_back({{"id", n.id}, {"type", n.type}, {"params", params}});
+  }
+  return graspflow::apps::write_file(output + ".meta.json", j.dump(2) + "\n");
+}
+
 // A whole number in [lo, hi] ("abc", "1.5", "-3" rejected with what was wrong).
 CLI::Validator whole_number(std::uint64_t lo, std::uint64_t hi = UINT64_MAX) {
   return CLI::Validator(
@@ -207,6 +245,7 @@ int cmd_run(const RunArgs& a) {
     }
   }
   ok &= trace_ok;
+  if (!a.output.empty()) ok &= write_meta(a.output, a.sets, a.graph, a.input, *graph, report);
   return ok ? kOk : kRuntimeFailure;
 }
 
@@ -307,6 +346,7 @@ int cmd_validate(const std::string& path, const std::vector<std::string>& plugin
 int main(int argc, char** argv) {
   graspflow::nodes::builtin_library();
   CLI::App app{"graspflow: context-gated perception graphs on oneTBB"};
+  app.set_version_flag("--version", version_string());
   app.require_subcommand(1);
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "support/temp_path.h"
@@ -298,6 +299,63 @@ TEST(Cli, RealtimePacesTheSourceWhateverItIsCalled) {
   EXPECT_EQ(pcd.code, 2);
   EXPECT_THAT(pcd.out, HasSubstr("--realtime"));
   EXPECT_THAT(pcd.out, HasSubstr("realtime"));
+}
+
+TEST(Cli, ConsoleRatesCountFromTheRunStartAndDropsAreNotAMode) {
+  const auto dir = temp_dir("console");
+  // One frame that takes 50 ms: about 20 fps, not thousands.
+  std::ofstream(dir / "one.yaml") << "nodes:\n  - {id: source, type: scalar_source, params: {count: 1}}\n"
+                                     "  - {id: slow, type: work, inputs: {in: source/value}, params: {micros: 50000}}\n"
+                                     "  - {id: console, type: console_sink}\n";
+  auto r = cli("run " + (dir / "one.yaml").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto at = r.out.find(" fps | frames 1 |");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const auto from = r.out.rfind(' ', at - 1) + 1;
+  const double fps = std::stod(r.out.substr(from, at - from));
+  EXPECT_GT(fps, 5.0);
+  EXPECT_LT(fps, 25.0);
+  // Dropped frames (policy latest, read flat out, one thread) are counted as
+  // dropped only: the per-mode counts add up to the frames that were decided.
+  std::ofstream(dir / "many.yaml") << "execution: {threads: 1}\nnodes:\n"
+                                      "  - {id: source, type: scalar_source, params: {count: 200}}\n"
+                                      "  - {id: slow, type: work, inputs: {in: source/value}, params: {micros: 500}}\n"
+                                      "  - {id: console, type: console_sink}\n";
+  r = cli("run " + (dir / "many.yaml").string() + " --policy latest");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto line = r.out.find("frames 200 | none=");
+  ASSERT_NE(line, std::string::npos) << r.out;
+  const auto none = std::stoul(r.out.substr(line + 18));
+  const auto d = r.out.find("dropped ", line);
+  const auto dropped = std::stoul(r.out.substr(d + 8));
+  EXPECT_GT(dropped, 0u);
+  EXPECT_EQ(none + dropped, 200u);
+}
+
+TEST(Cli, VersionAndAMetadataSidecarRecordWhatProducedAResult) {
+  const auto v = cli("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_THAT(v.out, HasSubstr("graspflow 0.1.0"));
+  const auto dir = temp_dir("meta");
+  const std::string out = (dir / "r.jsonl").string();
+  const auto r = cli("run " + kDemo + " --output " + out + " --set source.count=40 --set smooth.factor=2");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(out + ".meta.json");
+  ASSERT_TRUE(in.good());
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_THAT(j["graspflow"].get<std::string>(), HasSubstr("0.1.0"));
+  EXPECT_THAT(j["graph"].get<std::string>(), HasSubstr("graphs/demo.yaml"));
+  EXPECT_EQ(j["set"].size(), 2u);
+  EXPECT_EQ(j["frames"].get<int>(), 40);
+  std::map<std::string, nlohmann::json> nodes;
+  for (const auto& n : j["nodes"]) nodes[n["id"].get<std::string>()] = n;
+  EXPECT_EQ(nodes.at("source")["params"]["count"].get<std::string>(), "40");   // overridden
+  EXPECT_EQ(nodes.at("smooth")["params"]["factor"].get<std::string>(), "2");   // overridden
+  EXPECT_EQ(nodes.at("source")["params"]["seed"].get<std::string>(), "7");     // the graph's
+  EXPECT_EQ(nodes.at("source")["params"]["start"].get<std::string>(), "0");    // the default
+  // No sidecar beside a device.
+  EXPECT_EQ(cli("run " + kDemo + " --output /dev/null --set source.count=5").code, 0);
+  EXPECT_FALSE(fs::exists("/dev/null.meta.json"));
 }
 
 TEST(Cli, NodesDocumentsTypesAndDotDrawsModeClusters) {

@@ -143,6 +143,18 @@ class Builder {
       } catch (const std::exception& e) {
         error(d.where, d.id, std::string("cannot construct: ") + e.what());
       }
+      ParamDocCollector defaults;
+      type->params.visit_defaults(defaults);
+      for (const ParamDoc& doc : defaults.docs) {
+        const auto given = d.params.find(doc.name);
+        if (given == d.params.end()) {
+          n.resolved_params.emplace_back(doc.name, doc.default_value);
+        } else {
+          YAML::Emitter text;
+          text << YAML::Flow << given->second.node;
+          n.resolved_params.emplace_back(doc.name, text.c_str());
+        }
+      }
       if (!n.impl) n.valid = false;
       if (n.spec->kind() == NodeKind::kGate && n.impl) build_gate(d, n);
       g_.nodes.push_back(std::move(n));

@@ -88,6 +88,9 @@ struct RtNode {
   NodeFactory factory;          ///< fresh instances (fresh state) for each run
   std::unique_ptr<Node> impl;   ///< the current run's instance
   PortBinding binding;
+  /// Every parameter as the node runs with it: name, YAML text (the graph's or
+  /// an override's value, else the default). Recorded with outputs.
+  std::vector<std::pair<std::string, std::string>> resolved_params;
   std::vector<Edge> preds;  ///< distinct
   std::vector<InputRef> input_refs;
   bool gated = false;             ///< downstream of the gate

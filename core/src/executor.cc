@@ -39,6 +39,7 @@ class Executor {
     const int threads = exec_.threads > 0 ? exec_.threads
                                           : static_cast<int>(std::thread::hardware_concurrency());
     t0_ = now_ns();
+    for (int s : g_.sinks) static_cast<SinkNode*>(g_.nodes[s].impl.get())->start();
     stats_.emplace(g_, exec_, threads, options_.trace, options_.on_span, t0_);
     oneapi::tbb::task_arena arena(std::max(threads, 1));
     arena.execute([&] { run_in_arena(); });

@@ -124,6 +124,12 @@ RunReport Graph::run(const RunOptions& options) {
 
 const ExecutionSettings& Graph::execution() const { return impl_->g.execution; }
 
+std::vector<Graph::NodeParameters> Graph::parameters() const {
+  std::vector<NodeParameters> out;
+  for (const auto& n : impl_->g.nodes) out.push_back({n.id, n.type, n.resolved_params});
+  return out;
+}
+
 std::vector<std::string> Graph::node_ids() const {
   std::vector<std::string> out;
   for (const auto& n : impl_->g.nodes) out.push_back(n.id);

@@ -126,14 +126,18 @@ NodeSpec ConsoleSinkNode::spec() {
   type: console_sink)");
 }
 
+// Rates are measured from the start of the run, not from the first frame
+// (a one-frame run read 8732 fps).
+void ConsoleSinkNode::start() { start_ = last_ = std::chrono::steady_clock::now(); }
+
 void ConsoleSinkNode::consume(const FrameRecord& record, Context&) {
   const auto now = std::chrono::steady_clock::now();
-  if (frames_ == 0) start_ = last_ = now;
+  if (frames_ == 0 && start_ == std::chrono::steady_clock::time_point{}) start_ = last_ = now;
   ++frames_;
   ++since_last_;
-  if (record.outcome == Outcome::kDropped) ++dropped_;
+  if (record.outcome == Outcome::kDropped) ++dropped_;  // dropped: no mode was decided
+  else ++per_mode_[record.mode];
   if (record.outcome == Outcome::kFailed) ++failed_;
-  ++per_mode_[record.mode];
   const double since = std::chrono::duration<double>(now - last_).count();
   if (since >= params_.interval_s) {
     print(since);

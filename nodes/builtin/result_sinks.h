@@ -67,6 +67,7 @@ class ConsoleSinkNode final : public SinkNode, public WithPorts<NoPorts> {
   };
   static NodeSpec spec();
   explicit ConsoleSinkNode(const Params& p) : params_(p) {}
+  void start() override;
   void consume(const FrameRecord& record, Context& ctx) override;
   void close() override;
 

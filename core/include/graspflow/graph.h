@@ -140,6 +140,13 @@ class Graph {
   std::string dot() const;
   const ExecutionSettings& execution() const;
   std::vector<std::string> node_ids() const;
+  /// Every node's parameters as it runs with them (YAML text: the graph's or
+  /// an override's value, else the default), in node order.
+  struct NodeParameters {
+    std::string id, type;
+    std::vector<std::pair<std::string, std::string>> params;
+  };
+  std::vector<NodeParameters> parameters() const;
   /// Names of the gate's modes in order (empty when the graph has no gate).
   std::vector<std::string> modes() const;
   struct Impl;

@@ -217,6 +217,8 @@ struct FrameRecord {
 /// `close` is called once at the end of the stream (flush files there).
 class SinkNode : public Node {
  public:
+  /// Called once when the run starts, before the first frame is pulled.
+  virtual void start() {}
   virtual void consume(const FrameRecord& record, Context& ctx) = 0;
   virtual void close() {}
   void process(Context&) final {}
