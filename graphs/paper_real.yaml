@@ -61,7 +61,7 @@ nodes:
     # the branches' shared output, merged; absent on 'none' frames)
 
   - id: results
-    type: jsonl_sink                          # DESIGN 4.2, every frame, in order
+    type: jsonl_sink                          # docs/formats.md §2, every frame, in order
     inputs: {plane: plane/plane, objects: gate/objects}
     params: {path: out/paper_real.jsonl}
 

@@ -84,7 +84,7 @@ void JsonlSinkNode::Params::visit(ParamVisitor& v) {
 NodeSpec JsonlSinkNode::spec() {
   return NodeSpec("jsonl_sink",
                   "Writes the result stream: one JSON line per frame, in frame order, for "
-                  "every outcome (DESIGN 4.2). `graspflow run --output` sets its path.")
+                  "every outcome (docs/formats.md §2). `graspflow run --output` sets its path.")
       .writes_files()
       .state("the open output file")
       .example(R"(- id: results

@@ -1,4 +1,4 @@
-// Sinks: the JSONL result stream (DESIGN 4.2) and a once-a-second console line.
+// Sinks: the JSONL result stream (docs/formats.md §2) and a once-a-second console line.
 //
 // Example config:
 //   - id: results
@@ -25,7 +25,7 @@ namespace graspflow::sinks {
 /// or, when the graph has none, one is added (id "output").
 LoadOptions::TypeOverride jsonl_output(const std::string& path);
 
-/// One result line (without newline) in the fixed DESIGN 4.2 shape. `plane`
+/// One result line (without newline) in the fixed docs/formats.md §2 shape. `plane`
 /// and `objects` may be null (written as null / [] / target null); `value`
 /// (optional) is written as the extra field "value".
 std::string format_result_line(const FrameRecord& record, const Scalar* value,

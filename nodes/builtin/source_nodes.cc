@@ -90,7 +90,7 @@ void TumSourceNode::Params::visit(ParamVisitor& v) {
 
 NodeSpec TumSourceNode::spec() {
   return NodeSpec("tum_source",
-                  "Reads a depth sequence in the TUM RGB-D layout (DESIGN 4.1); reader for "
+                  "Reads a depth sequence in the TUM RGB-D layout (docs/formats.md §1); reader for "
                   "`--input FOLDER`. A frame whose PNG is bad fails alone; the stream goes on.")
       .concurrency(Concurrency::kSerial)
       .state("the read position in the sequence")

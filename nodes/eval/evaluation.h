@@ -1,4 +1,4 @@
-// Evaluation of a graph's results against ground truth (DESIGN 4.3): the mode
+// Evaluation of a graph's results against ground truth (docs/formats.md §3): the mode
 // confusion matrix and per-mode accuracy, object recall and precision, grasp position and
 // width errors (median, p95; the width is the paper's caliper measure), the
 // grasp error against distance (the paper's Fig. 7), and the decision delay

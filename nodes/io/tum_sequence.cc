@@ -23,7 +23,7 @@ std::string at_line(const std::string& file, int line) { return file + ":" + std
 
 bool finite3(const Vec3& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
-// camera.yaml of a sequence (DESIGN 4.1): every key optional, defaults from
+// camera.yaml of a sequence (docs/formats.md §1): every key optional, defaults from
 // the reader's parameters (the TUM Kinect values).
 struct SequenceCamera {
   std::string name;

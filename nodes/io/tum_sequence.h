@@ -1,5 +1,5 @@
-// Depth sequences on disk in the TUM RGB-D layout (DESIGN 4.1): reading,
-// writing, accelerometer matching and ground truth (DESIGN 4.3).
+// Depth sequences on disk in the TUM RGB-D layout (docs/formats.md §1): reading,
+// writing, accelerometer matching and ground truth (docs/formats.md §3).
 #pragma once
 
 #include <optional>
@@ -48,7 +48,7 @@ DepthFrame read_tum_depth(const TumSequence& seq, std::size_t i);
 /// within `max_gap` seconds.
 std::optional<ImuSample> tum_imu_at(const TumSequence& seq, double stamp, double max_gap);
 
-/// Ground truth as one JSON line (DESIGN 4.3) and back.
+/// Ground truth as one JSON line (docs/formats.md §3) and back.
 std::string format_truth_line(std::uint64_t frame, double stamp, const GroundTruth& truth);
 GroundTruth parse_truth_line(const std::string& line, const std::string& where);
 

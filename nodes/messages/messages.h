@@ -66,7 +66,7 @@ struct ImuSample {
   Mat3 imu_to_camera{1, 0, 0, 0, 1, 0, 0, 0, 1};  ///< rotates IMU-frame vectors into the camera frame
 };
 
-/// Ground truth of one graspable object (DESIGN 4.3), camera frame.
+/// Ground truth of one graspable object (docs/formats.md §3), camera frame.
 struct GroundTruthObject {
   std::string name;
   Vec3 centroid{0, 0, 0};
@@ -74,7 +74,7 @@ struct GroundTruthObject {
   int visible_pixels = 0;
 };
 
-/// Ground truth of one frame (DESIGN 4.3).
+/// Ground truth of one frame (docs/formats.md §3).
 struct GroundTruth {
   std::string mode = "none";
   std::vector<GroundTruthObject> objects;
@@ -107,7 +107,7 @@ struct Gravity {
 /// kNone: no plane.
 enum class Orientation { kNone, kUnknown, kHorizontal, kVertical, kOblique };
 
-/// The result-stream word (DESIGN 4.2): "horizontal", "vertical", "oblique", ...
+/// The result-stream word (docs/formats.md §2): "horizontal", "vertical", "oblique", ...
 inline const char* to_string(Orientation o) {
   switch (o) {
     case Orientation::kNone: return "none";

@@ -70,7 +70,7 @@ class Simulator {
   Eigen::Vector3d gyro_bias_;
 };
 
-/// Grasp points of an object seen from a camera (DESIGN 4.3): the centres of
+/// Grasp points of an object seen from a camera (docs/formats.md §3): the centres of
 /// the two opposing faces along its minor axis taken parallel to the
 /// supporting plane (world frame). For objects round about the support
 /// normal, the axis across the camera's view is used.
