@@ -665,6 +665,17 @@ TEST(Png16, TruncatedFilesAndFoldersSayWhatIsWrong) {
   EXPECT_THAT(message(dir / "none.png"), HasSubstr("none.png: cannot open: No such file"));
 }
 
+TEST(SceneFiles, AMissingFileListsThePlacesSearched) {
+  try {
+    load_scene("configs/scenes/no_such_scene.yaml");
+    FAIL() << "a missing scene loaded";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("configs/scenes/no_such_scene.yaml: cannot open scene file: no such file"));
+    EXPECT_THAT(e.what(), HasSubstr("looked in: "));
+    EXPECT_THAT(e.what(), HasSubstr(std::string(GRASPFLOW_SOURCE_DIR) + "/configs/scenes/no_such_scene.yaml"));
+  }
+}
+
 TEST(SceneFiles, ErrorsNameTheFileAndLine) {
   const auto dir = fresh_dir("scenes");
   rewrite(dir / "s.yaml", "name: x\nobjects:\n  - {type: cube, size: [1, 1, 1]}\n");

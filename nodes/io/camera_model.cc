@@ -1,5 +1,6 @@
 #include "io/camera_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -14,14 +15,37 @@
 
 namespace graspflow::sources {
 
-std::string resolve_data_path(const std::string& path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (path.empty() || fs::path(path).is_absolute()) return path;
+namespace {
+std::vector<std::string> data_roots() {
   std::vector<std::string> roots;
   if (const char* env = std::getenv("GRASPFLOW_DATA_DIR")) roots.push_back(env);
   roots.push_back(GRASPFLOW_SOURCE_DATA_DIR);
   roots.push_back(GRASPFLOW_INSTALL_DATA_DIR);
+  return roots;
+}
+}  // namespace
+
+void require_data_file(const std::string& given, const std::string& resolved, const std::string& what) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(resolved, ec)) return;
+  std::vector<std::string> searched{fs::absolute(given, ec).lexically_normal().string()};
+  if (!fs::path(given).is_absolute())
+    for (const auto& root : data_roots()) {
+      const std::string p = (fs::path(root) / given).lexically_normal().string();
+      if (std::find(searched.begin(), searched.end(), p) == searched.end()) searched.push_back(p);
+    }
+  std::string places;
+  for (const auto& p : searched) places += (places.empty() ? "" : ", ") + p;
+  throw ConfigError(given + ": cannot open " + what + " file: no such file (looked in: " + places +
+                    "; GRASPFLOW_DATA_DIR adds a place)");
+}
+
+std::string resolve_data_path(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (path.empty() || fs::path(path).is_absolute()) return path;
+  const std::vector<std::string> roots = data_roots();
   if (fs::exists(path, ec)) {
     // The working directory wins, but not silently over a shipped file of the
     // same name (a stray configs/scenes/x.yaml would change every result).
@@ -188,6 +212,7 @@ struct CameraFields {
 
 CameraModel load_camera(const std::string& given) {
   const std::string path = resolve_data_path(given);
+  require_data_file(given, path, "camera");
   ConfigFile file(path, "camera");
   const ConfigSection root = file.root();
   CameraModel cam;

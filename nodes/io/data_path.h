@@ -15,4 +15,8 @@ using ConfigError = graspflow::ConfigError;
 /// tree and the installed share/graspflow folder this build knows of.
 std::string resolve_data_path(const std::string& path);
 
+/// Throws ConfigError when `resolved` (resolve_data_path(given)) does not
+/// exist, listing every place that was searched. `what`: "scene", "camera".
+void require_data_file(const std::string& given, const std::string& resolved, const std::string& what);
+
 }  // namespace graspflow::sources

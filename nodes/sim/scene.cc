@@ -336,6 +336,7 @@ class SceneReader {
 
 Scene load_scene(const std::string& given) {
   const std::string path = resolve_data_path(given);
+  require_data_file(given, path, "scene");
   ConfigFile file(path, "scene");
   Scene scene;
   scene.file = path;
