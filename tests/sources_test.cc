@@ -379,24 +379,41 @@ TEST(Record, RoundTripThroughTheTumReaderIsEqualWithinQuantisation) {
   EXPECT_FALSE(dut.run());  // end of stream
 }
 
-TEST(Record, EveryShippedSceneRendersWithEveryCamera) {
+// Every shipped scene renders with every shipped camera: one test per camera
+// (each renders the 20 scenes; under ASan the VGA camera alone takes ~30 s).
+class EveryShippedScene : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EveryShippedScene, RendersWithThisCamera) {
+  const CameraModel camera = load_camera(kConfigs + "/cameras/" + GetParam() + ".yaml");
   int scenes = 0;
   for (const auto& e : fs::recursive_directory_iterator(kConfigs + "/scenes")) {
     if (e.path().extension() != ".yaml") continue;
     ++scenes;
     const Scene s = load_scene(e.path().string());
-    for (const auto& c : fs::directory_iterator(kConfigs + "/cameras")) {
-      const Simulator sim(s, load_camera(c.path().string()), 1);
-      const SimFrame f = sim.frame(sim.frames() - 1);
-      EXPECT_GT(valid_pixels(f.depth), f.depth.depth.size() / 5) << e.path() << " " << c.path();
-      EXPECT_EQ(f.truth.mode, s.mode);
-      if (s.support >= 0) {  // the hidden share of the support is measured
-        EXPECT_GE(f.truth.support_hidden, 0.0) << e.path();
-        EXPECT_LE(f.truth.support_hidden, 1.0) << e.path();
-      }
+    const Simulator sim(s, camera, 1);
+    const SimFrame f = sim.frame(sim.frames() - 1);
+    EXPECT_GT(valid_pixels(f.depth), f.depth.depth.size() / 5) << e.path() << " " << GetParam();
+    EXPECT_EQ(f.truth.mode, s.mode);
+    if (s.support >= 0) {  // the hidden share of the support is measured
+      EXPECT_GE(f.truth.support_hidden, 0.0) << e.path();
+      EXPECT_LE(f.truth.support_hidden, 1.0) << e.path();
     }
   }
-  EXPECT_GE(scenes, 19);  // 9 scenes + 10 in sweeps/
+  EXPECT_GE(scenes, 20);  // 10 scenes + 10 in sweeps/
+}
+
+INSTANTIATE_TEST_SUITE_P(Record, EveryShippedScene,
+                         ::testing::Values("camboard_nano", "pmd_224x172", "qvga_320x240",
+                                           "vga_640x480"));
+
+TEST(Record, EveryShippedCameraIsTested) {
+  int cameras = 0;
+  for (const auto& c : fs::directory_iterator(kConfigs + "/cameras"))
+    cameras += c.path().extension() == ".yaml";
+  EXPECT_EQ(cameras, 4) << "a new camera file: add it to EveryShippedScene's values";
+}
+
+TEST(Record, AFolderIsNotAScene) {
   try {
     load_scene(kConfigs + "/scenes/sweeps");
     ADD_FAILURE() << "a folder loaded as a scene";
