@@ -4,6 +4,7 @@ project(graspflow VERSION 0.1.0 LANGUAGES C CXX)
 
 option(GRASPFLOW_WERROR "Treat warnings as errors" OFF)
 option(GRASPFLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRASPFLOW_TSAN "Build with ThreadSanitizer (executor and graph tests)" OFF)
 option(GRASPFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GRASPFLOW_BUILD_BENCH "Build the Google Benchmark programs" ON)
 # libFuzzer targets (tests/fuzz, scripts/fuzz.sh): clang only; the libraries

@@ -10,6 +10,9 @@ function(graspflow_target_options target)
     target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link,address,undefined
                            -fno-sanitize=vptr -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined -fno-sanitize=vptr)
+  elseif(GRASPFLOW_TSAN)
+    target_compile_options(${target} PRIVATE -fsanitize=thread -fno-omit-frame-pointer)
+    target_link_options(${target} PRIVATE -fsanitize=thread)
   elseif(GRASPFLOW_SANITIZE)
     # vptr is off: oneTBB 2021.8's graph_task::destruct_and_deallocate runs the
     # destructor and then static_casts `this` (flow_graph_impl.h:368), which the

@@ -688,7 +688,7 @@ TEST(PaperGraph, PotHandleOnTheFinalReach) {
 TEST(PaperGraph, PotHandleOnACounterWinsOverTheCounter) {
   // The counter is the prominent plane (the paper's rule: tabletop on every
   // frame); the gate's policy confidence lets the handle straight ahead win.
-  // Measured on all 60 frames: 68 % pot_handle with seed 2, 78 % with seed 9,
+  // Measured on all 60 frames: 65 % pot_handle in the paper suite, 78 % with seed 9,
   // the rest tabletop; grasp error median 13.0 mm. The misses are mostly in
   // the last third (17-22 cm away), where the handle seen from above measures
   // 10 x 4 cm, just under the rule's elongation of 2.5. Every 3rd frame:
