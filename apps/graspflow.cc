@@ -32,6 +32,7 @@
 #include "builtin/result_sinks.h"
 #include "graspflow/graph.h"
 #include "eval_command.h"
+#include "graspflow/trace_file.h"
 #include "write_file.h"
 #include "sim/record.h"
 
@@ -182,28 +183,15 @@ int cmd_run(const RunArgs& a) {
   run.stop = &g_stop_requested;
   // The trace is streamed into its file as the run goes (memory stays flat
   // over a day), and moved into place when the run ends.
-  std::optional<graspflow::OutputFile> trace_out;
-  bool trace_ok = true;
+  std::optional<graspflow::TraceFile> trace;
   if (!a.trace.empty()) {
     try {
-      trace_out.emplace(a.trace);
-      trace_out->open();
-      std::vector<std::string> tracks{"frames"};
-      for (auto& id : graph->node_ids()) tracks.push_back(std::move(id));
-      trace_out->write(graspflow::RunReport::trace_prologue(tracks));
+      trace.emplace(a.trace, *graph);
     } catch (const std::exception& e) {
       spdlog::error("{}", e.what());
       return kRuntimeFailure;
     }
-    run.on_span = [&](const graspflow::TraceSpan& span) {
-      if (!trace_ok) return;
-      try {
-        trace_out->write("," + graspflow::RunReport::trace_event(span) + "\n");
-      } catch (const std::exception& e) {
-        spdlog::error("{}", e.what());
-        trace_ok = false;
-      }
-    };
+    run.on_span = trace->on_span();
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -235,16 +223,14 @@ int cmd_run(const RunArgs& a) {
     ok = false;
   }
   if (!a.profile.empty()) ok &= write_file(a.profile, report.json());
-  if (trace_out && trace_ok) {
+  if (trace) {
     try {
-      trace_out->write(graspflow::RunReport::trace_epilogue());
-      trace_out->commit();
+      trace->finish();
     } catch (const std::exception& e) {
       spdlog::error("{}", e.what());
-      trace_ok = false;
+      ok = false;
     }
   }
-  ok &= trace_ok;
   if (!a.output.empty()) ok &= write_meta(a.output, a.sets, a.graph, a.input, *graph, report);
   return ok ? kOk : kRuntimeFailure;
 }

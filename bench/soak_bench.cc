@@ -24,6 +24,7 @@
 #include "builtin/builtin.h"
 #include "graspflow/graph.h"
 #include "graspflow/output_file.h"
+#include "graspflow/trace_file.h"
 
 namespace {
 
@@ -64,22 +65,13 @@ std::vector<double> soak(std::uint64_t frames, const fs::path& work, bool trace)
     ++seen;
     if (rss.size() < at.size() && seen == at[rss.size()]) rss.push_back(rss_mb());
   };
-  std::optional<graspflow::OutputFile> trace_file;
+  std::optional<graspflow::TraceFile> trace_file;
   if (trace) {
-    trace_file.emplace((work / "trace.json").string());
-    trace_file->open();
-    std::vector<std::string> tracks{"frames"};
-    for (auto& id : graph.node_ids()) tracks.push_back(std::move(id));
-    trace_file->write(graspflow::RunReport::trace_prologue(tracks));
-    options.on_span = [&](const graspflow::TraceSpan& s) {
-      trace_file->write("," + graspflow::RunReport::trace_event(s) + "\n");
-    };
+    trace_file.emplace((work / "trace.json").string(), graph);
+    options.on_span = trace_file->on_span();
   }
   graph.run(options);
-  if (trace_file) {
-    trace_file->write(graspflow::RunReport::trace_epilogue());
-    trace_file->commit();
-  }
+  if (trace_file) trace_file->finish();
   return rss;
 }
 

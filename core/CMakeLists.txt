@@ -15,6 +15,7 @@ add_library(graspflow_core SHARED
   src/params.cc
   src/profile.cc
   src/testing.cc
+  src/trace_file.cc
   src/registry.cc)
 add_library(graspflow::core ALIAS graspflow_core)
 graspflow_target_options(graspflow_core)

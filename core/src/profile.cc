@@ -167,6 +167,11 @@ std::string RunReport::trace_prologue(const std::vector<std::string>& tracks) {
   return out;
 }
 
+std::vector<std::string> RunReport::trace_tracks(std::vector<std::string> node_ids) {
+  node_ids.insert(node_ids.begin(), "frames");
+  return node_ids;
+}
+
 std::string RunReport::trace_event(const TraceSpan& s) {
   const nlohmann::json e = {{"name", s.name}, {"cat", s.track == 0 ? "frame" : "node"},
                             {"ph", "X"}, {"pid", 1}, {"tid", s.track}, {"ts", s.start_us},

@@ -48,8 +48,9 @@ class RunStats {
     samples_.report.threads = threads;
     samples_.report.policy = exec_.policy == Policy::kBlock ? "block" : "latest";
     samples_.report.max_in_flight = exec_.max_in_flight;
-    samples_.report.tracks.push_back("frames");
-    for (const auto& n : g_.nodes) samples_.report.tracks.push_back(n.id);
+    std::vector<std::string> ids;
+    for (const auto& n : g_.nodes) ids.push_back(n.id);
+    samples_.report.tracks = RunReport::trace_tracks(std::move(ids));
   }
 
   void add(const FrameState& frame, const FrameRecord& r) {

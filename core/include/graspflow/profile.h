@@ -90,6 +90,8 @@ struct RunReport {
   /// trace_epilogue() (how a streamed trace is written, RunOptions::on_span).
   std::string trace_json() const;
   static std::string trace_prologue(const std::vector<std::string>& tracks);
+  /// The tracks of a graph's trace: "frames", then one per node id.
+  static std::vector<std::string> trace_tracks(std::vector<std::string> node_ids);
   static std::string trace_event(const TraceSpan& span);
   static std::string trace_epilogue();
 };
