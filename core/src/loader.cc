@@ -439,6 +439,23 @@ class Reader {
     return out;
   }
 
+  // A command-line value as YAML; nullopt, with an error at `where`, when it
+  // is not valid YAML.
+  std::optional<YAML::Node> parse_value(const std::string& text, const SourceLocation& where,
+                                        const std::string& node) {
+    try {
+      return YAML::Load(text);
+    } catch (const YAML::Exception& e) {
+      error(where, node, "value is not valid YAML: " + e.msg);
+      return std::nullopt;
+    }
+  }
+
+  static bool is_source(const NodeDecl& n) {
+    const NodeType* t = Registry::instance().node(n.type);
+    return t != nullptr && t->spec.kind() == NodeKind::kSource;
+  }
+
   void apply_override(const Override& o) {
     const SourceLocation where{"--set " + o.text, 0, 0};
     NodeDecl* decl = find(o.node);
@@ -449,13 +466,9 @@ class Reader {
       error(where, "", msg + "; nodes: " + join(ids()));
       return;
     }
-    YAML::Node value;
-    try {
-      value = YAML::Load(o.value);
-    } catch (const YAML::Exception& e) {
-      error(where, o.node, "value is not valid YAML: " + e.msg);
-      return;
-    }
+    const std::optional<YAML::Node> parsed = parse_value(o.value, where, o.node);
+    if (!parsed) return;
+    const YAML::Node& value = *parsed;
     const auto dot = o.param.find('.');
     if (decl->type == gate_type_name() && dot != std::string::npos) {
       const std::string mode = o.param.substr(0, dot);
@@ -475,18 +488,12 @@ class Reader {
   void apply_source_params() {
     for (const auto& p : options_.source_params) {
       const SourceLocation where{p.origin, 0, 0};
-      YAML::Node value;
-      try {
-        value = YAML::Load(p.value_yaml);
-      } catch (const YAML::Exception& e) {
-        error(where, "", "value is not valid YAML: " + e.msg);
-        continue;
-      }
+      const std::optional<YAML::Node> value = parse_value(p.value_yaml, where, "");
+      if (!value) continue;
       bool found = false;
       for (auto& n : out_.nodes) {
-        const NodeType* t = Registry::instance().node(n.type);
-        if (t == nullptr || t->spec.kind() != NodeKind::kSource) continue;
-        n.params[p.param] = {value, where, {}};
+        if (!is_source(n)) continue;
+        n.params[p.param] = {*value, where, {}};
         found = true;
       }
       if (!found) error(where, "", "the graph has no source node");
@@ -497,8 +504,7 @@ class Reader {
     if (!options_.source_type) return;
     const SourceLocation where{"--input", 0, 0};
     for (auto& n : out_.nodes) {
-      const NodeType* t = Registry::instance().node(n.type);
-      if (t == nullptr || t->spec.kind() != NodeKind::kSource) continue;
+      if (!is_source(n)) continue;
       n.type = *options_.source_type;
       n.params.clear();
       n.type_where = where;
@@ -548,18 +554,13 @@ class Reader {
 
   void apply_type_override(const LoadOptions::TypeOverride& o) {
     const SourceLocation where{o.origin.empty() ? "--set " + o.type + "." + o.param : o.origin, 0, 0};
-    YAML::Node value;
-    try {
-      value = YAML::Load(o.value_yaml);
-    } catch (const YAML::Exception& e) {
-      error(where, "", "value is not valid YAML: " + e.msg);
-      return;
-    }
+    const std::optional<YAML::Node> value = parse_value(o.value_yaml, where, "");
+    if (!value) return;
     bool found = false;
     std::vector<std::string> ids;
     for (auto& n : out_.nodes) {
       if (n.type != o.type) continue;
-      n.params[o.param] = {value, where, {}};
+      n.params[o.param] = {*value, where, {}};
       told_.insert(n.id);
       ids.push_back(n.id);
       found = true;
@@ -638,36 +639,22 @@ std::optional<YAML::Node> parse_yaml(const std::string& file, std::vector<Diagno
                                      const std::string& node, const std::string* text) {
   std::string content;
   if (text == nullptr) {
-    std::error_code ec;
-    if (fs::is_directory(file, ec)) {
-      diagnostics.push_back({SourceLocation{file, 0, 0}, node, "cannot read: it is a folder"});
+    auto cannot_read = [&](const std::string& why) -> std::optional<YAML::Node> {
+      diagnostics.push_back({SourceLocation{file, 0, 0}, node, "cannot read: " + why});
       return std::nullopt;
-    }
+    };
+    std::error_code ec;
+    if (fs::is_directory(file, ec)) return cannot_read("it is a folder");
     // A device or FIFO (/dev/zero, /dev/stdin) would be read forever; a YAML
     // file past kMaxYamlBytes is not a graph, scene or camera description.
-    if (fs::exists(file, ec) && !fs::is_regular_file(file, ec)) {
-      diagnostics.push_back({SourceLocation{file, 0, 0}, node,
-                             "cannot read: not a regular file (a device, FIFO or socket)"});
-      return std::nullopt;
-    }
-    if (const auto bytes = fs::file_size(file, ec); !ec && bytes > kMaxYamlBytes) {
-      diagnostics.push_back({SourceLocation{file, 0, 0}, node,
-                             fmt::format("cannot read: {} bytes, more than a YAML file's limit of {} MB",
-                                         bytes, kMaxYamlBytes >> 20)});
-      return std::nullopt;
-    }
+    if (fs::exists(file, ec) && !fs::is_regular_file(file, ec))
+      return cannot_read("not a regular file (a device, FIFO or socket)");
+    if (const auto bytes = fs::file_size(file, ec); !ec && bytes > kMaxYamlBytes)
+      return cannot_read(fmt::format("{} bytes, more than a YAML file's limit of {} MB", bytes,
+                                     kMaxYamlBytes >> 20));
     std::ifstream in(file, std::ios::binary);
-    if (!in) {
-      diagnostics.push_back({SourceLocation{file, 0, 0}, node,
-                             std::string("cannot read: ") + std::strerror(errno)});
-      return std::nullopt;
-    }
-    content.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    if (in.bad()) {
-      diagnostics.push_back({SourceLocation{file, 0, 0}, node,
-                             std::string("cannot read: ") + std::strerror(errno)});
-      return std::nullopt;
-    }
+    if (in) content.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (!in.is_open() || in.bad()) return cannot_read(std::strerror(errno));
     text = &content;
   }
   if (const auto at = too_deep(*text, file)) {
