@@ -48,24 +48,26 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
   // than `thin` (in pixels at the median depth). A pot's body survives it; its
   // handle (1.4 cm thick seen from the side, 2.8 cm wide from above) does not.
   // Single-pixel holes (saturated pixels) are closed first.
+  // One pass over what stands above the support: its depths (for the
+  // opening's radius) and its box in the image (the opening's extent).
+  const int w = c.width, h = c.height;
+  int u0 = w, u1 = -1, v0 = h, v1 = -1;
   std::vector<float> depths;
-  for (int i : c.valid)
-    if (mask[i]) depths.push_back(c.points[i][2]);
+  for (int i : c.valid) {
+    if (!mask[i]) continue;
+    depths.push_back(c.points[i][2]);
+    const int u = i % w, v = i / w;
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  }
   if (depths.empty()) return std::nullopt;
+  const auto n_above = static_cast<double>(depths.size());
   std::nth_element(depths.begin(), depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 2), depths.end());
   const double z = depths[depths.size() / 2];
   const int r = std::max(1, static_cast<int>(std::ceil(0.5 * o.thin * c.camera.fx / z)));
-  const int w = c.width, h = c.height;
   // Only the box around what stands above the support is filtered (r + 2
   // pixels of margin, clipped to the image: the result is the same as over the
   // whole image, where nothing is set outside it); on a table that is a small
   // part of the view.
-  int u0 = w, u1 = -1, v0 = h, v1 = -1;
-  for (int i : c.valid) {
-    if (!mask[i]) continue;
-    const int u = i % w, v = i / w;
-    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
-  }
   const int m = r + 2;
   u0 = std::max(0, u0 - m), v0 = std::max(0, v0 - m);
   u1 = std::min(w - 1, u1 + m), v1 = std::min(h - 1, v1 + m);
@@ -86,7 +88,6 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
   // min_share of it: not a sliver of a shelf's or a crowded table's contents)
   // and sticks out of a body (at most max_share: an eraser lying on a book is
   // all there is above the table, and it is thin and elongated too).
-  const auto n_above = static_cast<double>(std::count(above.begin(), above.end(), std::uint8_t{1}));
   std::optional<HandleCandidate> best;
   for (auto& comp : grid_components(c, mask, o.max_gap, min_points)) {
     const DetectedObject obj = object_by_pca(c, comp, up);
