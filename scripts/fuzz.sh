@@ -18,21 +18,9 @@ shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(fuzz_graph fuzz_set fuzz_tum fuzz_png fuzz_pcd fuzz_scene)
 
-need=()
-for p in clang-14 libfuzzer-14-dev; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || need+=("$p")
-done
-if ((${#need[@]})); then
-  echo "fuzz: installing ${need[*]}"
-  sudo_cmd=()
-  [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
-  export DEBIAN_FRONTEND=noninteractive
-  "${sudo_cmd[@]}" apt-get update -qq
-  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${need[@]}"
-fi
-
 build=${FUZZ_BUILD_DIR:-build-fuzz}
-bash scripts/setup.sh "$build" -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
+GRASPFLOW_EXTRA_PACKAGES="clang-14 libfuzzer-14-dev" \
+  bash scripts/setup.sh "$build" -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
   -DGRASPFLOW_FUZZ=ON -DGRASPFLOW_WERROR=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
 
 work=$(mktemp -d -t graspflow_fuzz.XXXXXX)

@@ -3,7 +3,8 @@
 # then configures and builds. Idempotent: a second run only rebuilds.
 #
 #   bash scripts/setup.sh [BUILD_DIR] [extra cmake args...]
-# Environment: CI=true turns on -Werror.
+# Environment: CI=true turns on -Werror; GRASPFLOW_EXTRA_PACKAGES adds
+# packages to install (space-separated).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -15,6 +16,9 @@ packages=(
   libtbb-dev libpcl-dev libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev libpng-dev
 )
+# Extra packages for one build (scripts/fuzz.sh: clang-14 libfuzzer-14-dev).
+read -r -a extra <<< "${GRASPFLOW_EXTRA_PACKAGES:-}"
+packages+=("${extra[@]}")
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -10,7 +10,21 @@
 #include <fstream>
 #include <string>
 
+#include "builtin/builtin.h"
+#include "graspflow/graph.h"
+
 namespace graspflow::fuzz {
+
+/// Once per process: the built-in node library linked in, plug-ins off (a
+/// graph file's `plugins:` would run code).
+inline void init_builtins() {
+  static const bool done = [] {
+    (void)graspflow::nodes::builtin_library();
+    graspflow::set_plugins_allowed(false);
+    return true;
+  }();
+  (void)done;
+}
 
 inline const std::filesystem::path& scratch() {
   static const std::filesystem::path dir = [] {

@@ -6,17 +6,11 @@
 #include <cstdint>
 #include <string>
 
-#include "builtin/builtin.h"
 #include "fuzz_common.h"
 #include "graspflow/graph.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const bool init = [] {
-    (void)graspflow::nodes::builtin_library();
-    graspflow::set_plugins_allowed(false);
-    return true;
-  }();
-  (void)init;
+  graspflow::fuzz::init_builtins();
   const std::string input(reinterpret_cast<const char*>(data), size);
   const std::string sep = "\n---module---\n";
   const auto cut = input.find(sep);
