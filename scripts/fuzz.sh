@@ -4,13 +4,16 @@
 #
 #   bash scripts/fuzz.sh [SECONDS] [TARGET...]     # default 60 s, every target
 #
-# Corpora start from tests/fuzz/seeds/TARGET plus the repository's own files of
+# Corpora start from tests/fuzz/seeds/NAME (TARGET without fuzz_) plus the repository's own files of
 # that kind (graphs, scenes, PNGs); they grow in a temporary folder, never in
 # the checkout. A crash, leak, timeout (10 s) or memory blow-up (2.5 GB) fails
 # the run; the input is kept under $FUZZ_OUT (default: the temporary folder)
 # and its path printed. Turn it into a regression input by copying it to
 # tests/data/fuzz/TARGET/ with the fix. Prints one line per target:
-# runs, coverage, corpus size, result.
+# runs, coverage, corpus size, result; on a failure, the sanitizer's report
+# and the input in base64 (a CI log is all there is of a CI machine's run).
+# The fuzzers' random source is seeded: FUZZ_SEED (default 1), so a run is
+# repeatable on the same build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-60}
@@ -52,11 +55,13 @@ for t in "${targets[@]}"; do
   bin="$build/tests/fuzz/$t"
   corpus="$work/corpus/$t"
   mkdir -p "$corpus"
-  [ -d "tests/fuzz/seeds/$t" ] && cp tests/fuzz/seeds/"$t"/* "$corpus"/ 2>/dev/null || true
+  seeds="tests/fuzz/seeds/${t#fuzz_}"
+  if [ -d "$seeds" ]; then cp "$seeds"/* "$corpus"/; fi
   for f in $(extra_seeds "$t"); do cp "$f" "$corpus/$(echo "$f" | tr / _)"; done
+  [ -n "$(ls "$corpus")" ] || { echo "$t: no seeds ($seeds, extra_seeds)" >&2; exit 2; }
   log="$work/$t.log"
   result=ok
-  if ! "$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2560 -max_len="$(max_len "$t")" \
+  if ! "$bin" -seed="${FUZZ_SEED:-1}" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2560 -max_len="$(max_len "$t")" \
       -print_final_stats=1 -artifact_prefix="$out/$t-" "$corpus" > "$log" 2>&1; then
     result="FAILED: $(ls "$out"/"$t"-* 2>/dev/null | head -1)"
     failed=1
@@ -68,12 +73,21 @@ for t in "${targets[@]}"; do
       failed=1
     fi
   fi
-  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)
-  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*')
+  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1 || true)
+  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || true)
   printf '%-11s %10s %8s %8s  %s\n' "$t" "${runs:-?}" "${cov:-?}" "$(ls "$corpus" | wc -l)" "$result"
   if [ "$result" != ok ]; then
-    echo "---- $t: last lines of $log"
-    tail -40 "$log"
+    echo "---- $t: the sanitizer's report (all of it: $log)"
+    first=$(grep -n -m1 -E '^==[0-9]+== ?ERROR|runtime error:|deadly signal|Timeout|out-of-memory' \
+      "$log" | cut -d: -f1 || true)
+    first=${first:-1}
+    sed -n "$((first > 5 ? first - 5 : 1)),$((first + 80))p" "$log"
+    crash=$(ls "$out"/"$t"-* 2>/dev/null | head -1 || true)
+    if [ -n "$crash" ]; then
+      echo "---- $t: the input ($(wc -c < "$crash") bytes), base64; decode with base64 -d"
+      base64 "$crash" | head -c 20000
+      echo
+    fi
   fi
 done
 [ "$failed" = 0 ] && rm -rf "$work/corpus"

@@ -214,6 +214,31 @@ TEST(Validation, DuplicateId) {
   expect_at(d[0], 4, 10);
 }
 
+TEST(Validation, ASecondGateIsAnErrorWhateverItsModes) {
+  // The second gate has more modes than the first: building its modes used
+  // to index the first gate's mode tables past their end (found by
+  // fuzz_graph; tests/data/fuzz/fuzz_graph/second_gate_modes.yaml).
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - id: gate
+    type: mode_gate
+    inputs: {value: source/value}
+    modes:
+      high: {rule: scalar_band, params: {min: 0.5}}
+  - id: gate2
+    type: mode_gate
+    inputs: {value: source/value}
+    modes:
+      a: {rule: scalar_band, params: {min: 0.5}}
+      b: {rule: scalar_band, params: {max: 0.5}}
+      c: {rule: scalar_band, params: {max: 0.1}}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("a second mode_gate; a graph has at most one (first: 'gate')"));
+  EXPECT_EQ(d[0].node, "gate2");
+  expect_at(d[0], 8, 5);
+}
+
 TEST(Validation, Cycle) {
   const auto d = diagnostics_of(R"(nodes:
   - {id: source, type: scalar_source}

@@ -156,7 +156,17 @@ class Builder {
         }
       }
       if (!n.impl) n.valid = false;
-      if (n.spec->kind() == NodeKind::kGate && n.impl) build_gate(d, n);
+      // A second gate is an error (check_roles says so); its modes are
+      // not built: the gate tables (rule_specs_, gate_output_choice) are the
+      // first gate's, and a second gate's modes indexed them past its own.
+      if (n.spec->kind() == NodeKind::kGate && n.impl) {
+        if (gate_built_) {
+          n.valid = false;  // its wiring is not checked either: nothing but that error
+        } else {
+          build_gate(d, n);
+          gate_built_ = true;
+        }
+      }
       g_.nodes.push_back(std::move(n));
     }
   }
@@ -639,7 +649,8 @@ class Builder {
   const GraphDecl& decl_;
   std::vector<Diagnostic>& diags_;
   CompiledGraph& g_;
-  std::vector<const ModeSpec*> rule_specs_;  ///< per gate mode
+  std::vector<const ModeSpec*> rule_specs_;  ///< per mode of the (first) gate
+  bool gate_built_ = false;
   std::map<std::string, std::string> merged_types_;
 };
 
