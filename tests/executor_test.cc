@@ -298,6 +298,45 @@ nodes:
   EXPECT_EQ(node_profile(r.report, "high/total").calls, 20u);
 }
 
+TEST(Executor, SerialStatefulNodeInABranchBehindAParallelNodeSeesItsFramesInOrder) {
+  // Two branches on a pattern of values, each a jittery parallel node and a
+  // running sum behind it, 16 frames in flight on two threads: each sum must
+  // add its branch's frames in frame order, so at frame i it holds the sum of
+  // that branch's values up to i. The gate numbers each serial node's frames;
+  // a sequencer in front of the node restores that order.
+  const int n = 3000;
+  const std::string graph = R"(execution: {max_in_flight: 16, threads: 2}
+nodes:
+  - {id: source, type: scalar_source, params: {values: )" + values_list(n, pattern) + R"(}}
+  - id: gate
+    type: mode_gate
+    inputs: {value: source/value}
+    modes:
+      high: {rule: scalar_band, params: {min: 0.5}, subgraph: modules/busy_sum.yaml,
+             inputs: {value: source/value}}
+      low:  {rule: scalar_band, params: {max: -0.5}, subgraph: modules/busy_sum.yaml,
+             inputs: {value: source/value}}
+)";
+  const auto r = run_graph(graph, {"high/total/sum", "low/total/sum"});
+  ASSERT_EQ(r.records.size(), static_cast<std::size_t>(n));
+  double high = 0, low = 0;
+  int wrong = 0, seen = 0;
+  std::string first;
+  for (int i = 0; i < n; ++i) {
+    const double v = pattern(i);
+    const char* port = v >= 0.5 ? "high/total/sum" : (v <= -0.5 ? "low/total/sum" : nullptr);
+    if (port == nullptr) continue;
+    (v >= 0.5 ? high : low) += v;
+    const auto& got = r.values.at(port)[i];
+    ASSERT_TRUE(got.has_value()) << "frame " << i << " " << port;
+    ++seen;
+    if (*got != (v >= 0.5 ? high : low) && ++wrong <= 4)
+      first += " frame " + std::to_string(i) + ": " + std::to_string(*got);
+  }
+  EXPECT_EQ(seen, 2 * n / 3);
+  EXPECT_EQ(wrong, 0) << first;
+}
+
 TEST(Executor, BlockPolicyProcessesEveryFrame) {
   const std::string graph = R"(execution: {max_in_flight: 2, policy: block, threads: 2}
 nodes:

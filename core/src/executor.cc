@@ -66,6 +66,12 @@ class Executor {
     joins_.resize(count);
     ordered_.resize(count);
     gate_ports_.clear();
+    next_order_.assign(count, 0);
+    // Serial nodes behind the gate get their frames in order when the gate
+    // numbers them, which it can only do running in frame order itself.
+    gate_in_order_ = false;
+    for (int m : g_.gated_nodes)
+      if (g_.nodes[m].spec->concurrency() == Concurrency::kSerial) gate_in_order_ = true;
 
     sequencer_ = std::make_unique<flow::sequencer_node<Token>>(
         tg, [](const Token& t) { return static_cast<std::size_t>(t->seq); });
@@ -127,8 +133,9 @@ class Executor {
 
   void make_node(int n) {
     detail::RtNode& node = g_.nodes[n];
-    const std::size_t concurrency =
-        node.spec->concurrency() == Concurrency::kSerial ? flow::serial : flow::unlimited;
+    const bool serial = node.spec->concurrency() == Concurrency::kSerial ||
+                        (node.kind() == NodeKind::kGate && gate_in_order_);
+    const std::size_t concurrency = serial ? flow::serial : flow::unlimited;
     if (node.preds.size() > 1) {
       using Join = flow::multifunction_node<Token, std::tuple<Token>>;
       joins_[n] = std::make_unique<Join>(*graph_, flow::unlimited,
@@ -152,15 +159,19 @@ class Executor {
             return t;
           });
     }
-    // A serial node outside the mode branches sees every admitted frame: a
-    // sequencer in front gives them to it in admission order. Frames leave a
-    // node's successors' queues in the order its tasks finish, and under load
-    // one frame fell 15 places behind before reaching a serial running sum.
-    if (node.spec->concurrency() == Concurrency::kSerial && !node.gated && node.kind() != NodeKind::kGate) {
+    // A serial node sees its frames in frame order: a sequencer in front
+    // gives them to it by number. Frames leave a node's successors' queues in
+    // the order its tasks finish, and under load one frame fell 15 places
+    // behind before reaching a serial running sum. Outside the branches a
+    // node sees every admitted frame (numbered by admission); behind the gate
+    // only its branch's, numbered by the gate (run_gate).
+    if (serial) {
       const bool block = exec_.policy == Policy::kBlock;
-      ordered_[n] = std::make_unique<flow::sequencer_node<Token>>(*graph_, [block](const Token& t) {
-        return static_cast<std::size_t>(block ? t->seq : t->admitted);
-      });
+      const bool by_gate = node.gated;
+      ordered_[n] = std::make_unique<flow::sequencer_node<Token>>(
+          *graph_, [block, by_gate, n](const Token& t) {
+            return static_cast<std::size_t>(by_gate ? t->order[n] : (block ? t->seq : t->admitted));
+          });
       flow::make_edge(*ordered_[n], *bodies_[n]);
     }
     flow::receiver<Token>& body_in = ordered_[n] ? static_cast<flow::receiver<Token>&>(*ordered_[n])
@@ -176,6 +187,7 @@ class Executor {
     t->slots.resize(g_.num_slots);
     t->timings.resize(g_.nodes.size());
     t->pending = std::make_unique<std::atomic<int>[]>(g_.nodes.size());
+    if (gate_in_order_) t->order.resize(g_.nodes.size());
     for (std::size_t n = 0; n < g_.nodes.size(); ++n)
       t->pending[n].store(g_.nodes[n].static_pending + (g_.nodes[n].gated ? 1 : 0));
     t->outstanding.store(g_.base_outstanding);
@@ -276,12 +288,16 @@ class Executor {
     std::vector<int> ready;  // active nodes no gated predecessor will trigger
     for (int m : g_.gated_nodes) {
       if (!g_.nodes[m].active[c]) continue;
+      if (ordered_[m]) t->order[m] = next_order_[m]++;  // in frame order: the gate is sequenced
       const int delta = g_.nodes[m].dyn_pending[c] - 1;
       if (t->pending[m].fetch_add(delta) + delta == 0) ready.push_back(m);
     }
     tm.end_ns = now_ns();
     gate_ports_[c]->try_put(t);
-    for (int m : ready) bodies_[m]->try_put(t);
+    for (int m : ready) {
+      if (ordered_[m]) ordered_[m]->try_put(t);
+      else bodies_[m]->try_put(t);
+    }
     node_done(t);
   }
 
@@ -339,6 +355,8 @@ class Executor {
   std::vector<std::unique_ptr<flow::function_node<Token, Token>>> bodies_;
   std::vector<std::unique_ptr<flow::multifunction_node<Token, std::tuple<Token>>>> joins_;
   std::vector<std::unique_ptr<flow::sequencer_node<Token>>> ordered_;  ///< per serial node, or null
+  std::vector<std::uint64_t> next_order_;  ///< per serial node behind the gate: the next number
+  bool gate_in_order_ = false;             ///< the gate runs serially, in frame order
   std::vector<std::unique_ptr<flow::broadcast_node<Token>>> gate_ports_;
   std::unique_ptr<flow::sequencer_node<Token>> sequencer_;
   std::unique_ptr<flow::function_node<Token, flow::continue_msg>> finisher_;

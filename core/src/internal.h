@@ -62,6 +62,9 @@ struct FrameState {
   std::unique_ptr<std::atomic<int>[]> pending;  ///< per node: arrivals still awaited
   std::atomic<int> outstanding{0};              ///< active node runs not finished
   std::vector<NodeTiming> timings;              ///< per node
+  /// Per serial node behind the gate: the frame's place among the frames that
+  /// reach it (numbered by the gate, which runs in frame order then).
+  std::vector<std::uint64_t> order;
   int choice = -1;                              ///< gate choice; -1 = none / no gate
   double confidence = 0.0;
   bool dropped = false;
