@@ -11,6 +11,7 @@ add_library(graspflow_core SHARED
   src/executor.cc
   src/graph.cc
   src/loader.cc
+  src/mode_switch.cc
   src/output_file.cc
   src/params.cc
   src/profile.cc

@@ -18,6 +18,7 @@ add_executable(graspflow_tests
   params_test.cc
   perception_test.cc
   sources_test.cc
+  switching_test.cc
   validation_test.cc)
 graspflow_target_options(graspflow_tests)
 target_link_libraries(graspflow_tests PRIVATE graspflow_core graspflow_nodes graspflow_eval

@@ -99,6 +99,37 @@ TEST(Evaluator, ConfusionRecallGraspAndWidthErrorsAndDelay) {
   EXPECT_NE(md.find("| tabletop | 1 | 1 | 3 | 60.0 % |"), std::string::npos) << md;
 }
 
+TEST(Evaluator, SwitchesAndFlickerOfTheDecidedAndTheRawMode) {
+  // Truth: tabletop for 6 frames, then doorknob for 3. Decided: none,
+  // tabletop x5 (one switch, right), doorknob x3 (right): no flicker. Raw:
+  // tabletop, none, tabletop, doorknob, tabletop, tabletop, doorknob, none,
+  // doorknob: switches into none (frame 1), doorknob (3, truth tabletop) and
+  // none (7) are spurious; the switches back to the truth are not.
+  Evaluator ev("switching");
+  GroundTruth table, door;
+  table.mode = "tabletop";
+  door.mode = "doorknob";
+  const std::vector<std::string> decided{"none",     "tabletop", "tabletop", "tabletop", "tabletop",
+                                         "tabletop", "doorknob", "doorknob", "doorknob"};
+  const std::vector<std::string> raw{"tabletop", "none",     "tabletop", "doorknob", "tabletop",
+                                     "tabletop", "doorknob", "none",     "doorknob"};
+  for (std::size_t i = 0; i < decided.size(); ++i) {
+    FrameRecord f = frame(i, decided[i]);
+    f.raw_mode = raw[i];
+    ev.add(f, nullptr, i < 6 ? &table : &door);
+  }
+  const EvalReport r = ev.finish();
+  EXPECT_EQ(r.switches, 2u);
+  EXPECT_EQ(r.spurious_switches, 0u);
+  EXPECT_EQ(r.raw_switches, 8u);
+  EXPECT_EQ(r.raw_spurious_switches, 3u);
+  EXPECT_NEAR(r.raw_accuracy(), 6.0 / 9.0, 1e-12);
+  EXPECT_NEAR(r.overall_accuracy(), 8.0 / 9.0, 1e-12);
+  const auto j = nlohmann::json::parse(eval::to_json({r}, r, {}));
+  EXPECT_EQ(j["total"]["switches"]["raw_spurious"].get<int>(), 3);
+  EXPECT_EQ(j["total"]["switches"]["spurious"].get<int>(), 0);
+}
+
 // Precision: the share of detections (on frames with ground truth) matched to
 // a true object, one to one. A second fragment of the same object, or a
 // detection where there is nothing, is a false detection.

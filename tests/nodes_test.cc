@@ -203,10 +203,13 @@ TEST(ResultLine, HasTheDesignFieldsInOrder) {
   r.outcome = Outcome::kProcessed;
   r.confidence = 0.93;
   r.latency_ms = 1.8;
+  r.raw_mode = "doorknob";  // the frame alone said doorknob; the switching policy kept tabletop
+  r.raw_confidence = 0.5;
   const std::string line = sinks::format_result_line(r, nullptr);
   EXPECT_EQ(line,
             R"({"frame":12,"stamp":1.25,"mode":"tabletop","outcome":"processed","confidence":0.93,)"
-            R"("plane":null,"objects":[],"target":null,"latency_ms":1.8})");
+            R"("plane":null,"objects":[],"target":null,"latency_ms":1.8,)"
+            R"("raw_mode":"doorknob","raw_confidence":0.5})");
   r.outcome = Outcome::kFailed;
   r.failed_node = "ransac";
   r.error = "boom";

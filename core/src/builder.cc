@@ -15,7 +15,8 @@ namespace graspflow::detail {
 
 GateNode::GateNode(const Params& p)
     : min_confidence_(p.min_confidence),
-      fallback_(p.policy == "confidence" ? std::vector<std::string>{} : p.fallback) {}
+      fallback_(p.policy == "confidence" ? std::vector<std::string>{} : p.fallback),
+      default_switching_(p.switching) {}
 
 std::vector<std::string> GateNode::unknown_fallbacks() const {
   std::vector<std::string> out;
@@ -46,34 +47,37 @@ std::string evidence_port(const std::string& mode, const std::string& port) {
   return mode + "." + port;
 }
 
-int GateNode::best_of(FrameState& frame, bool fallbacks, double& confidence) const {
+int GateNode::best_of(FrameState& frame, bool fallbacks,
+                      std::vector<std::optional<double>>& scores) const {
   int best = -1;
-  confidence = 0.0;
   for (std::size_t i = 0; i < rules_.size(); ++i) {
     if ((is_fallback_[i] != 0) != fallbacks) continue;
     Context ctx(frame, bindings_[i]);
     const std::optional<double> score = rules_[i]->score(ctx);
     if (!score) continue;
     const double s = std::clamp(*score, 0.0, 1.0);
+    scores[i] = s;
     if (s < min_confidence_) continue;
-    if (best < 0 || s > confidence) {
-      best = static_cast<int>(i);
-      confidence = s;
-    }
+    if (best < 0 || s > *scores[best]) best = static_cast<int>(i);
   }
   return best;
 }
 
-int GateNode::choose(FrameState& frame, double& confidence) const {
+GateNode::Scores GateNode::score(FrameState& frame) const {
   // Policy fallback: the fallback modes only when no other applies. Policy
   // confidence: no mode is a fallback, all compete in the first round.
-  int best = best_of(frame, false, confidence);
-  if (best < 0) best = best_of(frame, true, confidence);
+  Scores out;
+  out.scores.resize(rules_.size());
+  out.raw = best_of(frame, false, out.scores);
+  if (out.raw < 0) out.raw = best_of(frame, true, out.scores);
+  return out;
+}
+
+void GateNode::keep_evidence_of(FrameState& frame, int branch) const {
   for (std::size_t i = 0; i < rules_.size(); ++i) {
-    if (static_cast<int>(i) == best) continue;
+    if (static_cast<int>(i) == branch) continue;
     for (const BoundPort& out : bindings_[i].outputs) frame.slots[out.slot].reset();
   }
-  return best;
 }
 
 GRASPFLOW_REGISTER_NODE(GateNode);
@@ -218,7 +222,17 @@ class Builder {
           known->required = known->required || p.required;
         }
       }
-      gate->add_mode(m.name, std::move(rule));
+      SwitchParams switching = gate->default_switching();
+      if (!m.switching.empty()) {
+        YamlParamReader sw(m.switching, d.id + " mode " + m.name + " switching", diags_);
+        switching.visit(sw);
+        sw.finish();
+        if (!sw.ok()) {
+          n.valid = false;
+          continue;
+        }
+      }
+      gate->add_mode(m.name, std::move(rule), switching);
       outputs.push_back(PortSpec{nullptr, m.name, MessageTraits<GateDecision>::kName,
                                  "the decision, when the gate chose " + m.name, true});
       g_.gate_output_choice.push_back(static_cast<int>(rule_specs_.size()));

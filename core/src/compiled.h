@@ -9,6 +9,7 @@
 
 #include "graspflow/mode.h"
 #include "internal.h"
+#include "mode_switch.h"
 
 namespace graspflow::detail {
 
@@ -17,11 +18,13 @@ namespace graspflow::detail {
 /// branches' shared outputs are merged back (see CompiledGraph::merged).
 class GateNode final : public Node, public WithPorts<NoPorts> {
  public:
-  /// How the modes' rules decide (README, "The mode gate's policy").
+  /// How the modes' rules decide (README, "The mode gate's policy") and how
+  /// decisions switch over time (README, "Switching").
   struct Params {
     double min_confidence = 0.0;
     std::string policy = "fallback";
     std::vector<std::string> fallback;
+    SwitchParams switching;  ///< every mode's, unless its entry's `switching:` says otherwise
     void visit(ParamVisitor& v) {
       v.field("min_confidence", min_confidence,
               "a mode is chosen only when its confidence reaches this", Limits::range(0.0, 1.0));
@@ -33,31 +36,50 @@ class GateNode final : public Node, public WithPorts<NoPorts> {
       v.field("fallback", fallback,
               "modes consulted only when no other applies (policy fallback; the paper's "
               "pot-handle test runs only without a prominent plane)");
+      switching.visit(v);
     }
+  };
+  /// One frame scored: the rules' confidences and the raw decision.
+  struct Scores {
+    int raw = -1;                               ///< -1: no mode applies
+    std::vector<std::optional<double>> scores;  ///< per mode, in [0, 1]; nullopt: not applicable
   };
   static NodeSpec spec();
   explicit GateNode(const Params& p);
   void process(Context&) override {}
 
-  void add_mode(std::string name, std::unique_ptr<ModeRule> rule) {
+  void add_mode(std::string name, std::unique_ptr<ModeRule> rule, SwitchParams switching) {
     is_fallback_.push_back(std::find(fallback_.begin(), fallback_.end(), name) != fallback_.end());
     names_.push_back(std::move(name));
     rules_.push_back(std::move(rule));
     bindings_.emplace_back();
+    switching_.push_back(switching);
   }
   /// The names in `fallback` that are not modes of this gate.
   std::vector<std::string> unknown_fallbacks() const;
   /// What rule `mode` reads (gate input slots) and writes (its evidence slots).
   void bind_mode(std::size_t mode, PortBinding binding) { bindings_[mode] = std::move(binding); }
-  /// Scores every rule on the frame; returns the chosen mode's index (-1:
-  /// none). Evidence of the rules not chosen is cleared, so a branch only
-  /// ever sees its own rule's.
-  int choose(FrameState& frame, double& confidence) const;
+  /// Scores the rules on the frame (policy fallback: the fallback modes only
+  /// when no other applies) and picks the raw decision.
+  Scores score(FrameState& frame) const;
+  /// Clears the evidence of every mode but `branch` (-1: all), so a branch
+  /// only ever sees its own rule's.
+  void keep_evidence_of(FrameState& frame, int branch) const;
   const std::vector<std::string>& names() const { return names_; }
+  double min_confidence() const { return min_confidence_; }
+  /// The gate's own switching settings (a mode's `switching:` starts from them).
+  const SwitchParams& default_switching() const { return default_switching_; }
+  /// Per mode: its switching settings.
+  const std::vector<SwitchParams>& switching() const { return switching_; }
+  /// Whether decisions depend on earlier frames (any switching setting is set).
+  bool switches() const {
+    return std::any_of(switching_.begin(), switching_.end(),
+                       [](const SwitchParams& p) { return p.active(); });
+  }
 
  private:
   /// The best applicable mode among those with is_fallback_ == fallbacks.
-  int best_of(FrameState& frame, bool fallbacks, double& confidence) const;
+  int best_of(FrameState& frame, bool fallbacks, std::vector<std::optional<double>>& scores) const;
 
   double min_confidence_;
   std::vector<std::string> fallback_;  ///< empty under policy confidence
@@ -65,6 +87,8 @@ class GateNode final : public Node, public WithPorts<NoPorts> {
   std::vector<std::string> names_;
   std::vector<std::unique_ptr<ModeRule>> rules_;
   std::vector<PortBinding> bindings_;
+  SwitchParams default_switching_;
+  std::vector<SwitchParams> switching_;  ///< per mode
 };
 
 struct Edge {

@@ -69,7 +69,10 @@ class Executor {
     next_order_.assign(count, 0);
     // Serial nodes behind the gate get their frames in order when the gate
     // numbers them, which it can only do running in frame order itself.
-    gate_in_order_ = false;
+    // A switching policy remembers earlier decisions: it too needs frame order.
+    gate_in_order_ = g_.gate_node() != nullptr && g_.gate_node()->switches();
+    if (gate_in_order_)
+      switch_.emplace(g_.gate_node()->switching(), g_.gate_node()->min_confidence());
     for (int m : g_.gated_nodes)
       if (g_.nodes[m].spec->concurrency() == Concurrency::kSerial) gate_in_order_ = true;
 
@@ -270,7 +273,16 @@ class Executor {
       tm.state = RunState::kSkipped;
     } else {
       try {
-        choice = g_.gate_node()->choose(*t, t->confidence);
+        const GateNode& gate = *g_.gate_node();
+        const GateNode::Scores s = gate.score(*t);
+        const int decided = switch_ ? switch_->update(t->stamp, s.raw, s.scores) : s.raw;
+        // A held mode whose rule did not apply has no evidence: no branch runs.
+        choice = decided >= 0 && s.scores[decided] ? decided : -1;
+        gate.keep_evidence_of(*t, choice);
+        t->decided = decided;
+        t->confidence = choice >= 0 ? *s.scores[choice] : 0.0;
+        t->raw = s.raw;
+        t->raw_confidence = s.raw >= 0 ? *s.scores[s.raw] : 0.0;
         tm.state = RunState::kRan;
       } catch (const std::exception& e) {
         t->fail(node.id, e.what());
@@ -306,13 +318,15 @@ class Executor {
     FrameRecord r;
     r.frame = t->seq;
     r.stamp = t->stamp;
-    r.mode = t->choice >= 0 ? g_.choice_name(t->choice) : "none";
-    r.confidence = t->choice >= 0 ? t->confidence : 0.0;
+    r.mode = t->decided >= 0 ? g_.choice_name(t->decided) : "none";
+    r.confidence = t->decided >= 0 ? t->confidence : 0.0;
+    r.raw_mode = t->raw >= 0 ? g_.choice_name(t->raw) : "none";
+    r.raw_confidence = t->raw >= 0 ? t->raw_confidence : 0.0;
     r.latency_ms = static_cast<double>(t->done_ns - t->created_ns) * 1e-6;
     if (t->dropped) {
       r.outcome = Outcome::kDropped;
       r.error = t->error;
-      r.mode = "none";
+      r.mode = r.raw_mode = "none";
     } else if (t->failed.load()) {
       r.outcome = Outcome::kFailed;
       r.failed_node = t->failed_node;
@@ -357,6 +371,7 @@ class Executor {
   std::vector<std::unique_ptr<flow::sequencer_node<Token>>> ordered_;  ///< per serial node, or null
   std::vector<std::uint64_t> next_order_;  ///< per serial node behind the gate: the next number
   bool gate_in_order_ = false;             ///< the gate runs serially, in frame order
+  std::optional<ModeSwitch> switch_;       ///< the gate's switching state, this run
   std::vector<std::unique_ptr<flow::broadcast_node<Token>>> gate_ports_;
   std::unique_ptr<flow::sequencer_node<Token>> sequencer_;
   std::unique_ptr<flow::function_node<Token, flow::continue_msg>> finisher_;

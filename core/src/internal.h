@@ -65,8 +65,11 @@ struct FrameState {
   /// Per serial node behind the gate: the frame's place among the frames that
   /// reach it (numbered by the gate, which runs in frame order then).
   std::vector<std::uint64_t> order;
-  int choice = -1;                              ///< gate choice; -1 = none / no gate
-  double confidence = 0.0;
+  int choice = -1;                              ///< the branch that runs; -1 = none / no gate
+  int decided = -1;                             ///< the gate's decision (a held mode may run no branch)
+  double confidence = 0.0;                      ///< of `decided`, this frame (0 when its rule did not apply)
+  int raw = -1;                                 ///< this frame's decision alone, before switching
+  double raw_confidence = 0.0;
   bool dropped = false;
   std::atomic<bool> failed{false};
   std::mutex failure_mutex;
@@ -204,6 +207,7 @@ struct ModeDecl {
   std::string name;
   std::string rule;
   std::map<std::string, YamlParamReader::Value> params;
+  std::map<std::string, YamlParamReader::Value> switching;  ///< overrides of the gate's switching params
   SourceLocation where;
 };
 

@@ -24,8 +24,8 @@ const std::vector<std::string> kModuleKeys = {"name", "description", "plugins", 
                                               "outputs", "nodes"};
 const std::vector<std::string> kNodeKeys = {"id", "type", "module", "params", "inputs",
                                             "modes", "description"};
-const std::vector<std::string> kModeKeys = {"rule", "params", "subgraph", "inputs",
-                                            "description"};
+const std::vector<std::string> kModeKeys = {"rule", "params", "switching", "subgraph",
+                                            "inputs", "description"};
 
 // A graph is loaded in full before it runs; these bound what a file can make
 // the loader build (a file including another twice, nineteen deep, would
@@ -316,6 +316,14 @@ class Reader {
         if (body["rule"]) mode.rule = body["rule"].as<std::string>("");
         if (body["params"] && body["params"].IsMap())
           mode.params = param_values(body["params"], file, &diags_, gate_id + " mode " + mode.name);
+        if (body["switching"]) {
+          if (body["switching"].IsMap())
+            mode.switching = param_values(body["switching"], file, &diags_,
+                                          gate_id + " mode " + mode.name + " switching");
+          else
+            error(location_of(body["switching"], file), gate_id,
+                  "mode '" + mode.name + "': 'switching' must be a mapping of switching params");
+        }
         if (body["subgraph"]) {
           if (!seen_ids_.insert(prefix + mode.name).second) {
             error(mode.where, gate_id,

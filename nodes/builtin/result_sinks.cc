@@ -52,6 +52,9 @@ std::string format_result_line(const FrameRecord& r, const Scalar* value,
   if (objects != nullptr && objects->target >= 0) j["target"] = objects->target;
   else j["target"] = nullptr;
   j["latency_ms"] = std::round(r.latency_ms * 1000.0) / 1000.0;
+  // The decision on this frame alone, before the gate's switching policy.
+  j["raw_mode"] = r.raw_mode;
+  j["raw_confidence"] = r.raw_confidence;
   if (!r.failed_node.empty()) j["failed_node"] = r.failed_node;
   if (!r.error.empty()) j["error"] = r.error;
   if (value != nullptr) {

@@ -68,6 +68,13 @@ double EvalReport::overall_accuracy() const {
   return all == 0 ? -1 : static_cast<double>(right) / static_cast<double>(all);
 }
 
+double EvalReport::raw_accuracy() const {
+  std::size_t all = 0;
+  for (const auto& [truth, row] : confusion)
+    for (const auto& [est, n] : row) all += n;
+  return all == 0 ? -1 : static_cast<double>(raw_right) / static_cast<double>(all);
+}
+
 double EvalReport::recall() const {
   return truth_objects == 0 ? -1 : static_cast<double>(found_objects) / static_cast<double>(truth_objects);
 }
@@ -93,6 +100,11 @@ void EvalReport::merge(const EvalReport& o) {
   append(latency_ms, o.latency_ms);
   append(support_hidden, o.support_hidden);
   never_decided += o.never_decided;
+  switches += o.switches;
+  spurious_switches += o.spurious_switches;
+  raw_switches += o.raw_switches;
+  raw_spurious_switches += o.raw_spurious_switches;
+  raw_right += o.raw_right;
 }
 
 Evaluator::Evaluator(std::string name, EvalOptions options) : options_(options) {
@@ -106,6 +118,18 @@ void Evaluator::add(const FrameRecord& f, const Objects* objects,
   report_.latency_ms.push_back(f.latency_ms);
   if (truth == nullptr) return;
   report_.confusion[truth->mode][f.mode] += 1;
+  if (f.raw_mode == truth->mode) ++report_.raw_right;
+  // Switches: a change of the decision; spurious when it goes anywhere but
+  // the true mode (a switch back to the truth ends a flicker, it is not one).
+  auto count_switch = [&](std::string& last, const std::string& now, std::size_t& all,
+                          std::size_t& spurious) {
+    if (now == last) return;
+    ++all;
+    if (now != truth->mode) ++spurious;
+    last = now;
+  };
+  count_switch(last_mode_, f.mode, report_.switches, report_.spurious_switches);
+  count_switch(last_raw_, f.raw_mode, report_.raw_switches, report_.raw_spurious_switches);
   if (truth->support_hidden >= 0) report_.support_hidden.push_back(truth->support_hidden);
   // Decision delay: from a change of the true mode (the first frame counts as
   // one) to the first frame with the right estimate.
@@ -208,6 +232,11 @@ nlohmann::ordered_json report_json(const EvalReport& r, const EvalOptions& o) {
   j["decision_delay_frames"] = stats_json(r.delay_frames);
   j["decision_delay_ms"] = stats_json(r.delay_ms);
   j["never_decided"] = r.never_decided;
+  j["switches"] = {{"all", r.switches},
+                   {"spurious", r.spurious_switches},
+                   {"raw_all", r.raw_switches},
+                   {"raw_spurious", r.raw_spurious_switches}};
+  j["raw_overall_accuracy"] = r.raw_accuracy();
   j["latency_ms"] = stats_json(r.latency_ms);
   if (!r.support_hidden.empty()) j["support_hidden"] = stats_json(r.support_hidden);
   return j;
@@ -230,8 +259,8 @@ std::string to_markdown(const std::vector<EvalReport>& sequences, const EvalRepo
   std::ostringstream md;
   md << "### Per sequence\n\n"
      << "| sequence | frames | true mode | accuracy | recall | precision | grasp error median / p95 (mm) | "
-        "width error median / p95 (mm) | decision delay (frames) | table hidden (median) | paper |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "width error median / p95 (mm) | decision delay (frames) | spurious switches (raw) | table hidden (median) | paper |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : sequences) {
     std::string modes;
     for (const auto& [m, row] : s.confusion) modes += (modes.empty() ? "" : ", ") + m;
@@ -242,6 +271,7 @@ std::string to_markdown(const std::vector<EvalReport>& sequences, const EvalRepo
        << (g.n ? fmt(g.median) + " / " + fmt(g.p95) : "–") << " | "
        << (w.n ? fmt(w.median) + " / " + fmt(w.p95) : "–") << " | "
        << (d.n ? fmt(d.max, 0) : "–") << (s.never_decided ? " (never: " + std::to_string(s.never_decided) + ")" : "")
+       << " | " << s.spurious_switches << " (" << s.raw_spurious_switches << ")"
        << " | " << (s.support_hidden.empty() ? "–" : pct(Stats::of(s.support_hidden).median))
        << " | " << (s.paper.empty() ? "–" : s.paper) << " |\n";
   }

@@ -53,6 +53,13 @@ struct EvalReport {
   std::vector<double> distance_m;       ///< per found object: its distance from the camera
   std::vector<double> delay_frames, delay_ms;  ///< per true-mode change: until the first right frame
   std::size_t never_decided = 0;        ///< true-mode changes never followed by a right frame
+  /// Frames whose decided mode differs from the previous frame's (the first
+  /// frame's from 'none'), and those of them into a mode other than the
+  /// true one (flicker); the same for the raw per-frame decision.
+  std::size_t switches = 0, spurious_switches = 0;
+  std::size_t raw_switches = 0, raw_spurious_switches = 0;
+  std::size_t raw_right = 0;            ///< frames with ground truth whose raw decision is right
+  double raw_accuracy() const;          ///< raw_right / frames with ground truth; -1 when none
   std::vector<double> latency_ms;       ///< per frame
   std::vector<double> support_hidden;   ///< per frame with it in the ground truth (0-1)
 
@@ -78,6 +85,7 @@ class Evaluator {
   EvalReport report_;
   EvalOptions options_;
   std::string last_truth_;
+  std::string last_mode_ = "none", last_raw_ = "none";
   bool waiting_ = false;
   std::uint64_t change_frame_ = 0;
   double change_stamp_ = 0.0;

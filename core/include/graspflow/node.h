@@ -205,8 +205,12 @@ struct FrameRecord {
   std::uint64_t frame = 0;
   double stamp = 0.0;
   Outcome outcome = Outcome::kProcessed;
-  std::string mode = "none";   ///< chosen mode, "none" when gated or no gate
-  double confidence = 0.0;     ///< the gate's confidence in `mode`
+  std::string mode = "none";   ///< the gate's decision, "none" when gated or no gate
+  double confidence = 0.0;     ///< the gate's confidence in `mode` (0 when held without its rule)
+  /// The decision on this frame alone, before the gate's switching policy
+  /// (README, "Switching"); equal to mode and confidence without a policy.
+  std::string raw_mode = "none";
+  double raw_confidence = 0.0;
   std::string failed_node;     ///< node id, when outcome is failed
   std::string error;           ///< failure message or drop reason
   double latency_ms = 0.0;     ///< from the source's pull to the end of the last node

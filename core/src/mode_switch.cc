@@ -1,0 +1,71 @@
+#include "mode_switch.h"
+
+#include <algorithm>
+
+namespace graspflow::detail {
+
+void SwitchParams::visit(ParamVisitor& v) {
+  v.field("hold_s", hold_s,
+          "keep the current mode this long (s) after its rule last applied, then 'none' (bridges "
+          "dropouts; 0: leave at once)",
+          Limits::range(0.0, 3600.0));
+  v.field("dwell_s", dwell_s,
+          "no other mode takes over before the current one has lasted this long (s)",
+          Limits::range(0.0, 3600.0));
+  v.field("switch_margin", switch_margin,
+          "while the current mode still applies, a challenger must beat its confidence by this",
+          Limits::range(0.0, 1.0));
+  v.field("stay_confidence", stay_confidence,
+          "the current mode applies while its confidence is at least this (hysteresis; below "
+          "0: min_confidence)",
+          Limits::range(-1.0, 1.0));
+  v.field("confirm_frames", confirm_frames,
+          "a challenger must be the raw decision this many frames in a row to take over",
+          Limits::range(1.0, 1000.0));
+}
+
+bool ModeSwitch::applies(int mode, const std::vector<std::optional<double>>& scores) const {
+  const SwitchParams& p = params_[mode];
+  const double stay = p.stay_confidence >= 0 ? p.stay_confidence : min_confidence_;
+  return scores[mode].has_value() && *scores[mode] >= stay;
+}
+
+void ModeSwitch::enter(int mode, double stamp) {
+  current_ = mode;
+  entered_ = stamp;
+  last_applied_ = stamp;
+  challenger_ = -1;
+  challenger_frames_ = 0;
+}
+
+int ModeSwitch::update(double stamp, int raw, const std::vector<std::optional<double>>& scores) {
+  if (raw >= 0 && raw != current_) {
+    challenger_frames_ = raw == challenger_ ? challenger_frames_ + 1 : 1;
+    challenger_ = raw;
+  } else {
+    challenger_ = -1;
+    challenger_frames_ = 0;
+  }
+  const bool confirmed =
+      challenger_ >= 0 && challenger_frames_ >= params_[challenger_].confirm_frames;
+  if (current_ < 0) {
+    if (confirmed) enter(challenger_, stamp);
+    return current_;
+  }
+  const SwitchParams& p = params_[current_];
+  const bool applies_now = applies(current_, scores);
+  if (applies_now) last_applied_ = stamp;
+  const double in_mode = std::max(0.0, stamp - entered_);
+  if (confirmed && in_mode >= p.dwell_s &&
+      (!applies_now || *scores[challenger_] >= *scores[current_] + p.switch_margin)) {
+    enter(challenger_, stamp);
+  } else if (!applies_now && std::max(0.0, stamp - last_applied_) >= p.hold_s) {
+    // The hold ran out: 'none', unless a confirmed challenger only waited for
+    // the dwell, which no longer binds.
+    current_ = -1;
+    if (confirmed) enter(challenger_, stamp);
+  }
+  return current_;
+}
+
+}  // namespace graspflow::detail
