@@ -820,6 +820,10 @@ TEST(PcdReader, BadFilesFailWithAReasonAndOnlyTheirFrame) {
        "truncated: the header promises 1200 bytes of points, the file holds 100"},
       {write("no_data.pcd", head + "WIDTH 1\n"), "the header ends before its DATA line"},
       {write("points_mismatch.pcd", head + "WIDTH 4\nHEIGHT 2\nPOINTS 7\nDATA ascii\n"), "is not WIDTH x HEIGHT"},
+      // PCL reads header lines past DATA (tests/data/fuzz/fuzz_pcd/data_starts_with_columns.pcd).
+      {write("header_after_data.pcd", head + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary\n# c\nCOLUMNS\xff" +
+                                          std::string(40, '\0')),
+       "the data after the DATA line begins like a header line ('COLUMNS...')"},
   };
   for (const auto& [path, reason] : cases) {
     try {

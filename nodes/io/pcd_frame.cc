@@ -113,6 +113,28 @@ PcdHeader check_pcd_file(const std::string& path) {
   }
   if (h.data != "ascii" && h.data != "binary" && h.data != "binary_compressed")
     throw fail("DATA '" + h.data + "' (expected ascii, binary or binary_compressed)");
+  // PCL 1.13's reader goes on reading header lines after DATA: lines that
+  // are empty, comments or VERSION are skipped, and one that begins with a
+  // header keyword (by prefix) redefines the header, after which it reads
+  // the cloud with sizes of garbage (found by fuzz_pcd: binary data starting
+  // "COLUMNS" asked for 100 TB). Such a file is refused before PCL sees it.
+  {
+    const auto data_at = in.tellg();
+    for (std::string next; std::getline(in, next);) {
+      std::istringstream words(next);
+      std::string key;
+      words >> key;
+      if (key.empty() || key[0] == '#' || key.rfind("VERSION", 0) == 0) continue;
+      for (const char* k : {"FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT",
+                            "VIEWPOINT", "POINTS", "DATA"})
+        if (key.rfind(k, 0) == 0)
+          throw fail(std::string("the data after the DATA line begins like a header line ('") + k +
+                     "...'); PCL's reader would take it for one and misread the cloud");
+      break;
+    }
+    in.clear();
+    in.seekg(data_at);
+  }
   if (fields.empty()) throw fail("the header has no FIELDS");
   if (counts.empty()) counts.assign(fields.size(), 1);
   if (sizes.size() != fields.size() || types.size() != fields.size() || counts.size() != fields.size())
