@@ -239,6 +239,28 @@ TEST(Validation, ASecondGateIsAnErrorWhateverItsModes) {
   expect_at(d[0], 8, 5);
 }
 
+TEST(Validation, AnOptionalModuleInputMayStayUnboundForOptionalPortsOnly) {
+  // "Scalar?": bound, the module adds it; unbound, add's optional b is unconnected.
+  const auto bound = run_graph(R"(nodes:
+  - {id: source, type: scalar_source, params: {values: [1, 2]}}
+  - {id: m, module: modules/optional_input.yaml, inputs: {value: source/value, extra: source/value}}
+)", {"m/result"});
+  EXPECT_DOUBLE_EQ(*bound.values.at("m/result")[1], 4.0);
+  const auto unbound = run_graph(R"(nodes:
+  - {id: source, type: scalar_source, params: {values: [1, 2]}}
+  - {id: m, module: modules/optional_input.yaml, inputs: {value: source/value}}
+)", {"m/result"});
+  EXPECT_DOUBLE_EQ(*unbound.values.at("m/result")[1], 2.0);
+  const auto d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - {id: m, module: modules/optional_required.yaml, inputs: {value: source/value}}
+)");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].node, "m/sum");
+  EXPECT_THAT(d[0].message,
+              HasSubstr("required input 'a' reads $extra, an optional input of its subgraph that is not bound"));
+}
+
 TEST(Validation, Cycle) {
   const auto d = diagnostics_of(R"(nodes:
   - {id: source, type: scalar_source}

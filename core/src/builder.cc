@@ -400,6 +400,15 @@ class Builder {
           continue;
         }
         const PortSpec* in = find_port(n.spec->inputs(), port_name);
+        if (ref.absent && in != nullptr) {  // an optional module input nobody bound
+          if (in->required)
+            error(d.where, d.id,
+                  fmt::format("required input '{}' reads {}, an optional input of its subgraph "
+                              "that is not bound",
+                              port_name, ref.text));
+          connected.insert(port_name);
+          continue;
+        }
         // A gate whose mode rules failed to build has incomplete ports: don't cascade.
         if (in == nullptr && n.spec->kind() == NodeKind::kGate && !n.valid) continue;
         if (in == nullptr) {

@@ -201,6 +201,7 @@ struct Ref {
   SourceLocation where;
   std::string text;  ///< as written
   bool poisoned = false;  ///< stands for an unbound module input (already reported)
+  bool absent = false;    ///< stands for an optional module input ("Type?") left unbound
 };
 
 struct ModeDecl {

@@ -396,6 +396,15 @@ class Reader {
     if (const YAML::Node decl = root["inputs"]) {
       for (const auto& kv : decl) declared[kv.first.as<std::string>("")] = kv.second.as<std::string>("");
     }
+    // "Type?" declares an optional input: left unbound, the inputs fed from
+    // it stay unconnected (optional ones only; builder.cc checks).
+    std::set<std::string> optional;
+    for (auto& [name, type] : declared) {
+      if (!type.empty() && type.back() == '?') {
+        type.pop_back();
+        optional.insert(name);
+      }
+    }
     for (auto& [name, ref] : read_inputs(inputs, file, prefix, bindings, instance_id)) {
       if (!declared.count(name)) {
         std::vector<std::string> names;
@@ -413,6 +422,13 @@ class Reader {
       if (auto d = defaults.find(name); d != defaults.end()) {
         out_.module_inputs.push_back({instance_id, name, type, d->second});
         inner[name] = d->second;
+        continue;
+      }
+      if (optional.count(name)) {
+        Ref absent;
+        absent.absent = true;
+        absent.text = "$" + name;
+        inner[name] = absent;
         continue;
       }
       error(where, instance_id,
