@@ -49,12 +49,15 @@ nodes:
       tabletop:                              # prominent horizontal plane
         params: {max_ratio: 6.0}
         subgraph: modes/tabletop_far.yaml
+        inputs: {imu: source/imu}
       doorknob:                              # prominent vertical plane
         params: {max_ratio: 6.0}
         subgraph: modes/doorknob.yaml
+        inputs: {imu: source/imu}
       pot_handle:                            # elongated unsupported cluster; confidence: near the camera axis
         params: {min_height: 0.05}
         subgraph: modes/pot_handle.yaml        # its `handle` input: the rule's evidence
+        inputs: {imu: source/imu}
     # A subgraph's inputs bind by name to its rule's evidence, else to the
     # gate's inputs. out: tabletop, doorknob, pot_handle, none (GateDecision,
     # exactly one per frame); objects (Objects, from whichever branch ran:

@@ -41,7 +41,8 @@ graspflow_library(graspflow_perception
   perception/hull.cc
   perception/ransac.cc
   perception/support.cc
-  perception/tabletop.cc)
+  perception/tabletop.cc
+  perception/tracking.cc)
 target_link_libraries(graspflow_perception PUBLIC graspflow_messages Eigen3::Eigen)
 
 graspflow_library(graspflow_io

@@ -19,6 +19,7 @@ add_executable(graspflow_tests
   perception_test.cc
   sources_test.cc
   switching_test.cc
+  tracking_test.cc
   validation_test.cc)
 graspflow_target_options(graspflow_tests)
 target_link_libraries(graspflow_tests PRIVATE graspflow_core graspflow_nodes graspflow_eval

@@ -305,6 +305,8 @@ const std::vector<SnippetProducer>& snippet_producers() {
       {"gravity", "{id: gravity, type: gravity, inputs: {imu: source/imu}}", {}},
       {"plane", "{id: plane, type: ransac_plane, inputs: {cloud: cloud/cloud, gravity: gravity/gravity}}",
        {"cloud", "gravity"}},
+      {"segment", "{id: segment, type: plane_objects, inputs: {cloud: cloud/cloud, plane: plane/plane}}",
+       {"cloud", "plane"}},
       {"gate",
        "{id: gate, type: mode_gate, inputs: {plane: plane/plane, cloud: cloud/cloud, gravity: "
        "gravity/gravity}, modes: {tabletop: {subgraph: " GRASPFLOW_SOURCE_DIR

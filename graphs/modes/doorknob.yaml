@@ -1,12 +1,16 @@
 # Doorknob analyser: knobs and levers protruding from the vertical plane.
 inputs:
   cloud: PointCloud
+  imu: ImuSample?               # optional: the gyroscope, for the tracker (source/imu)
   plane: PlaneEstimate
 outputs:
-  objects: segment/objects      # Objects
+  objects: track/objects      # Objects
 nodes:
   - id: segment
     type: plane_objects
     inputs: {cloud: $cloud, plane: $plane}
     params: {min_height: 0.015, max_height: 0.15, max_gap: 0.02, min_points: 20,
              outer: true}   # grasp the knob, not its stem
+  - id: track
+    type: track_objects                 # stable ids, Kalman-filtered grasp points
+    inputs: {objects: segment/objects, cloud: $cloud, imu: $imu}

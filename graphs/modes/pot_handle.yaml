@@ -3,10 +3,14 @@
 # arrives as the rule's evidence (`handle`), so it is not searched for twice.
 inputs:
   cloud: PointCloud
+  imu: ImuSample?               # optional: the gyroscope, for the tracker (source/imu)
   handle: HandleCandidate       # the pot_handle rule's evidence
 outputs:
-  objects: handle/objects       # Objects
+  objects: track/objects       # Objects
 nodes:
   - id: handle
     type: handle_object
     inputs: {cloud: $cloud, handle: $handle}
+  - id: track
+    type: track_objects                 # stable ids, Kalman-filtered grasp points
+    inputs: {objects: handle/objects, cloud: $cloud, imu: $imu}

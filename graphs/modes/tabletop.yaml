@@ -1,12 +1,16 @@
 # Tabletop analyser: objects resting on the horizontal plane.
 inputs:
   cloud: PointCloud
+  imu: ImuSample?               # optional: the gyroscope, for the tracker (source/imu)
   plane: PlaneEstimate
 outputs:
-  objects: segment/objects      # Objects
+  objects: track/objects      # Objects
 nodes:
   - id: segment
     type: plane_objects
     inputs: {cloud: $cloud, plane: $plane}
     # min_height 0: the plane's inlier band (points within it are the plane)
     params: {min_height: 0, max_height: 0.35, max_gap: 0.02, min_points: 25}
+  - id: track
+    type: track_objects                 # stable ids, Kalman-filtered grasp points
+    inputs: {objects: segment/objects, cloud: $cloud, imu: $imu}

@@ -2,9 +2,10 @@
 # points, and the floor noise needs a higher minimum height.
 inputs:
   cloud: PointCloud
+  imu: ImuSample?               # optional: the gyroscope, for the tracker (source/imu)
   plane: PlaneEstimate
 outputs:
-  objects: segment/objects      # Objects
+  objects: track/objects      # Objects
 nodes:
   - id: segment
     type: plane_objects
@@ -12,3 +13,6 @@ nodes:
     # Graspable candidates: hand-sized (<= 40 cm), within 1.3 m, not cut by the border.
     params: {min_height: 0.03, max_height: 0.6, max_gap: 0.03, min_points: 400,
              max_extent: 0.4, max_distance: 1.3, border_margin: 10}
+  - id: track
+    type: track_objects                 # stable ids, Kalman-filtered grasp points
+    inputs: {objects: segment/objects, cloud: $cloud, imu: $imu}

@@ -130,4 +130,31 @@ void PlaneObjectsNode::process(Context& ctx) {
 }
 GRASPFLOW_REGISTER_NODE(PlaneObjectsNode);
 
+NodeSpec TrackObjectsNode::spec() {
+  return NodeSpec("track_objects",
+                  "Associates a branch's objects across frames (stable ids) and filters their "
+                  "centroid and grasp points: constant-velocity Kalman filter, measurement noise "
+                  "from the camera's depth noise model, the gyroscope's rotation predicted.")
+      .concurrency(Concurrency::kSerial)
+      .state("the tracks: filtered centroid and grasp points, velocities, last seen")
+      .example(R"(- id: track
+  type: track_objects
+  inputs: {objects: segment/objects, cloud: cloud/cloud, imu: source/imu}
+  params: {accel_std: 0.5, match_radius: 0.05})");
+}
+void TrackObjectsNode::process(Context& ctx) {
+  std::optional<Vec3> gyro;
+  if (const ImuSample* s = ctx.get_if(kPorts.imu); s != nullptr && s->has_gyro) {
+    Vec3 w{};
+    for (int r = 0; r < 3; ++r)
+      w[r] = s->imu_to_camera[r * 3] * s->gyro[0] + s->imu_to_camera[r * 3 + 1] * s->gyro[1] +
+             s->imu_to_camera[r * 3 + 2] * s->gyro[2];
+    if (std::isfinite(w[0]) && std::isfinite(w[1]) && std::isfinite(w[2])) gyro = w;
+  }
+  const PointCloud* cloud = ctx.get_if(kPorts.cloud);
+  ctx.put(kPorts.objects_out, tracker_.update(ctx.get(kPorts.objects), ctx.stamp(), gyro,
+                                              cloud != nullptr ? cloud->camera.noise : DepthNoise{}));
+}
+GRASPFLOW_REGISTER_NODE(TrackObjectsNode);
+
 }  // namespace graspflow::perception

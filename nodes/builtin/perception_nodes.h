@@ -16,6 +16,7 @@
 #pragma once
 
 #include "perception/perception.h"
+#include "perception/tracking.h"
 #include "graspflow/node.h"
 
 namespace graspflow::perception {
@@ -104,6 +105,25 @@ class PlaneObjectsNode final : public Node, public WithPorts<PlaneObjectsPorts> 
 
  private:
   Params p_;
+};
+
+/// Ports of TrackObjectsNode.
+struct TrackObjectsPorts {
+  Input<Objects> objects{"objects", "this frame's detections"};
+  OptionalInput<PointCloud> cloud{"cloud", "the frame's cloud: its camera's depth noise model"};
+  OptionalInput<ImuSample> imu{"imu", "the gyroscope: the camera's rotation between frames"};
+  Output<Objects> objects_out{"objects", "the detections with track ids and filtered centroid and grasp points"};
+};
+/// Object tracking across frames (perception/tracking.h).
+class TrackObjectsNode final : public Node, public WithPorts<TrackObjectsPorts> {
+ public:
+  using Params = TrackerOptions;
+  static NodeSpec spec();
+  explicit TrackObjectsNode(const Params& p) : tracker_(p) {}
+  void process(Context& ctx) override;
+
+ private:
+  ObjectTracker tracker_;
 };
 
 }  // namespace graspflow::perception

@@ -46,6 +46,7 @@ std::string format_result_line(const FrameRecord& r, const Scalar* value,
       obj["extent"] = vec(o.extent);
       obj["points"] = o.points;
       obj["grasp"] = {vec(o.grasp[0]), vec(o.grasp[1])};
+      if (o.track >= 0) obj["id"] = o.track;  // stable across frames (track_objects)
       j["objects"].push_back(std::move(obj));
     }
   }

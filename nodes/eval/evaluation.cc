@@ -95,6 +95,7 @@ void EvalReport::merge(const EvalReport& o) {
   append(grasp_error_mm, o.grasp_error_mm);
   append(width_error_mm, o.width_error_mm);
   append(distance_m, o.distance_m);
+  append(grasp_jitter_mm, o.grasp_jitter_mm);
   append(delay_frames, o.delay_frames);
   append(delay_ms, o.delay_ms);
   append(latency_ms, o.latency_ms);
@@ -177,6 +178,24 @@ void Evaluator::add(const FrameRecord& f, const Objects* objects,
     report_.width_error_mm.push_back(
         1000.0 * std::abs(dist(best->grasp[0], best->grasp[1]) - dist(g.grasp[0], g.grasp[1])));
     report_.distance_m.push_back(dist(g.centroid, Vec3{0, 0, 0}));
+    // The pairing grasp_error chose, as error vectors.
+    const bool swapped = std::max(dist(best->grasp[0], g.grasp[1]), dist(best->grasp[1], g.grasp[0])) <
+                         std::max(dist(best->grasp[0], g.grasp[0]), dist(best->grasp[1], g.grasp[1]));
+    std::array<Vec3, 2> error{};
+    for (int k = 0; k < 2; ++k) {
+      const Vec3& e = best->grasp[swapped ? 1 - k : k];
+      for (int a = 0; a < 3; ++a) error[k][a] = e[a] - g.grasp[k][a];
+    }
+    const std::string key = g.name.empty() ? "#" + std::to_string(t) : g.name;
+    const auto last = last_error_.find(key);
+    if (last != last_error_.end() && last->second.frame + 1 == f.frame) {
+      for (int k = 0; k < 2; ++k) {
+        const Vec3& a = error[k];
+        const Vec3& b = last->second.error[k];
+        report_.grasp_jitter_mm.push_back(1000.0 * dist(a, b) / std::sqrt(2.0));
+      }
+    }
+    last_error_[key] = {f.frame, error};
   }
 }
 
@@ -221,6 +240,7 @@ nlohmann::ordered_json report_json(const EvalReport& r, const EvalOptions& o) {
                   {"true_detections", r.true_detections()}, {"precision", r.precision()}};
   j["grasp_error_mm"] = stats_json(r.grasp_error_mm);
   j["width_error_mm"] = stats_json(r.width_error_mm);
+  j["grasp_jitter_mm"] = stats_json(r.grasp_jitter_mm);
   nlohmann::ordered_json bins = nlohmann::ordered_json::array();
   for (const auto& b : by_distance(r, o.distance_bin)) {
     auto s = stats_json(b.errors);
@@ -259,8 +279,8 @@ std::string to_markdown(const std::vector<EvalReport>& sequences, const EvalRepo
   std::ostringstream md;
   md << "### Per sequence\n\n"
      << "| sequence | frames | true mode | accuracy | recall | precision | grasp error median / p95 (mm) | "
-        "width error median / p95 (mm) | decision delay (frames) | spurious switches (raw) | table hidden (median) | paper |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "width error median / p95 (mm) | grasp jitter median (mm) | decision delay (frames) | spurious switches (raw) | table hidden (median) | paper |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : sequences) {
     std::string modes;
     for (const auto& [m, row] : s.confusion) modes += (modes.empty() ? "" : ", ") + m;
@@ -270,6 +290,7 @@ std::string to_markdown(const std::vector<EvalReport>& sequences, const EvalRepo
        << " | " << pct(s.recall()) << " | " << pct(s.precision()) << " | "
        << (g.n ? fmt(g.median) + " / " + fmt(g.p95) : "–") << " | "
        << (w.n ? fmt(w.median) + " / " + fmt(w.p95) : "–") << " | "
+       << (s.grasp_jitter_mm.empty() ? "–" : fmt(Stats::of(s.grasp_jitter_mm).median)) << " | "
        << (d.n ? fmt(d.max, 0) : "–") << (s.never_decided ? " (never: " + std::to_string(s.never_decided) + ")" : "")
        << " | " << s.spurious_switches << " (" << s.raw_spurious_switches << ")"
        << " | " << (s.support_hidden.empty() ? "–" : pct(Stats::of(s.support_hidden).median))

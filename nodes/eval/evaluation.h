@@ -6,6 +6,7 @@
 // tests; plain data in, plain data out.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -51,6 +52,11 @@ struct EvalReport {
   std::vector<double> grasp_error_mm;   ///< per found object: the worse of the two points
   std::vector<double> width_error_mm;   ///< per found object: |est width - true width|
   std::vector<double> distance_m;       ///< per found object: its distance from the camera
+  /// Grasp-point jitter: per grasp point of an object found in two frames in
+  /// a row, |change of its error vector| / sqrt(2) (mm): the frame-to-frame
+  /// noise of the points, with the object's and the camera's motion (in the
+  /// ground truth) taken out.
+  std::vector<double> grasp_jitter_mm;
   std::vector<double> delay_frames, delay_ms;  ///< per true-mode change: until the first right frame
   std::size_t never_decided = 0;        ///< true-mode changes never followed by a right frame
   /// Frames whose decided mode differs from the previous frame's (the first
@@ -86,6 +92,12 @@ class Evaluator {
   EvalOptions options_;
   std::string last_truth_;
   std::string last_mode_ = "none", last_raw_ = "none";
+  /// Per true object (name, else index): the frame and error vectors of its last match.
+  struct LastError {
+    std::uint64_t frame = 0;
+    std::array<Vec3, 2> error{};
+  };
+  std::map<std::string, LastError> last_error_;
   bool waiting_ = false;
   std::uint64_t change_frame_ = 0;
   double change_stamp_ = 0.0;

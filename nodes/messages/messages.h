@@ -143,6 +143,7 @@ struct DetectedObject {
   std::size_t points = 0;
   std::array<Vec3, 2> grasp{};         ///< the two opposing grasp points
   std::vector<int> pixels;             ///< cloud pixel indices (for drawing)
+  int track = -1;                      ///< id across frames (track_objects); -1 untracked
 };
 
 /// The objects a mode's analyser found (the mode is the frame's: FrameRecord::mode).

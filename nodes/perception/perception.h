@@ -11,6 +11,7 @@
 //   boxes.h     object boxes and the paper's two grasp points
 //   tabletop.h  the tabletop analysis (objects on a plane, stacked supports)
 //   handle.h    the pot-handle test and the handle's box
+//   tracking.h  objects across frames: association and Kalman-filtered grasp points
 #pragma once
 
 #include "perception/boxes.h"
@@ -21,3 +22,4 @@
 #include "perception/ransac.h"
 #include "perception/support.h"
 #include "perception/tabletop.h"
+#include "perception/tracking.h"

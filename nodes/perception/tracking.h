@@ -1,0 +1,88 @@
+// Object tracking across frames: each detection is associated with a track
+// (nearest predicted centroid within a gate), and the track's centroid and
+// two grasp points are filtered with a constant-velocity Kalman filter per
+// axis. The measurement noise comes from the camera's depth noise model at the
+// object's depth (or a fixed value without one); the process noise is the
+// relative acceleration between hand and object a reach can have. Between
+// frames the camera's rotation (the gyroscope, when there is one) moves every
+// tracked point, so a turn of the wrist is predicted rather than filtered
+// away. A track not seen for `drop_after_s` is dropped.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "graspflow/params.h"
+#include "messages/messages.h"
+
+namespace graspflow::perception {
+
+struct TrackerOptions {
+  /// Largest distance (m) between a track's predicted centroid and a
+  /// detection for them to be the same object.
+  double match_radius = 0.05;
+  /// Relative acceleration of hand and object (m/s^2, std): how quickly a
+  /// reach can change speed. Larger follows faster and smooths less.
+  double accel_std = 0.5;
+  /// Std (m) of one measured grasp point when the camera has no depth noise
+  /// model; with one, the model's noise at the object's depth (larger of
+  /// the two when both are given and this is not 0).
+  double measurement_std = 0.004;
+  /// A track not matched for this long (s) is dropped.
+  double drop_after_s = 0.3;
+  void visit(ParamVisitor& v);
+};
+
+/// Constant-velocity Kalman filter of one coordinate.
+struct AxisFilter {
+  double x = 0, v = 0;                 ///< position, velocity
+  double pxx = 0, pxv = 0, pvv = 0;    ///< covariance
+  void reset(double z, double r, double velocity_var);
+  void predict(double dt, double q);   ///< q: acceleration variance
+  void update(double z, double r);     ///< r: measurement variance
+};
+
+/// A filtered point (x, y, z).
+struct PointFilter {
+  std::array<AxisFilter, 3> axis;
+  void reset(const Vec3& z, double r, double velocity_var);
+  void predict(double dt, double q);
+  void update(const Vec3& z, double r);
+  /// Moves the point (and its velocity) by a small camera rotation `w_dt`
+  /// (rad, camera frame): p' = p - w_dt x p.
+  void rotate(const Vec3& w_dt);
+  Vec3 position() const { return {axis[0].x, axis[1].x, axis[2].x}; }
+};
+
+class ObjectTracker {
+ public:
+  explicit ObjectTracker(TrackerOptions o = {}) : o_(o) {}
+
+  /// One frame's detections at `stamp` (s); `gyro`: the camera's angular
+  /// velocity (rad/s, camera frame) when known; `noise`: the camera's depth
+  /// noise model. Returns the detections with their track ids and filtered
+  /// centroid and grasp points, in the detections' order.
+  Objects update(const Objects& detections, double stamp, const std::optional<Vec3>& gyro,
+                 const DepthNoise& noise);
+
+  std::size_t tracks() const { return tracks_.size(); }
+
+ private:
+  struct Track {
+    int id = 0;
+    PointFilter centroid;
+    std::array<PointFilter, 2> grasp;
+    double last_seen = 0;
+  };
+  double measurement_var(const DetectedObject& o, const DepthNoise& noise) const;
+
+  TrackerOptions o_;
+  std::vector<Track> tracks_;
+  int next_id_ = 0;
+  bool have_stamp_ = false;
+  double last_stamp_ = 0;
+};
+
+}  // namespace graspflow::perception

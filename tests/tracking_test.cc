@@ -1,0 +1,175 @@
+// Object tracking (perception/tracking.h): association with stable ids, the
+// Kalman filter's noise reduction without bias, a moving camera, the gyro.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "perception/tracking.h"
+
+namespace graspflow::test {
+namespace {
+
+using perception::ObjectTracker;
+using perception::TrackerOptions;
+
+DetectedObject object_at(const Vec3& c, double half_width) {
+  DetectedObject o;
+  o.centroid = c;
+  o.grasp = {Vec3{c[0] - half_width, c[1], c[2]}, Vec3{c[0] + half_width, c[1], c[2]}};
+  return o;
+}
+
+Vec3 jitter(const Vec3& p, std::normal_distribution<double>& n, std::mt19937& rng) {
+  return {p[0] + n(rng), p[1] + n(rng), p[2] + n(rng)};
+}
+
+double dist(const Vec3& a, const Vec3& b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                   (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+struct Figures {
+  double raw_jitter = 0, filtered_jitter = 0;  ///< rms frame-to-frame change of the error (m)
+  double filtered_bias = 0;                    ///< |mean error| of grasp point 0 (m)
+};
+
+// An object at `start` moving at `velocity` (m/s, camera frame) seen at 30 Hz
+// for `frames`, its points measured with `sigma` (m) noise; the figures over
+// the frames after the first 30 (the filter's start).
+Figures run(const Vec3& start, const Vec3& velocity, double sigma, int frames,
+            TrackerOptions o = {}) {
+  o.measurement_std = sigma;
+  ObjectTracker tracker(o);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n(0, sigma);
+  Figures f;
+  Vec3 prev_raw{}, prev_filtered{}, bias{0, 0, 0};
+  int counted = 0;
+  for (int i = 0; i < frames; ++i) {
+    const double t = i / 30.0;
+    const Vec3 c{start[0] + velocity[0] * t, start[1] + velocity[1] * t, start[2] + velocity[2] * t};
+    const DetectedObject truth = object_at(c, 0.02);
+    DetectedObject m = truth;
+    m.centroid = jitter(truth.centroid, n, rng);
+    m.grasp = {jitter(truth.grasp[0], n, rng), jitter(truth.grasp[1], n, rng)};
+    Objects in;
+    in.objects = {m};
+    const Objects out = tracker.update(in, t, std::nullopt, {});
+    EXPECT_EQ(out.objects.size(), 1u);
+    EXPECT_EQ(out.objects[0].track, 0) << "frame " << i;
+    Vec3 raw_err{}, filt_err{};
+    for (int k = 0; k < 3; ++k) {
+      raw_err[k] = m.grasp[0][k] - truth.grasp[0][k];
+      filt_err[k] = out.objects[0].grasp[0][k] - truth.grasp[0][k];
+    }
+    if (i >= 30) {
+      f.raw_jitter += std::pow(dist(raw_err, prev_raw), 2);
+      f.filtered_jitter += std::pow(dist(filt_err, prev_filtered), 2);
+      for (int k = 0; k < 3; ++k) bias[k] += filt_err[k];
+      ++counted;
+    }
+    prev_raw = raw_err;
+    prev_filtered = filt_err;
+  }
+  f.raw_jitter = std::sqrt(f.raw_jitter / counted);
+  f.filtered_jitter = std::sqrt(f.filtered_jitter / counted);
+  f.filtered_bias = dist(Vec3{bias[0] / counted, bias[1] / counted, bias[2] / counted}, Vec3{0, 0, 0});
+  return f;
+}
+
+TEST(Tracking, AStaticObjectsGraspPointsJitterAtLeastThreeTimesLessWithoutBias) {
+  const Figures f = run({0, 0, 0.4}, {0, 0, 0}, 0.004, 1030, {});
+  EXPECT_LT(f.filtered_jitter * 3, f.raw_jitter) << f.filtered_jitter << " vs " << f.raw_jitter;
+  EXPECT_LT(f.filtered_bias, 0.001);
+}
+
+TEST(Tracking, AnApproachAtConstantSpeedIsFollowedWithoutLag) {
+  // 0.3 m/s towards the camera, from 1.2 m for 3.3 s (to 0.2 m). A filter
+  // that assumed a static object would trail it by centimetres.
+  const Figures f = run({0.05, 0, 1.2}, {0, 0, -0.3}, 0.002, 100, {});
+  EXPECT_LT(f.filtered_bias, 0.0015) << f.filtered_jitter << " vs " << f.raw_jitter;
+  EXPECT_LT(f.filtered_jitter * 2, f.raw_jitter) << f.filtered_bias;
+}
+
+TEST(Tracking, IdsStayWithTheirObjectsAndGraspPairsKeepTheirOrder) {
+  ObjectTracker tracker;
+  Objects a;
+  a.objects = {object_at({-0.1, 0, 0.5}, 0.02), object_at({0.1, 0, 0.5}, 0.03)};
+  const Objects first = tracker.update(a, 0.0, std::nullopt, {});
+  ASSERT_EQ(first.objects.size(), 2u);
+  const int left = first.objects[0].track, right = first.objects[1].track;
+  EXPECT_NE(left, right);
+  // Next frame: listed the other way round, the right one's grasp points swapped.
+  Objects b;
+  b.objects = {object_at({0.1, 0, 0.5}, 0.03), object_at({-0.1, 0, 0.5}, 0.02)};
+  std::swap(b.objects[0].grasp[0], b.objects[0].grasp[1]);
+  const Objects second = tracker.update(b, 1 / 30.0, std::nullopt, {});
+  EXPECT_EQ(second.objects[0].track, right);
+  EXPECT_EQ(second.objects[1].track, left);
+  // The grasp points keep the track's order: point 0 stays on the side it
+  // was first seen on (x = 0.07), whatever order the detection lists them in.
+  EXPECT_NEAR(second.objects[0].grasp[0][0], 0.07, 1e-9);
+  EXPECT_NEAR(second.objects[0].grasp[1][0], 0.13, 1e-9);
+}
+
+TEST(Tracking, ATrackUnseenForTooLongIsDroppedAndANewIdGiven) {
+  TrackerOptions o;
+  o.drop_after_s = 0.2;
+  ObjectTracker tracker(o);
+  Objects one;
+  one.objects = {object_at({0, 0, 0.5}, 0.02)};
+  EXPECT_EQ(tracker.update(one, 0.0, std::nullopt, {}).objects[0].track, 0);
+  EXPECT_EQ(tracker.update({}, 0.1, std::nullopt, {}).objects.size(), 0u);
+  EXPECT_EQ(tracker.tracks(), 1u);  // unseen 0.1 s: kept
+  EXPECT_EQ(tracker.update({}, 0.25, std::nullopt, {}).objects.size(), 0u);
+  EXPECT_EQ(tracker.tracks(), 0u);  // unseen 0.25 s: dropped
+  EXPECT_EQ(tracker.update(one, 0.3, std::nullopt, {}).objects[0].track, 1);
+}
+
+TEST(Tracking, TheGyroPredictsATurnOfTheCamera) {
+  // The camera turns at 2 rad/s about its y axis past a static object; each
+  // frame the object moves ~3 cm sideways in the camera frame. With the gyro
+  // the prediction follows and the association holds with a tight gate.
+  TrackerOptions o;
+  o.match_radius = 0.01;
+  o.measurement_std = 0.002;
+  auto frames_tracked = [&](bool with_gyro) {
+    ObjectTracker tracker(o);
+    const double w = 2.0;
+    int same = 0;
+    for (int i = 0; i < 15; ++i) {
+      const double t = i / 30.0, a = -w * t;  // the world turns the other way in the camera
+      const Vec3 c{0.5 * std::sin(a), 0, 0.5 * std::cos(a)};
+      Objects in;
+      in.objects = {object_at(c, 0.02)};
+      const Objects out =
+          tracker.update(in, t, with_gyro ? std::optional<Vec3>(Vec3{0, w, 0}) : std::nullopt, {});
+      same += out.objects[0].track == 0;
+    }
+    return same;
+  };
+  EXPECT_EQ(frames_tracked(true), 15);
+  EXPECT_LT(frames_tracked(false), 5);
+}
+
+TEST(Tracking, MeasurementNoiseFollowsTheCamerasModel) {
+  // With the model's noise far above measurement_std, the filter trusts the
+  // measurement less: the same noisy input jitters less than with a small one.
+  auto filtered_step = [](const DepthNoise& noise) {
+    TrackerOptions o;
+    o.measurement_std = 0.0005;
+    ObjectTracker tracker(o);
+    Objects in;
+    in.objects = {object_at({0, 0, 0.5}, 0.02)};
+    for (int i = 0; i < 30; ++i) tracker.update(in, i / 30.0, std::nullopt, noise);
+    in.objects[0].centroid[0] += 0.01;  // a 1 cm jump
+    return tracker.update(in, 1.0, std::nullopt, noise).objects[0].centroid[0];
+  };
+  DepthNoise noisy;
+  noisy.sigma0 = 0.01;
+  EXPECT_LT(filtered_step(noisy), 0.5 * filtered_step({}));
+}
+
+}  // namespace
+}  // namespace graspflow::test
