@@ -45,7 +45,11 @@ nodes:
     # Every mode competes by confidence (the paper consults the pot test only
     # without a prominent plane: `policy: fallback, fallback: [pot_handle]`);
     # a handle straight ahead wins over the counter it stands on.
-    params: {policy: confidence}
+    # Switching: a mode is kept 0.2 s through frames where no rule applies
+    # (bridges dropouts); tabletop takes over from another mode only after 2
+    # frames in a row (a pot's handle lost for a frame does not hand the
+    # frame to the counter). README, "Switching".
+    params: {policy: confidence, hold_s: 0.2}
     modes:
       # A plane is prominent when outliers/inliers < max_ratio (the paper's rule;
       # it gives no value: 6 keeps a table 80 % hidden, ratio ~5, as it reports),
@@ -53,6 +57,7 @@ nodes:
       # a pot's side measures 7-20).
       tabletop:                              # prominent horizontal plane
         params: {max_ratio: 6.0}
+        switching: {confirm_frames: 2}
         subgraph: modes/tabletop.yaml
         inputs: {imu: source/imu}
       doorknob:                              # prominent vertical plane

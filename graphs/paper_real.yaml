@@ -44,10 +44,15 @@ nodes:
   - id: gate
     type: mode_gate
     inputs: {plane: plane/plane, cloud: cloud/cloud, gravity: gravity/gravity}
-    params: {policy: confidence}
+    # Switching: a mode is kept 0.2 s through frames where no rule applies
+    # (bridges dropouts); tabletop takes over from another mode only after 2
+    # frames in a row (a pot's handle lost for a frame does not hand the
+    # frame to the counter). README, "Switching".
+    params: {policy: confidence, hold_s: 0.2}
     modes:
       tabletop:                              # prominent horizontal plane
         params: {max_ratio: 6.0}
+        switching: {confirm_frames: 2}
         subgraph: modes/tabletop_far.yaml
         inputs: {imu: source/imu}
       doorknob:                              # prominent vertical plane

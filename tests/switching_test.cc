@@ -98,9 +98,16 @@ TEST(Switching, ARivalThatAppliesTakesOverAtOnceDespiteTheHold) {
 }
 
 TEST(Switching, ConfirmFramesMakesAChallengerWinInARow) {
-  const auto r = run_graph(band_graph({1, -1, 1, 1, -1, -1, 1}, "{confirm_frames: 2}"));
-  EXPECT_EQ(raw_modes(r), (V{"high", "low", "high", "high", "low", "low", "high"}));
-  EXPECT_EQ(r.modes(), (V{"none", "none", "none", "high", "none", "low", "none"}));
+  // Overlapping bands, both apply: b must win twice in a row to replace a.
+  // Leaving 'none' needs no confirmation.
+  const auto r = run_graph(overlap_graph({6, 9, 6, 9, 9, 6, 9}, "{confirm_frames: 2}"));
+  EXPECT_EQ(raw_modes(r), (V{"a", "b", "a", "b", "b", "a", "b"}));
+  EXPECT_EQ(r.modes(), (V{"a", "a", "a", "a", "b", "b", "b"}));
+  // A challenger that applies while the current mode does not still waits:
+  // without a hold the current mode gives way to 'none', which the next raw
+  // decision leaves at once.
+  const auto d = run_graph(band_graph({1, -1, 1, -1, -1, 1}, "{confirm_frames: 2}"));
+  EXPECT_EQ(d.modes(), (V{"high", "none", "high", "none", "low", "none"}));
 }
 
 TEST(Switching, MarginKeepsTheCurrentModeWhileItStillApplies) {

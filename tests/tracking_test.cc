@@ -84,6 +84,13 @@ TEST(Tracking, AStaticObjectsGraspPointsJitterAtLeastThreeTimesLessWithoutBias) 
   EXPECT_LT(f.filtered_bias, 0.001);
 }
 
+TEST(Tracking, WithoutSmoothingTheMeasurementsPassWithTheirIds) {
+  TrackerOptions o;
+  o.smooth = false;
+  const Figures f = run({0, 0, 0.4}, {0, 0, 0}, 0.004, 100, o);
+  EXPECT_DOUBLE_EQ(f.filtered_jitter, f.raw_jitter);  // run() also checks the id stays 0
+}
+
 TEST(Tracking, AnApproachAtConstantSpeedIsFollowedWithoutLag) {
   // 0.3 m/s towards the camera, from 1.2 m for 3.3 s (to 0.2 m). A filter
   // that assumed a static object would trail it by centimetres.

@@ -20,7 +20,8 @@ void SwitchParams::visit(ParamVisitor& v) {
           "0: min_confidence)",
           Limits::range(-1.0, 1.0));
   v.field("confirm_frames", confirm_frames,
-          "a challenger must be the raw decision this many frames in a row to take over",
+          "a challenger must be the raw decision this many frames in a row to take over from "
+          "another mode (leaving 'none' is immediate)",
           Limits::range(1.0, 1000.0));
 }
 
@@ -48,8 +49,8 @@ int ModeSwitch::update(double stamp, int raw, const std::vector<std::optional<do
   }
   const bool confirmed =
       challenger_ >= 0 && challenger_frames_ >= params_[challenger_].confirm_frames;
-  if (current_ < 0) {
-    if (confirmed) enter(challenger_, stamp);
+  if (current_ < 0) {  // leaving 'none' needs no confirmation (hold_s bridges dropouts)
+    if (challenger_ >= 0) enter(challenger_, stamp);
     return current_;
   }
   const SwitchParams& p = params_[current_];

@@ -12,5 +12,8 @@ nodes:
     params: {min_height: 0.015, max_height: 0.15, max_gap: 0.02, min_points: 20,
              outer: true}   # grasp the knob, not its stem
   - id: track
-    type: track_objects                 # stable ids, Kalman-filtered grasp points
+    type: track_objects                 # stable ids across frames ('id' in the JSONL)
+    # smooth: true filters the grasp points (3x less jitter on the paper suite,
+    # but 0.5-3 mm more error on the precise sequences: README, "Tracking")
+    params: {smooth: false}
     inputs: {objects: segment/objects, cloud: $cloud, imu: $imu}

@@ -12,5 +12,8 @@ nodes:
     type: handle_object
     inputs: {cloud: $cloud, handle: $handle}
   - id: track
-    type: track_objects                 # stable ids, Kalman-filtered grasp points
+    type: track_objects                 # stable ids across frames ('id' in the JSONL)
+    # smooth: true filters the grasp points (3x less jitter on the paper suite,
+    # but 0.5-3 mm more error on the precise sequences: README, "Tracking")
+    params: {smooth: false}
     inputs: {objects: handle/objects, cloud: $cloud, imu: $imu}

@@ -12,5 +12,8 @@ nodes:
     # min_height 0: the plane's inlier band (points within it are the plane)
     params: {min_height: 0, max_height: 0.35, max_gap: 0.02, min_points: 25}
   - id: track
-    type: track_objects                 # stable ids, Kalman-filtered grasp points
+    type: track_objects                 # stable ids across frames ('id' in the JSONL)
+    # smooth: true filters the grasp points (3x less jitter on the paper suite,
+    # but 0.5-3 mm more error on the precise sequences: README, "Tracking")
+    params: {smooth: false}
     inputs: {objects: segment/objects, cloud: $cloud, imu: $imu}

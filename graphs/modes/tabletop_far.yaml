@@ -14,5 +14,8 @@ nodes:
     params: {min_height: 0.03, max_height: 0.6, max_gap: 0.03, min_points: 400,
              max_extent: 0.4, max_distance: 1.3, border_margin: 10}
   - id: track
-    type: track_objects                 # stable ids, Kalman-filtered grasp points
+    type: track_objects                 # stable ids across frames ('id' in the JSONL)
+    # smooth: true filters the grasp points (3x less jitter on the paper suite,
+    # but 0.5-3 mm more error on the precise sequences: README, "Tracking")
+    params: {smooth: false}
     inputs: {objects: segment/objects, cloud: $cloud, imu: $imu}
