@@ -32,6 +32,8 @@ void TrackerOptions::visit(ParamVisitor& v) {
           Limits::range(0.0, 1.0));
   v.field("drop_after_s", drop_after_s, "a track not matched for this long (s) is dropped",
           Limits::range(0.0, 3600.0));
+  v.field("smooth", smooth,
+          "output the filtered centroid and grasp points (false: the measured ones, with track ids)");
 }
 
 void AxisFilter::reset(double z, double r, double velocity_var) {
@@ -157,6 +159,10 @@ Objects ObjectTracker::update(const Objects& detections, double stamp,
     t.grasp[1].update(swap ? m.grasp[0] : m.grasp[1], r);
     t.last_seen = stamp;
     o.track = t.id;
+    if (!o_.smooth) {
+      if (swap) std::swap(o.grasp[0], o.grasp[1]);  // the track's order all the same
+      continue;
+    }
     o.centroid = t.centroid.position();
     o.grasp = {t.grasp[0].position(), t.grasp[1].position()};
   }

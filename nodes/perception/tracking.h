@@ -32,6 +32,9 @@ struct TrackerOptions {
   double measurement_std = 0.004;
   /// A track not matched for this long (s) is dropped.
   double drop_after_s = 0.3;
+  /// Output the filtered centroid and grasp points; false: the measured ones
+  /// (tracks and ids only).
+  bool smooth = true;
   void visit(ParamVisitor& v);
 };
 
