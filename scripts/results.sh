@@ -45,6 +45,11 @@ detections matched to a true object; the simulator's ground truth lists only the
 graspable objects, so detected clutter (the occlusion rows' boxes, the keypad's
 keys, the shelf's items) counts as false there. Decision delay: frames from a
 change of the true mode (the first frame counts) to the first right decision.
+Spurious switches: changes of the decided mode into a mode other than the true
+one (flicker), beside the same count for the raw per-frame decision (the
+gate's switching policy makes the difference; README, "Switching"). Grasp
+jitter: per grasp point of an object found in two frames in a row, |change of
+its error vector| / sqrt 2 (frame-to-frame noise, true motion taken out).
 
 HEAD
   sed '1,2d' docs/results/report.md | sed 's|](\([a-z0-9_]*\.svg\))|](results/\1)|'
