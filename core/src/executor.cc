@@ -70,9 +70,10 @@ class Executor {
     // Serial nodes behind the gate get their frames in order when the gate
     // numbers them, which it can only do running in frame order itself.
     // A switching policy remembers earlier decisions: it too needs frame order.
-    gate_in_order_ = g_.gate_node() != nullptr && g_.gate_node()->switches();
-    if (gate_in_order_)
-      switch_.emplace(g_.gate_node()->switching(), g_.gate_node()->min_confidence());
+    const GateNode* gate = g_.gate_node();
+    if (gate != nullptr && gate->switches())
+      switch_.emplace(gate->switching(), gate->min_confidence());
+    gate_in_order_ = switch_.has_value();
     for (int m : g_.gated_nodes)
       if (g_.nodes[m].spec->concurrency() == Concurrency::kSerial) gate_in_order_ = true;
 

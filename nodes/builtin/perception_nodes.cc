@@ -8,6 +8,19 @@
 
 namespace graspflow::perception {
 
+namespace {
+
+/// An IMU-frame vector (accelerometer, gyroscope) in the camera frame.
+Vec3 imu_to_camera(const ImuSample& s, const Vec3& v) {
+  Vec3 c{};
+  for (int r = 0; r < 3; ++r)
+    c[r] = s.imu_to_camera[r * 3] * v[0] + s.imu_to_camera[r * 3 + 1] * v[1] +
+           s.imu_to_camera[r * 3 + 2] * v[2];
+  return c;
+}
+
+}  // namespace
+
 NodeSpec RangeToCloudNode::spec() {
   return NodeSpec("range_to_cloud",
                   "Range image -> organized point cloud, dropping flagged and invalid pixels.")
@@ -52,10 +65,7 @@ void GravityNode::process(Context& ctx) {
   if (have_ && p_.restart_gap > 0 && std::abs(ctx.stamp() - last_stamp_) > p_.restart_gap) have_ = false;
   last_stamp_ = ctx.stamp();
   if (const ImuSample* s = ctx.get_if(kPorts.imu)) {
-    Vec3 f{};  // specific force in the camera frame
-    for (int r = 0; r < 3; ++r)
-      f[r] = s->imu_to_camera[r * 3] * s->accel[0] + s->imu_to_camera[r * 3 + 1] * s->accel[1] +
-             s->imu_to_camera[r * 3 + 2] * s->accel[2];
+    const Vec3 f = imu_to_camera(*s, s->accel);  // specific force in the camera frame
     if (std::isfinite(f[0]) && std::isfinite(f[1]) && std::isfinite(f[2])) {
       for (int k = 0; k < 3; ++k)
         filtered_[k] = have_ ? (1 - p_.smoothing) * filtered_[k] + p_.smoothing * f[k] : f[k];
@@ -145,10 +155,7 @@ NodeSpec TrackObjectsNode::spec() {
 void TrackObjectsNode::process(Context& ctx) {
   std::optional<Vec3> gyro;
   if (const ImuSample* s = ctx.get_if(kPorts.imu); s != nullptr && s->has_gyro) {
-    Vec3 w{};
-    for (int r = 0; r < 3; ++r)
-      w[r] = s->imu_to_camera[r * 3] * s->gyro[0] + s->imu_to_camera[r * 3 + 1] * s->gyro[1] +
-             s->imu_to_camera[r * 3 + 2] * s->gyro[2];
+    const Vec3 w = imu_to_camera(*s, s->gyro);
     if (std::isfinite(w[0]) && std::isfinite(w[1]) && std::isfinite(w[2])) gyro = w;
   }
   const PointCloud* cloud = ctx.get_if(kPorts.cloud);
