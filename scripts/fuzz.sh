@@ -27,7 +27,13 @@ GRASPFLOW_EXTRA_PACKAGES="clang-14 libfuzzer-14-dev" \
   -DGRASPFLOW_FUZZ=ON -DGRASPFLOW_WERROR=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
 
 work=$(mktemp -d -t graspflow_fuzz.XXXXXX)
+root=$(pwd)
+case "$build" in /*) ;; *) build="$root/$build" ;; esac
+# The targets run in a scratch folder: whatever a fuzzed graph names as an
+# output lands there, never in the checkout.
+mkdir -p "$work/cwd"
 out=${FUZZ_OUT:-$work/findings}
+case "$out" in /*) ;; *) out="$root/$out" ;; esac
 mkdir -p "$out"
 
 # The repository's own inputs of each kind, added to the seeds.
@@ -61,14 +67,14 @@ for t in "${targets[@]}"; do
   [ -n "$(ls "$corpus")" ] || { echo "$t: no seeds ($seeds, extra_seeds)" >&2; exit 2; }
   log="$work/$t.log"
   result=ok
-  if ! "$bin" -seed="${FUZZ_SEED:-1}" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2560 -max_len="$(max_len "$t")" \
-      -print_final_stats=1 -artifact_prefix="$out/$t-" "$corpus" > "$log" 2>&1; then
+  if ! (cd "$work/cwd" && "$bin" -seed="${FUZZ_SEED:-1}" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2560 \
+      -max_len="$(max_len "$t")" -print_final_stats=1 -artifact_prefix="$out/$t-" "$corpus") > "$log" 2>&1; then
     result="FAILED: $(ls "$out"/"$t"-* 2>/dev/null | head -1)"
     failed=1
   fi
   # Saved regression inputs: each must run clean.
   if [ -d "tests/data/fuzz/$t" ] && ls tests/data/fuzz/"$t"/* > /dev/null 2>&1; then
-    if ! "$bin" -timeout=10 -rss_limit_mb=2560 tests/data/fuzz/"$t"/* >> "$log" 2>&1; then
+    if ! (cd "$work/cwd" && "$bin" -timeout=10 -rss_limit_mb=2560 "$root"/tests/data/fuzz/"$t"/*) >> "$log" 2>&1; then
       result="FAILED on a regression input (tests/data/fuzz/$t)"
       failed=1
     fi

@@ -28,8 +28,16 @@ struct Result {
   std::string out;  // stdout and stderr
 };
 
+// Every command runs in a scratch folder of its own: a graph's relative
+// outputs (graphs/demo.yaml writes out/demo.jsonl) land there, not in the
+// build tree.
 Result cli(const std::string& args) {
-  const CommandResult c = run_command(std::string(GRASPFLOW_CLI) + " " + args);
+  static const fs::path cwd = [] {
+    const auto d = temp_path("graspflow_cli_cwd");
+    fs::create_directories(d);
+    return d;
+  }();
+  const CommandResult c = run_command("cd '" + cwd.string() + "' && " + std::string(GRASPFLOW_CLI) + " " + args);
   return {c.exit_code, c.output};
 }
 

@@ -238,7 +238,9 @@ TEST(JsonlSink, WritesOneLinePerFrameAndReportsUnwritablePaths) {
   int lines = 0;
   while (std::getline(in, line)) EXPECT_EQ(nlohmann::json::parse(line)["frame"], lines++);
   EXPECT_EQ(lines, 3);
-  EXPECT_THROW(NodeHarness("jsonl_sink", "{path: /proc/no/such/dir/r.jsonl}"), std::runtime_error);
+  // Not creatable (as root too): an error when the run starts, before a frame.
+  NodeHarness proc("jsonl_sink", "{path: /proc/no/such/dir/r.jsonl}");
+  EXPECT_THROW(proc.consume(FrameRecord{}), std::runtime_error);
 }
 
 // No run that never ran, failed to load, or did not finish destroys an
@@ -279,6 +281,32 @@ TEST(JsonlSink, AnExistingResultsFileSurvivesEveryRunThatDidNotFinish) {
   EXPECT_EQ(n, 5);
   for (const auto& e : std::filesystem::directory_iterator(dir))  // no temporary left behind
     EXPECT_EQ(e.path().filename(), "r.jsonl");
+}
+
+// Building a graph (validate, dot, a fuzzer) creates nothing: the output
+// folders appear when the run starts. A place that could never be created
+// is still an error when the graph is built.
+TEST(Sinks, BuildingAGraphCreatesNoFolderTheRunCreatesThem) {
+  const auto dir = temp_path("graspflow_sink_folders");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string jsonl = (dir / "a" / "b" / "r.jsonl").string();
+  const std::string overlay = (dir / "c" / "overlay").string();
+  const std::string graph =
+      "nodes:\n  - {id: source, type: scalar_source, params: {count: 2}}\n"
+      "  - {id: results, type: jsonl_sink, inputs: {value: source/value}, params: {path: '" + jsonl + "'}}\n"
+      "  - {id: overlay, type: overlay_png, params: {dir: '" + overlay + "'}}\n";
+  {
+    Graph g = Graph::from_string(graph);
+    EXPECT_FALSE(std::filesystem::exists(dir / "a"));
+    EXPECT_FALSE(std::filesystem::exists(dir / "c"));
+    EXPECT_EQ(g.run().frames, 2u);
+  }
+  EXPECT_TRUE(std::filesystem::is_regular_file(jsonl));
+  EXPECT_TRUE(std::filesystem::is_directory(overlay));
+  std::ofstream(dir / "file") << "x";
+  EXPECT_THROW(NodeHarness("overlay_png", "{dir: '" + (dir / "file" / "sub").string() + "'}"), std::runtime_error);
+  EXPECT_THROW(NodeHarness("jsonl_sink", "{path: '" + (dir / "file" / "r.jsonl").string() + "'}"), std::runtime_error);
 }
 
 TEST(NodeSpecs, EveryRegisteredTypeIsDocumented) {

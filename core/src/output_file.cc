@@ -32,10 +32,45 @@ OutputFile::OutputFile(std::string path, bool in_place) : path_(std::move(path))
   in_place_ = in_place || special_;
   temp_ = partial_name(path_);
   const fs::path parent = fs::path(path_).parent_path();
-  if (!parent.empty() && !fs::exists(parent, ec)) {
-    fs::create_directories(parent, ec);
-    if (ec) throw failure(path_, "cannot create its folder: " + ec.message());
+  if (!parent.empty()) {
+    try {
+      check_folder_creatable(parent.string());
+    } catch (const std::runtime_error& e) {
+      throw failure(path_, e.what());
+    }
   }
+}
+
+void check_folder_creatable(const std::string& folder) {
+  // Only looks: the nearest part of the path that exists must be a folder we
+  // may write into (the rest is created when the run starts).
+  std::error_code ec;
+  fs::path p = fs::absolute(folder, ec);
+  if (ec) throw std::runtime_error("folder " + folder + ": " + ec.message());
+  while (!p.empty() && !fs::exists(p, ec)) {
+    if (p == p.parent_path()) break;
+    p = p.parent_path();
+  }
+  if (!fs::is_directory(p, ec)) throw std::runtime_error("folder " + folder + ": " + p.string() + " is not a folder");
+  if (::access(p.c_str(), W_OK | X_OK) != 0)
+    throw std::runtime_error("folder " + folder + ": cannot write into " + p.string() + ": " + std::strerror(errno));
+}
+
+void create_folder(const std::string& folder) {
+  std::error_code ec;
+  if (folder.empty() || fs::is_directory(folder, ec)) return;
+  fs::create_directories(folder, ec);
+  if (ec) throw std::runtime_error("cannot create folder " + folder + ": " + ec.message());
+}
+
+void OutputFile::prepare() const {
+  if (special_) return;
+  try {
+    create_folder(fs::path(path_).parent_path().string());
+  } catch (const std::runtime_error& e) {
+    throw failure(path_, e.what());
+  }
+  check_writable();
 }
 
 OutputFile::~OutputFile() {
@@ -53,6 +88,7 @@ void OutputFile::check_writable() const {
 }
 
 void OutputFile::open() {
+  create_folder(fs::path(path_).parent_path().string());
   file_ = std::fopen(in_place_ ? path_.c_str() : temp_.c_str(), "w");
   if (file_ == nullptr) throw failure(path_, std::strerror(errno));
 }

@@ -10,6 +10,7 @@ struct NodeHarness::Impl {
   std::unique_ptr<Node> node;
   detail::FrameState frame;
   detail::PortBinding binding;
+  bool started = false;
 };
 
 NodeHarness::NodeHarness(const std::string& type, const std::string& params_yaml)
@@ -87,6 +88,10 @@ bool NodeHarness::run() {
 void NodeHarness::consume(const FrameRecord& record) {
   auto* sink = dynamic_cast<SinkNode*>(impl_->node.get());
   if (sink == nullptr) throw std::logic_error("consume: not a sink node");
+  if (!impl_->started) {  // as a run does, before the first frame
+    sink->start();
+    impl_->started = true;
+  }
   Context ctx(impl_->frame, impl_->binding);
   sink->consume(record, ctx);
 }

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "graspflow/output_file.h"
 #include "graspflow/registry.h"
 #include "io/png16.h"
 
@@ -116,7 +117,11 @@ NodeSpec OverlayPngNode::spec() {
   params: {dir: out/overlay, every: 10, scale: 3})");
 }
 
-OverlayPngNode::OverlayPngNode(const Params& p) : p_(p) { std::filesystem::create_directories(p_.dir); }
+// Building only looks at the folder (validate must not create it); the run
+// creates it when it starts.
+OverlayPngNode::OverlayPngNode(const Params& p) : p_(p) { check_folder_creatable(p_.dir); }
+
+void OverlayPngNode::start() { create_folder(p_.dir); }
 
 void OverlayPngNode::consume(const FrameRecord& r, Context& ctx) {
   if (r.frame % static_cast<std::uint64_t>(p_.every) != 0) return;

@@ -44,6 +44,7 @@ class OverlayPngNode final : public SinkNode, public WithPorts<OverlayPngPorts> 
   };
   static NodeSpec spec();
   explicit OverlayPngNode(const Params& p);
+  void start() override;
   void consume(const FrameRecord& record, Context& ctx) override;
 
  private:

@@ -97,12 +97,13 @@ NodeSpec JsonlSinkNode::spec() {
   params: {path: results.jsonl})");
 }
 
-JsonlSinkNode::JsonlSinkNode(const Params& p) : params_(p), out_(params_.path, params_.flush_each_frame) {
-  // Nothing is written here: building a graph (validate, dot, a run that
-  // fails to load) must not touch an existing results file. Only check that
-  // the place is writable, with a file of our own.
-  out_.check_writable();
-}
+// Nothing is written here: building a graph (validate, dot, a run that fails
+// to load) must not touch the file system. OutputFile only looks at the place;
+// start() creates the folders and checks, with a file of its own, that it is
+// writable, before the first frame.
+JsonlSinkNode::JsonlSinkNode(const Params& p) : params_(p), out_(params_.path, params_.flush_each_frame) {}
+
+void JsonlSinkNode::start() { out_.prepare(); }
 
 void JsonlSinkNode::consume(const FrameRecord& record, Context& ctx) {
   if (closed_) throw std::runtime_error("jsonl_sink: file already closed");

@@ -48,6 +48,7 @@ class JsonlSinkNode final : public SinkNode, public WithPorts<JsonlSinkPorts> {
   static NodeSpec spec();
   explicit JsonlSinkNode(const Params& p);
   void consume(const FrameRecord& record, Context& ctx) override;
+  void start() override;
   void close() override;
 
  private:

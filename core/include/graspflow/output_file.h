@@ -13,10 +13,18 @@
 
 namespace graspflow {
 
+/// Throws std::runtime_error unless `folder` exists as a writable folder or
+/// could be created (its nearest existing ancestor is a writable folder).
+/// Creates nothing.
+void check_folder_creatable(const std::string& folder);
+/// Creates `folder` and its parents; throws std::runtime_error naming it.
+void create_folder(const std::string& folder);
+
 class OutputFile {
  public:
-  /// Checks the place (a folder is an error) and creates the parent folders.
-  /// Nothing is opened: building a graph must not touch an existing file.
+  /// Checks the place (a folder is an error; the nearest existing part of its
+  /// folder must be a writable folder). Nothing is created or opened:
+  /// building a graph (validate, dot) must not touch the file system.
   explicit OutputFile(std::string path, bool in_place = false);
   ~OutputFile();  ///< not committed: the temporary file goes, `path` is untouched
   OutputFile(const OutputFile&) = delete;
@@ -26,6 +34,8 @@ class OutputFile {
   /// frame, when the place is not writable (nothing to check on a FIFO or a
   /// device: opening one may wait for its reader).
   void check_writable() const;
+  /// When the run starts: creates the parent folders, then check_writable().
+  void prepare() const;
   bool is_open() const { return file_ != nullptr; }
   void open();
   void write(const std::string& text);

@@ -29,7 +29,7 @@ class NodeHarness {
   NodeHarness& set_frame(std::uint64_t frame, double stamp = 0.0);
   /// Runs `process` once (exceptions propagate). For a source: `pull`, returning its result.
   bool run();
-  /// Runs a sink's `consume` with this record.
+  /// Runs a sink's `consume` with this record (its `start` first, once).
   void consume(const FrameRecord& record);
   void close();
   template <Message T>
