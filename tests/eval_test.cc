@@ -196,6 +196,35 @@ std::string load_error(const std::string& text) {
   return "";
 }
 
+// A suite's cameras: each scene sequence without a camera of its own is
+// recorded once per camera; a recording keeps its camera.yaml.
+TEST(EvalSuite, CamerasMultiplyTheSceneSequences) {
+  const std::string scenes = GRASPFLOW_SOURCE_DIR "/configs/scenes/";
+  const std::string cams = GRASPFLOW_SOURCE_DIR "/configs/cameras/";
+  const std::string rec = GRASPFLOW_SOURCE_DIR "/tests/data/tum_table3";
+  const auto p = write_suite("cams", "graph: g.yaml\ncameras: [" + cams + "kinect_v1.yaml, " + cams +
+                                         "phone_lidar.yaml]\nsequences:\n"
+                                         "  - {name: knob, scene: " + scenes + "door_knob.yaml}\n"
+                                         "  - {name: own, scene: " + scenes + "door_knob.yaml, camera: " + cams +
+                                         "realsense_d435.yaml}\n"
+                                         "  - {input: " + rec + "}\n");
+  const eval::Suite s = eval::load_suite(p.string());
+  ASSERT_EQ(s.sequences.size(), 4u);
+  EXPECT_EQ(s.sequences[0].name, "knob @ kinect_v1");
+  EXPECT_EQ(s.sequences[0].camera, cams + "kinect_v1.yaml");
+  EXPECT_EQ(s.sequences[1].name, "knob @ phone_lidar");
+  EXPECT_EQ(s.sequences[2].name, "own");
+  EXPECT_EQ(s.sequences[2].camera, cams + "realsense_d435.yaml");
+  EXPECT_EQ(s.sequences[3].name, "tum_table3");
+  EXPECT_TRUE(s.sequences[3].camera.empty());
+  EXPECT_NE(load_error("graph: g.yaml\ncameras: [nowhere.yaml]\nsequences:\n  - {scene: " + scenes +
+                       "door_knob.yaml}\n").find(":2:10: no camera file"),
+            std::string::npos);
+  EXPECT_NE(load_error("graph: g.yaml\nsequences:\n  - {input: " + rec + ", camera: " + cams + "kinect_v1.yaml}\n")
+                .find("a recording has its own camera.yaml"),
+            std::string::npos);
+}
+
 TEST(EvalSuite, ReadsSequencesAndRejectsBadFilesByPlace) {
   const std::string scenes = GRASPFLOW_SOURCE_DIR "/configs/scenes/";
   const auto ok = write_suite("ok", "graph: g.yaml\nseed: 4\nsequences:\n"

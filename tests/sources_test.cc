@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <fstream>
 #include <numeric>
 #include <random>
@@ -242,6 +243,194 @@ TEST(NoiseModel, InvalidPixelsAreFlagged) {
   }
 }
 
+// ---------------------------------------------------------------- other sensors' artefacts
+
+// A box 10 cm tall on a floor, seen from 0.6 m straight down, no random noise.
+struct BoxOnFloor {
+  Scene scene = plane_scene(0.6);
+  CameraIntrinsics cam;
+  CameraPose pose = looking_down(0.6);
+  BoxOnFloor() {
+    scene.primitives.push_back({Shape::kBox, Eigen::Matrix3d::Identity(), {0, 0, 0.05},
+                                {0.05, 0.05, 0.05}, -1, false, "box"});
+    cam = CameraModel{}.intrinsics;
+  }
+  static NoiseModel quiet() {
+    NoiseModel m;
+    m.sigma0 = 0;  // no Gaussian noise
+    m.sigma1 = m.sigma2 = 0;
+    m.wave_amplitude = 0;
+    m.far_dropout = 0;
+    m.flying_flagged = 1;  // the ToF camera's own flying pixels: all flagged, none mixed
+    m.flying_threshold = 0.03;
+    return m;
+  }
+  DepthFrame render(const NoiseModel& m) const {
+    IdealRender ideal = render_ideal(scene, cam, pose);
+    if (m.shadow) mark_shadows(scene, cam, pose, m.baseline, ideal);
+    add_geometric_artefacts(m, cam, 1, 0, ideal);
+    DepthFrame out;
+    out.camera = cam;
+    Simulator::add_noise(m, scene, ideal, 1, 0, out);
+    return out;
+  }
+};
+
+TEST(SensorArtefacts, QuadraticNoiseFollowsSigmaTerms) {
+  NoiseModel m;
+  m.sigma0 = 0.0005;
+  m.sigma2 = 0.001425;  // Kinect v1
+  EXPECT_NEAR(m.std_at(1.0), 0.0005 + 0.001425, 1e-12);
+  EXPECT_NEAR(m.std_at(0.5), 0.0005 + 0.001425 * 0.25, 1e-12);
+  EXPECT_NEAR(m.gaussian().at(2.0), m.std_at(2.0), 1e-12);  // perception is told the same model
+}
+
+TEST(SensorArtefacts, DisparityStepsQuantizeDepthByZSquared) {
+  // A wall at 0.8 m with 2 mm noise: the depths come in the steps a 1/8-pixel
+  // disparity makes, z^2 step / (fx baseline).
+  NoiseModel m = BoxOnFloor::quiet();
+  m.sigma0 = 0.002;
+  m.baseline = 0.075;
+  m.disparity_step_px = 0.125;
+  const Scene s = plane_scene(0.8);
+  const CameraModel cam;
+  const IdealRender ideal = render_ideal(s, cam.intrinsics, looking_down(0.8));
+  DepthFrame out;
+  out.camera = cam.intrinsics;
+  Simulator::add_noise(m, s, ideal, 3, 0, out);
+  const double fb = cam.intrinsics.fx * m.baseline;
+  const double step = 0.8 * 0.8 * m.disparity_step_px / fb;
+  std::set<float> levels(out.depth.begin(), out.depth.end());
+  for (float z : levels) {
+    const double d = fb / z / m.disparity_step_px;  // a whole number of steps
+    ASSERT_NEAR(d, std::round(d), 1e-3) << z;
+  }
+  EXPECT_GE(levels.size(), 2u);
+  EXPECT_LE(levels.size(), static_cast<std::size_t>(12 * 0.002 / step) + 2);  // +-6 sigma of steps
+}
+
+TEST(SensorArtefacts, TheProjectorsShadowHasNoDepthBesideTheBox) {
+  const BoxOnFloor b;
+  NoiseModel m = BoxOnFloor::quiet();
+  m.baseline = 0.075;
+  m.shadow = true;
+  const DepthFrame out = b.render(m);
+  // The shadow is a band on the floor beside the box, on one side only,
+  // f B (1/z_top - 1/z_floor) pixels wide.
+  const double expected = b.cam.fx * m.baseline * (1 / 0.5 - 1 / 0.6);
+  const int v = b.cam.height / 2;
+  int run = 0, longest = 0, left = 0, right = 0;
+  for (int u = 0; u < b.cam.width; ++u) {
+    const bool none = out.flags[v * b.cam.width + u] == kPixelNoReturn;
+    run = none ? run + 1 : 0;
+    longest = std::max(longest, run);
+    if (none) (u < b.cam.width / 2 ? left : right) += 1;
+  }
+  EXPECT_NEAR(longest, expected, 2.0);
+  EXPECT_TRUE(left == 0 || right == 0) << left << " " << right;
+  NoiseModel off = BoxOnFloor::quiet();
+  const DepthFrame plain = b.render(off);
+  for (std::uint8_t f : plain.flags) ASSERT_NE(f, kPixelNoReturn);
+}
+
+TEST(SensorArtefacts, EdgeBleedingFattensTheForeground) {
+  const BoxOnFloor b;
+  NoiseModel m = BoxOnFloor::quiet();
+  m.edge_bleed_px = 3;
+  const DepthFrame plain = b.render(BoxOnFloor::quiet());
+  const DepthFrame bled = b.render(m);
+  auto top_pixels = [&](const DepthFrame& f) {
+    int n = 0;
+    for (int u = 0; u < b.cam.width; ++u) n += std::abs(f.depth[(b.cam.height / 2) * b.cam.width + u] - 0.5f) < 1e-3f;
+    return n;
+  };
+  EXPECT_EQ(top_pixels(bled), top_pixels(plain) + 2 * m.edge_bleed_px);  // 3 px on either side
+}
+
+TEST(SensorArtefacts, StreaksRunFromSilhouettesWithMixedDepths) {
+  const BoxOnFloor b;
+  NoiseModel m = BoxOnFloor::quiet();
+  m.streak_rate = 1.0;
+  m.streak_length_px = 6;
+  const DepthFrame out = b.render(m);
+  int mixed = 0;
+  for (std::size_t i = 0; i < out.depth.size(); ++i)
+    mixed += out.flags[i] == kPixelValid && out.depth[i] > 0.501f && out.depth[i] < 0.599f;
+  EXPECT_GT(mixed, 2 * 30);  // both silhouettes of ~30 rows, a few pixels each
+  const DepthFrame plain = b.render(BoxOnFloor::quiet());
+  int plain_mixed = 0;
+  for (std::size_t i = 0; i < plain.depth.size(); ++i)
+    plain_mixed += plain.flags[i] == kPixelValid && plain.depth[i] > 0.501f && plain.depth[i] < 0.599f;
+  EXPECT_EQ(plain_mixed, 0);
+}
+
+TEST(SensorArtefacts, MultipathPushesConcaveCornersAway) {
+  const BoxOnFloor b;
+  NoiseModel m = BoxOnFloor::quiet();
+  m.multipath = 0.004;
+  m.multipath_px = 4;
+  // Seen from the side, the box's foot meets the floor: a concave corner.
+  BoxOnFloor side;
+  side.pose = {look_at({0, -0.5, 0.3}, {0, 0, 0.02}), {0, -0.5, 0.3}};
+  IdealRender ideal = render_ideal(side.scene, side.cam, side.pose);
+  const IdealRender before = ideal;
+  add_geometric_artefacts(m, side.cam, 1, 0, ideal);
+  double most = 0;
+  int moved = 0;
+  for (std::size_t i = 0; i < ideal.depth.size(); ++i) {
+    const double d = ideal.depth[i] - before.depth[i];
+    ASSERT_GE(d, -1e-12);
+    ASSERT_LE(d, m.multipath + 1e-12);
+    most = std::max(most, d);
+    moved += d > 0;
+  }
+  EXPECT_NEAR(most, m.multipath, 1e-9);
+  EXPECT_GT(moved, 20);
+  EXPECT_LT(moved, static_cast<int>(ideal.depth.size()) / 10);  // only near the corner
+}
+
+TEST(SensorArtefacts, SmoothingAveragesNoiseAndBlursSilhouettes) {
+  const BoxOnFloor b;
+  NoiseModel m = BoxOnFloor::quiet();
+  m.sigma0 = 0.01;
+  NoiseModel smooth = m;
+  smooth.smoothing_px = 2;
+  auto floor_std = [&](const DepthFrame& f) {
+    double s2 = 0;
+    int n = 0;
+    for (int v = 0; v < 20; ++v)  // the image's top rows: floor only
+      for (int u = 0; u < b.cam.width; ++u) {
+        const double d = f.depth[v * b.cam.width + u] - 0.6;
+        s2 += d * d;
+        ++n;
+      }
+    return std::sqrt(s2 / n);
+  };
+  const double raw = floor_std(b.render(m)), smoothed = floor_std(b.render(smooth));
+  EXPECT_NEAR(raw, 0.01, 0.001);
+  EXPECT_LT(smoothed, raw / 3.5);  // 25 pixels averaged: ~1/5, correlated
+  NoiseModel clean_smooth = BoxOnFloor::quiet();
+  clean_smooth.smoothing_px = 2;
+  const DepthFrame blurred = b.render(clean_smooth);
+  int ramp = 0;
+  for (std::size_t i = 0; i < blurred.depth.size(); ++i)
+    ramp += blurred.flags[i] == kPixelValid && blurred.depth[i] > 0.505f && blurred.depth[i] < 0.595f;
+  EXPECT_GT(ramp, 100);  // the box's outline became a ramp of mixed depths
+}
+
+TEST(SensorArtefacts, ACameraFileWithShadowButNoBaselineIsAnError) {
+  const auto dir = fresh_dir("shadow_camera");
+  std::ofstream(dir / "c.yaml") << "name: c\nwidth: 64\nheight: 48\nnoise: {shadow: true}\n";
+  try {
+    load_camera((dir / "c.yaml").string());
+    ADD_FAILURE() << "accepted";
+  } catch (const graspflow::ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("c.yaml:4"));
+    EXPECT_THAT(e.what(), HasSubstr("shadow"));
+    EXPECT_THAT(e.what(), HasSubstr("needs a baseline"));
+  }
+}
+
 // ---------------------------------------------------------------- IMU
 
 CameraModel quiet_camera() {
@@ -381,18 +570,31 @@ TEST(Record, RoundTripThroughTheTumReaderIsEqualWithinQuantisation) {
 
 // Every shipped scene renders with every shipped camera: one test per camera
 // (each renders the 20 scenes; under ASan the VGA camera alone takes ~30 s).
+// Of the pixels whose surface lies within the camera's range (not out of
+// range, not without a return or in the projector's shadow), most have
+// depth; a camera's near limit may leave a close scene blank (Kinect v1
+// from 40 cm), but most scenes are seen.
 class EveryShippedScene : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EveryShippedScene, RendersWithThisCamera) {
   const CameraModel camera = load_camera(kConfigs + "/cameras/" + GetParam() + ".yaml");
-  int scenes = 0;
+  int scenes = 0, seen = 0;
   for (const auto& e : fs::recursive_directory_iterator(kConfigs + "/scenes")) {
     if (e.path().extension() != ".yaml") continue;
     ++scenes;
     const Scene s = load_scene(e.path().string());
     const Simulator sim(s, camera, 1);
-    const SimFrame f = sim.frame(sim.frames() - 1);
-    EXPECT_GT(valid_pixels(f.depth), f.depth.depth.size() / 5) << e.path() << " " << GetParam();
+    // The closest frame; for a camera with a near limit the farthest (the
+    // approach starts far).
+    const bool near_limit = camera.intrinsics.min_range > 0.1;
+    const SimFrame f = sim.frame(near_limit ? 0 : sim.frames() - 1);
+    std::size_t returns = 0;
+    for (std::uint8_t flag : f.depth.flags) returns += (flag & (kPixelOutOfRange | kPixelNoReturn)) == 0;
+    EXPECT_GE(valid_pixels(f.depth), returns / 2) << e.path() << " " << GetParam();
+    if (!near_limit) {  // every scene is seen
+      EXPECT_GT(valid_pixels(f.depth), f.depth.depth.size() / 5) << e.path() << " " << GetParam();
+    }
+    seen += returns > f.depth.depth.size() / 5;
     EXPECT_EQ(f.truth.mode, s.mode);
     if (s.support >= 0) {  // the hidden share of the support is measured
       EXPECT_GE(f.truth.support_hidden, 0.0) << e.path();
@@ -400,17 +602,18 @@ TEST_P(EveryShippedScene, RendersWithThisCamera) {
     }
   }
   EXPECT_GE(scenes, 20);  // 10 scenes + 10 in sweeps/
+  EXPECT_GE(seen, scenes / 2) << GetParam();
 }
 
 INSTANTIATE_TEST_SUITE_P(Record, EveryShippedScene,
-                         ::testing::Values("camboard_nano", "pmd_224x172", "qvga_320x240",
-                                           "vga_640x480"));
+                         ::testing::Values("camboard_nano", "pmd_224x172", "qvga_320x240", "vga_640x480",
+                                           "kinect_v1", "realsense_d435", "azure_kinect_wfov", "phone_lidar"));
 
 TEST(Record, EveryShippedCameraIsTested) {
   int cameras = 0;
   for (const auto& c : fs::directory_iterator(kConfigs + "/cameras"))
     cameras += c.path().extension() == ".yaml";
-  EXPECT_EQ(cameras, 4) << "a new camera file: add it to EveryShippedScene's values";
+  EXPECT_EQ(cameras, 8) << "a new camera file: add it to EveryShippedScene's values";
 }
 
 TEST(Record, AFolderIsNotAScene) {

@@ -30,21 +30,26 @@ namespace {
 struct SuiteFields {
   std::string name, graph;
   std::int64_t seed = 1;
+  std::vector<std::string> cameras;
   void visit(ParamVisitor& v) {
     v.field("name", name, "suite name (default: the file's stem)");
     v.field("graph", graph, "graph file, relative to the suite file (required)");
     v.field("seed", seed, "default recording seed of the sequences", Limits::at_least(0));
+    v.field("cameras", cameras,
+            "camera files, relative to the suite file: every scene sequence without a camera of its own "
+            "is recorded once by each, named 'NAME @ CAMERA'");
   }
 };
 
 struct SequenceFields {
-  std::string name, scene, input, paper;
+  std::string name, scene, input, paper, camera;
   std::int64_t seed = 1;
   int frames = 0, every = 1;
   std::vector<std::string> sets, then;
   void visit(ParamVisitor& v) {
     v.field("name", name, "sequence name (default: the scene's stem); unique in the suite");
     v.field("scene", scene, "scene file to record, relative to the suite file (this or 'input')");
+    v.field("camera", camera, "camera file the scene is recorded by, relative to the suite file (default: the scene's)");
     v.field("input", input,
             "a recording (folder with groundtruth.jsonl) to evaluate as it is, relative to the suite file");
     v.field("seed", seed, "recording seed (default: the suite's)", Limits::at_least(0));
@@ -114,6 +119,12 @@ Suite load_suite(const std::string& path) {
     if (!fs::exists(abs)) at.error(key, "no scene file " + abs);
     return abs;
   };
+  std::vector<std::pair<std::string, std::string>> cameras;  // (absolute path, stem)
+  for (const auto& c : f.cameras) {
+    const std::string abs = relative_to(path, c);
+    if (!fs::exists(abs)) root.error("cameras", "no camera file " + abs);
+    cameras.emplace_back(abs, fs::path(abs).stem().string());
+  }
   const std::vector<ConfigSection> seqs = root.list("sequences");
   if (seqs.empty()) root.error("sequences", "'sequences' must be a non-empty list");
   for (const ConfigSection& n : seqs) {
@@ -136,6 +147,11 @@ Suite load_suite(const std::string& path) {
       out.scene = scene_file(n, "scene", q.scene);
       out.name = q.name.empty() ? fs::path(out.scene).stem().string() : q.name;
     }
+    if (!q.camera.empty()) {
+      if (!q.input.empty()) n.error("camera", "'camera' records a scene; a recording has its own camera.yaml");
+      out.camera = relative_to(path, q.camera);
+      if (!fs::exists(out.camera)) n.error("camera", "no camera file " + out.camera);
+    }
     out.seed = static_cast<std::uint64_t>(q.seed);
     out.frames = q.frames;
     out.every = q.every;
@@ -150,9 +166,23 @@ Suite load_suite(const std::string& path) {
       if (!std::isnan(x.precision)) out.expect.precision = x.precision;
       if (!std::isnan(x.grasp_median_mm)) out.expect.grasp_median_mm = x.grasp_median_mm;
     }
-    for (const auto& other : s.sequences)
-      if (other.name == out.name) n.error("name", "duplicate sequence name '" + out.name + "'");
-    s.sequences.push_back(std::move(out));
+    // The suite's cameras: one sequence per camera for a scene without its own.
+    std::vector<SuiteSequence> expanded;
+    if (cameras.empty() || !out.input.empty() || !out.camera.empty()) {
+      expanded.push_back(std::move(out));
+    } else {
+      for (const auto& [cam, stem] : cameras) {
+        SuiteSequence c = out;
+        c.camera = cam;
+        c.name = out.name + " @ " + stem;
+        expanded.push_back(std::move(c));
+      }
+    }
+    for (auto& e : expanded) {
+      for (const auto& other : s.sequences)
+        if (other.name == e.name) n.error("name", "duplicate sequence name '" + e.name + "'");
+      s.sequences.push_back(std::move(e));
+    }
   }
   if (auto nz = root.section("noise")) {
     NoiseFields x;
@@ -316,6 +346,7 @@ std::vector<std::pair<std::string, std::string>> render_plots(const Suite& suite
 int record(const SuiteSequence& q, const std::string& out_dir) {
   sources::RecordOptions rec;
   rec.scene = q.scene;
+  rec.camera = q.camera;
   rec.then = q.then;
   rec.out_dir = out_dir;
   if (q.frames > 0) rec.frames = q.frames;

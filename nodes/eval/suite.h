@@ -11,6 +11,9 @@
 //        seed: 3, set: ["cloud.max_range=1.2"],
 //        expect: {accuracy: 0.99, grasp_median_mm: 35}, paper: "100 %",
 //        then: [../scenes/door_knob.yaml]}      # recorded next: the true mode changes
+//     - {name: door, scene: ../scenes/door_knob.yaml, camera: ../cameras/kinect_v1.yaml}
+//   cameras: [../cameras/a.yaml, ../cameras/b.yaml]  # every scene sequence without a camera
+//                                                    # of its own, once per camera: "NAME @ a"
 #pragma once
 
 #include <cstdint>
@@ -35,6 +38,7 @@ struct SuiteSequence {
   std::string scene;          ///< absolute after loading; "" when `input` is given
   std::string input;          ///< a recording to evaluate as it is (absolute), instead of a scene
   std::vector<std::string> then;  ///< scenes recorded after it (absolute): mode changes
+  std::string camera;         ///< camera file the scene is recorded by (absolute); "" = the scene's
   std::uint64_t seed = 1;
   int frames = 0;             ///< 0: the scene's
   int every = 1;

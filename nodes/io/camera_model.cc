@@ -70,14 +70,26 @@ std::string resolve_data_path(const std::string& path) {
   return path;  // the caller reports it missing, under the name it was given
 }
 
+bool NoiseModel::has_artefacts() const {
+  return shadow || disparity_step_px > 0 || edge_bleed_px > 0 || streak_rate > 0 || multipath > 0 ||
+         smoothing_px > 0;
+}
+
 DepthNoise NoiseModel::gaussian() const {
   DepthNoise n;
+  if (sigma0 >= 0 || sigma1 >= 0 || sigma2 >= 0) {
+    n.sigma0 = std::max(0.0, sigma0);
+    n.sigma1 = std::max(0.0, sigma1);
+    n.sigma2 = std::max(0.0, sigma2);
+    return n;
+  }
   n.sigma1 = (std_at_90cm - std_at_30cm) / 0.6;  // linear through the 30 and 90 cm figures
   n.sigma0 = std_at_30cm - 0.3 * n.sigma1;
   return n;
 }
 
 double NoiseModel::std_at(double z) const {
+  if (sigma0 >= 0 || sigma1 >= 0 || sigma2 >= 0) return gaussian().at(z);
   return std::max(0.25 * std_at_30cm, std_at_30cm + gaussian().sigma1 * (z - 0.3));
 }
 
@@ -97,7 +109,28 @@ void NoiseModel::visit(ParamVisitor& v) {
           Limits::at_least(0));
   v.field("flying_flagged", flying_flagged, "share of flying pixels the camera flags", Limits::range(0, 1));
   v.field("reflective_saturation", reflective_saturation,
-          "probability that a reflective surface pixel saturates", Limits::range(0, 1));
+          "probability that a reflective surface pixel saturates (or, without a return of its own, "
+          "has no depth: shiny surfaces under structured light and stereo)",
+          Limits::range(0, 1));
+  v.field("sigma0", sigma0, "sigma(z) = sigma0 + sigma1 z + sigma2 z^2 instead of the 30/90 cm line: constant (m)",
+          Limits::range(-1, 0.5));
+  v.field("sigma1", sigma1, "... linear term", Limits::range(-1, 0.5));
+  v.field("sigma2", sigma2, "... quadratic term (1/m)", Limits::range(-1, 0.5));
+  v.field("baseline", baseline, "projector or second camera offset along the image x axis (m)",
+          Limits::range(0, 1));
+  v.field("shadow", shadow, "no depth where the projector / second camera does not see the point (needs baseline)");
+  v.field("disparity_step_px", disparity_step_px,
+          "disparity quantization step (px; needs baseline): depth in steps of z^2 step / (fx baseline)",
+          Limits::range(0, 4));
+  v.field("edge_bleed_px", edge_bleed_px, "background pixels beside a silhouette that take the foreground's depth",
+          Limits::range(0, 64));
+  v.field("streak_rate", streak_rate, "probability per silhouette pixel of a streak of mixed depths",
+          Limits::range(0, 1));
+  v.field("streak_length_px", streak_length_px, "streak length (px)", Limits::range(1, 256));
+  v.field("multipath", multipath, "time of flight: extra depth at a concave corner (m)", Limits::range(0, 0.2));
+  v.field("multipath_px", multipath_px, "the corner's reach (px)", Limits::range(1, 64));
+  v.field("smoothing_px", smoothing_px, "depth averaged over this radius, across edges (phone LiDAR)",
+          Limits::range(0, 16));
 }
 
 void ImuModel::visit(ParamVisitor& v) {
@@ -219,7 +252,11 @@ CameraModel load_camera(const std::string& given) {
   CameraFields f;
   f.name = cam.name;
   root.read(f, {"noise", "imu", "depth_noise"});
-  if (auto noise = root.section("noise")) noise->read(cam.noise);
+  if (auto noise = root.section("noise")) {
+    noise->read(cam.noise);
+    if ((cam.noise.shadow || cam.noise.disparity_step_px > 0) && !(cam.noise.baseline > 0))
+      noise->error(cam.noise.shadow ? "shadow" : "disparity_step_px", "needs a baseline > 0 (m)");
+  }
   if (auto imu = root.section("imu")) imu->read(cam.imu);
   file.check();  // the checks below need the values read
   cam.name = f.name;

@@ -26,6 +26,23 @@ struct NoiseModel {
   double flying_threshold = 0.03;  ///< depth jump (m) to a neighbour that makes a flying pixel
   double flying_flagged = 0.7;     ///< fraction of flying pixels the camera flags
   double reflective_saturation = 0.25;  ///< probability a reflective surface pixel saturates
+  // Other sensors' artefacts (docs/sensors.md, "Simulated sensors"); every
+  // one is off by default, which is the CamBoard-class ToF camera above.
+  /// sigma(z) = sigma0 + sigma1 z + sigma2 z^2 instead of the 30/90 cm line
+  /// (structured light and active stereo: sigma2, from disparity noise); -1 = not given.
+  double sigma0 = -1, sigma1 = -1, sigma2 = -1;
+  double baseline = 0.0;           ///< projector (structured light) or second camera (stereo) offset along x (m)
+  bool shadow = false;             ///< no depth where the projector / second camera cannot see the point
+  double disparity_step_px = 0.0;  ///< disparity quantization (px; Kinect v1 1/8): depth comes in steps ~z^2
+  int edge_bleed_px = 0;           ///< background beside a silhouette takes the foreground's depth (stereo fattening)
+  double streak_rate = 0.0;        ///< probability per silhouette pixel of a streak of mixed depths ...
+  int streak_length_px = 8;        ///< ... this long, running away from the object into the background
+  double multipath = 0.0;          ///< ToF: extra depth at a concave corner (m), fading over ...
+  int multipath_px = 6;            ///< ... this many pixels from where two surfaces meet
+  int smoothing_px = 0;            ///< phone LiDAR: depth averaged over this radius, across edges too
+
+  /// Whether any sensor artefact beyond the ToF model is on.
+  bool has_artefacts() const;
 
   /// Std of the Gaussian depth noise at depth z (m).
   double std_at(double z) const;

@@ -68,6 +68,99 @@ IdealRender render_ideal(const Scene& scene, const CameraIntrinsics& cam, const 
   return out;
 }
 
+void mark_shadows(const Scene& scene, const CameraIntrinsics& cam, const CameraPose& pose, double baseline,
+                  IdealRender& ideal) {
+  const std::size_t n = ideal.depth.size();
+  ideal.shadowed.assign(n, 0);
+  const Vector3d emitter = pose.position + baseline * pose.rotation.col(0);
+  for (int v = 0; v < cam.height; ++v) {
+    for (int u = 0; u < cam.width; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * cam.width + u;
+      if (ideal.primitive[i] < 0) continue;
+      const Vector3d ray_c((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
+      const Vector3d p = pose.position + pose.rotation * (ray_c * ideal.depth[i]);
+      const Vector3d to = p - emitter;
+      const double dist = to.norm();
+      Hit hit;
+      // Something nearer than the point (by more than a millimetre) hides it.
+      if (cast_ray(scene, emitter, to / dist, hit) && hit.t < dist - 1e-3) ideal.shadowed[i] = 1;
+    }
+  }
+}
+
+void add_geometric_artefacts(const NoiseModel& m, const CameraIntrinsics& cam, std::uint64_t seed, int frame,
+                             IdealRender& ideal) {
+  const int w = ideal.width, h = ideal.height;
+  const std::vector<double> z0 = ideal.depth;
+  const std::vector<int> p0 = ideal.primitive;
+  auto idx = [w](int u, int v) { return static_cast<std::size_t>(v) * w + u; };
+  auto inside = [w, h](int u, int v) { return u >= 0 && v >= 0 && u < w && v < h; };
+  std::mt19937_64 rng(mix(seed, 0xA27EFAC7000ull + static_cast<std::uint64_t>(frame)));
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  // Multipath (time of flight): light bounced off the other surface of a
+  // concave corner arrives late, so pixels near where two surfaces meet (a
+  // different primitive at about the same depth, not an occluding edge) read
+  // farther, fading with the distance to the corner.
+  if (m.multipath > 0) {
+    const int r = m.multipath_px;
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        const std::size_t i = idx(u, v);
+        if (p0[i] < 0) continue;
+        const double touch = std::max(0.01, 4.0 * z0[i] * r / cam.fx);  // about r pixels of surface
+        int nearest = r + 1;
+        for (int dv = -r; dv <= r && nearest > 1; ++dv) {
+          for (int du = -r; du <= r; ++du) {
+            const int d = std::max(std::abs(du), std::abs(dv));
+            if (d >= nearest || !inside(u + du, v + dv)) continue;
+            const std::size_t j = idx(u + du, v + dv);
+            if (p0[j] >= 0 && p0[j] != p0[i] && std::abs(z0[j] - z0[i]) < touch) nearest = d;
+          }
+        }
+        if (nearest <= r) ideal.depth[i] += m.multipath * (1.0 - static_cast<double>(nearest - 1) / r);
+      }
+    }
+  }
+  // Silhouettes: a pixel whose left or right neighbour is nearer by more
+  // than flying_threshold lies on the background side of an object's edge.
+  auto foreground_beside = [&](int u, int v, int dir) {
+    const int uu = u + dir;
+    if (!inside(uu, v)) return false;
+    const std::size_t i = idx(u, v), j = idx(uu, v);
+    return p0[j] >= 0 && (p0[i] < 0 || z0[i] - z0[j] > m.flying_threshold);
+  };
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      for (int dir : {-1, 1}) {
+        if (!foreground_beside(u, v, dir)) continue;
+        const double zf = z0[idx(u + dir, v)];
+        const int fp = p0[idx(u + dir, v)];
+        // Stereo matching fattens the foreground into the background.
+        for (int k = 0; k < m.edge_bleed_px; ++k) {
+          const int uu = u - dir * k;
+          if (!inside(uu, v)) break;
+          const std::size_t j = idx(uu, v);
+          if (p0[j] >= 0 && z0[j] <= zf + m.flying_threshold) break;  // not background any more
+          ideal.depth[j] = zf;
+          ideal.primitive[j] = fp;
+        }
+        // A streak: mixed depths running away from the edge.
+        if (m.streak_rate > 0 && uni(rng) < m.streak_rate) {
+          const int len = 1 + static_cast<int>(uni(rng) * m.streak_length_px);
+          for (int k = 0; k < len; ++k) {
+            const int uu = u - dir * k;
+            if (!inside(uu, v)) break;
+            const std::size_t j = idx(uu, v);
+            if (p0[j] < 0) break;
+            const double t = (k + 1.0) / (len + 1.0);
+            ideal.depth[j] = zf + t * (z0[j] - zf);
+          }
+        }
+      }
+    }
+  }
+}
+
 std::array<Vector3d, 2> grasp_points(const SceneObject& o, const Vector3d& optical_axis) {
   const Vector3d n = o.support_normal.normalized();
   Vector3d axis;
@@ -197,6 +290,10 @@ void Simulator::add_noise(const NoiseModel& m, const Scene& scene, const IdealRe
         out.flags[i] = kPixelSaturated;
         continue;
       }
+      if (!ideal.shadowed.empty() && ideal.shadowed[i]) {  // the projector does not reach it
+        out.flags[i] = kPixelNoReturn;
+        continue;
+      }
       // Flying pixels: at a depth edge the pixel mixes both surfaces.
       double zi = z;
       double neighbour_far = 0.0;
@@ -215,7 +312,40 @@ void Simulator::add_noise(const NoiseModel& m, const Scene& scene, const IdealRe
       }
       // Gaussian noise growing with distance, plus the wave-like correlated error.
       const double wave = m.wave_amplitude * std::sin(k * u + phase) * std::cos(0.7 * k * v - 0.5 * phase);
-      out.depth[i] = static_cast<float>(zi + m.std_at(z) * gauss(rng) + wave);
+      double zn = zi + m.std_at(z) * gauss(rng) + wave;
+      if (m.disparity_step_px > 0 && m.baseline > 0 && zn > 0) {
+        // Disparity fB/z comes in steps: depth in steps of about z^2 step / (f B).
+        const double fb = cam.fx * m.baseline;
+        const double d = std::max(m.disparity_step_px, std::round(fb / zn / m.disparity_step_px) * m.disparity_step_px);
+        zn = fb / d;
+      }
+      out.depth[i] = static_cast<float>(zn);
+    }
+  }
+  if (m.enabled && m.smoothing_px > 0) {
+    // Phone LiDAR: a sparse time-of-flight grid upsampled and smoothed. Each
+    // valid pixel becomes the mean of the valid pixels around it, across
+    // edges too: silhouettes blur into ramps of mixed depths.
+    const std::vector<float> src = out.depth;
+    const int r = m.smoothing_px;
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * w + u;
+        if (out.flags[i] != kPixelValid) continue;
+        double sum = 0;
+        int cnt = 0;
+        for (int dv = -r; dv <= r; ++dv) {
+          for (int du = -r; du <= r; ++du) {
+            const int uu = u + du, vv = v + dv;
+            if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+            const std::size_t j = static_cast<std::size_t>(vv) * w + uu;
+            if (out.flags[j] != kPixelValid) continue;
+            sum += src[j];
+            ++cnt;
+          }
+        }
+        out.depth[i] = static_cast<float>(sum / cnt);
+      }
     }
   }
 }
@@ -267,12 +397,16 @@ SimFrame Simulator::frame(int index) const {
   SimFrame f;
   f.stamp = index / camera_.rate_hz;
   f.pose = pose_at(f.stamp);
-  const IdealRender ideal = render_ideal(scene_, camera_.intrinsics, f.pose);
+  IdealRender ideal = render_ideal(scene_, camera_.intrinsics, f.pose);
+  const NoiseModel& m = camera_.noise;
+  if (m.enabled && m.shadow && m.baseline > 0) mark_shadows(scene_, camera_.intrinsics, f.pose, m.baseline, ideal);
+  // Ground truth (visible pixels) from the geometry, before the artefacts.
+  f.truth = truth_for(f.pose, ideal);
+  if (m.enabled && m.has_artefacts()) add_geometric_artefacts(m, camera_.intrinsics, seed_, index, ideal);
   f.depth.camera = camera_.intrinsics;
   f.depth.origin = scene_.file;
   add_noise(camera_.noise, scene_, ideal, seed_, index, f.depth);
   f.imu = imu_at(f.stamp, mix(seed_, static_cast<std::uint64_t>(index)));
-  f.truth = truth_for(f.pose, ideal);
   return f;
 }
 

@@ -24,6 +24,9 @@ struct IdealRender {
   std::vector<double> depth;    ///< z in the camera frame; 0 = no hit
   std::vector<int> primitive;   ///< -1 = no hit
   std::vector<float> cos_incidence;
+  /// 1 where the projector / second camera (NoiseModel::baseline along the
+  /// camera's x) does not see the surface the camera sees; empty = not computed.
+  std::vector<std::uint8_t> shadowed;
 };
 
 /// Camera orientation looking from `eye` at `target`, world z up; optical
@@ -31,6 +34,14 @@ struct IdealRender {
 Eigen::Matrix3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target);
 
 IdealRender render_ideal(const Scene& scene, const CameraIntrinsics& camera, const CameraPose& pose);
+/// Fills ideal.shadowed: a ray from the camera's origin moved `baseline`
+/// along its x axis to each surface point meets something else first.
+void mark_shadows(const Scene& scene, const CameraIntrinsics& camera, const CameraPose& pose, double baseline,
+                  IdealRender& ideal);
+/// The geometric artefacts of NoiseModel (multipath, edge bleeding, streaks)
+/// applied to an ideal depth image, seeded; the noise comes after.
+void add_geometric_artefacts(const NoiseModel& noise, const CameraIntrinsics& camera, std::uint64_t seed,
+                             int frame, IdealRender& ideal);
 
 struct SimFrame {
   DepthFrame depth;
