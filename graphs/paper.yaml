@@ -36,7 +36,10 @@ nodes:
     # threshold 0: 2.5 sigma of the camera's depth noise at the median depth
     # (camera.yaml / camera file `depth_noise:`; the CamBoard Nano's 5 mm at
     # 30 cm gives the paper's ~12 mm), 12 mm when the camera gives no model.
-    params: {threshold: 0, iterations: 150, seed: 1, orientation_tolerance_deg: 15}
+    # aim_deg 15: the support the hand is heading for, not the largest plane,
+    # when they differ by more than the analysers' 35 cm (a table seen with
+    # the floor around it by a wide camera; docs/sensors.md).
+    params: {threshold: 0, iterations: 150, seed: 1, orientation_tolerance_deg: 15, aim_deg: 15}
     # out: plane (PlaneEstimate: normal, d, inliers, outliers, orientation)
 
   - id: gate

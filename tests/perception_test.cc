@@ -269,6 +269,62 @@ TEST(RansacPlane, GravityHypothesesFindAFloorWithFewPoints) {
   EXPECT_THROW(grid_components(c, p.inlier_mask, 0.02, 1), std::invalid_argument);
 }
 
+// A noise-free depth frame of a scene from a camera pose (the simulator's ray caster).
+DepthFrame rendered_frame(const sources::Scene& scene, const CameraIntrinsics& cam, const sources::CameraPose& pose) {
+  const sources::IdealRender r = sources::render_ideal(scene, cam, pose);
+  DepthFrame f;
+  f.camera = cam;
+  f.depth.assign(r.depth.size(), 0.0f);
+  f.flags.assign(r.depth.size(), kPixelValid);
+  for (std::size_t i = 0; i < r.depth.size(); ++i) {
+    if (r.primitive[i] < 0) f.flags[i] = kPixelNoReturn;
+    else f.depth[i] = static_cast<float>(r.depth[i]);
+  }
+  return f;
+}
+sources::Primitive bounded_plane(const Vector3d& centre, const Vector3d& normal, double half_x, double half_y) {
+  return {sources::Shape::kPlane, Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), normal).toRotationMatrix(),
+          centre, {half_x, half_y, 0}, -1, false, ""};
+}
+
+// A wide view from above a table sees more floor than table: the floor is the
+// largest plane, the table the one the hand heads for.
+TEST(AimedPlane, TheTableTheHandHeadsForBeatsTheLargerFloorAroundIt) {
+  sources::Scene s;
+  s.primitives.push_back(bounded_plane({0, 0, 0}, Vector3d::UnitZ(), 0, 0));           // floor
+  s.primitives.push_back(bounded_plane({0, 0, 0.7}, Vector3d::UnitZ(), 0.3, 0.2));     // table top
+  const CameraIntrinsics cam{160, 120, 40.0, 40.0, 79.5, 59.5, 0.05, 10.0, {}};          // ~127 deg wide
+  const Vector3d eye(0, -0.25, 1.2);
+  const sources::CameraPose pose{sources::look_at(eye, {0, 0, 0.7}), eye};
+  const PointCloud c = cloud_from_depth(rendered_frame(s, cam, pose), kNoCrop);
+  RansacOptions o;
+  o.threshold = 0.01;
+  const PlaneEstimate largest = ransac_plane(c, o);
+  ASSERT_TRUE(largest.found);
+  // The largest is the floor: 1.2 m from the camera.
+  EXPECT_NEAR(largest.d, 1.2, 0.01);
+  AimOptions aim;
+  aim.aim_deg = 15;
+  const PlaneEstimate aimed = aimed_plane(c, largest, o, aim);
+  EXPECT_TRUE(aimed.aimed);
+  EXPECT_NEAR(aimed.d, 0.5, 0.01);  // the table top, 0.5 m below the camera
+  EXPECT_LT(aimed.inliers, largest.inliers);
+  EXPECT_GE(aimed.span[1], 0.3);
+  // Off, or a separation the analysers' stacked supports cover: the largest.
+  aim.aim_deg = 0;
+  EXPECT_FALSE(aimed_plane(c, largest, o, aim).aimed);
+  aim.aim_deg = 15;
+  aim.min_separation = 0.8;
+  EXPECT_NEAR(aimed_plane(c, largest, o, aim).d, 1.2, 0.01);
+  // Aimed at the floor beside the table: the floor stays.
+  const Vector3d eye2(0.9, -0.25, 1.2);
+  const sources::CameraPose beside{sources::look_at(eye2, {0.9, 0.1, 0}), eye2};
+  const PointCloud c2 = cloud_from_depth(rendered_frame(s, cam, beside), kNoCrop);
+  const PlaneEstimate floor2 = ransac_plane(c2, o);
+  aim.min_separation = 0.35;
+  EXPECT_FALSE(aimed_plane(c2, floor2, o, aim).aimed);
+}
+
 TEST(ClassifyOrientation, HorizontalVerticalOblique) {
   PlaneEstimate p;
   p.found = true;
@@ -555,6 +611,57 @@ TEST(ObjectsOnPlane, TopFromTheFittedTopFaceNotANoiseQuantile) {
       height_error_mm.push_back(1000 * (n.dot(Vector3d(g[0], g[1], g[2])) + plane.d - 0.025));
   }
   EXPECT_LT(std::abs(median(height_error_mm)), 2.0);
+}
+
+// The floor at a door's foot stands out of the door plane into the analysed
+// volume: a flat strip whose plane goes on outside it (beside the door, in
+// front of the volume). It is a piece of the floor, not an object; the knob is.
+TEST(ObjectsOnPlane, TheFloorAtADoorsFootIsNotAnObject) {
+  sources::Scene s;
+  s.primitives.push_back(bounded_plane({0, 0, 0}, Vector3d::UnitZ(), 0, 0));                // floor
+  s.primitives.push_back(bounded_plane({0, 0, 1.0}, -Vector3d::UnitY(), 0.45, 1.0));        // door
+  s.primitives.push_back({sources::Shape::kSphere, Eigen::Matrix3d::Identity(), {0, -0.05, 0.9},
+                          {0.03, 0.03, 0.03}, -1, false, "knob"});
+  const CameraIntrinsics cam{320, 240, 70.0, 70.0, 159.5, 119.5, 0.05, 10.0, {}};  // ~132 x 120 deg
+  const Vector3d eye(0, -0.55, 0.9);
+  const sources::CameraPose pose{sources::look_at(eye, {0, 0, 0.8}), eye};
+  DepthFrame f = rendered_frame(s, cam, pose);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<float> noise(0.0f, 0.001f);  // a millimetre, as a good camera at 0.5 m
+  for (float& z : f.depth)
+    if (z > 0) z += noise(rng);
+  const PointCloud c = cloud_from_depth(f, kNoCrop);
+  RansacOptions ro;
+  ro.threshold = 0.005;
+  PlaneConstraint door;
+  door.axis = pose.rotation.transpose() * Vector3d::UnitY();  // the door's normal, camera frame
+  door.axis_tolerance_deg = 5;
+  const PlaneEstimate plane = ransac_plane(c, ro, door);
+  ASSERT_TRUE(plane.found);
+  PlaneObjectsOptions o;
+  o.min_height = 0.015;
+  o.max_height = 0.15;
+  o.min_points = 20;
+  o.outer = true;
+  const Vector3d knob_c = pose.rotation.transpose() * (Vector3d(0, -0.05, 0.9) - eye);
+  auto has_knob = [&](const Objects& objs) {
+    for (const auto& obj : objs.objects)
+      if ((Vector3d(obj.centroid[0], obj.centroid[1], obj.centroid[2]) - knob_c).norm() < 0.03) return true;
+    return false;
+  };
+  auto longest = [](const Objects& objs) {
+    double m = 0;
+    for (const auto& obj : objs.objects) m = std::max(m, obj.extent[0]);
+    return m;
+  };
+  const Objects all = objects_on_plane(c, plane, o);
+  EXPECT_TRUE(has_knob(all));
+  EXPECT_GT(longest(all), 0.5);  // the floor strip along the door's foot
+  o.surface_share = 0.8;
+  const Objects kept = objects_on_plane(c, plane, o);
+  EXPECT_TRUE(has_knob(kept));
+  EXPECT_LT(longest(kept), 0.1);
+  EXPECT_EQ(kept.objects.size(), 1u);
 }
 
 TEST(ObjectsOnPlane, NoPlaneNoObjects) {

@@ -9,8 +9,11 @@ nodes:
   - id: segment
     type: plane_objects
     inputs: {cloud: $cloud, plane: $plane}
+    # outer: grasp the knob, not its stem. surface_share: a flat strip whose
+    # plane goes on outside the analysed volume (the floor at the door's foot)
+    # is not a handle.
     params: {min_height: 0.015, max_height: 0.15, max_gap: 0.02, min_points: 20,
-             outer: true}   # grasp the knob, not its stem
+             outer: true, surface_share: 0.8}
   - id: track
     type: track_objects                 # stable ids across frames ('id' in the JSONL)
     # smooth: true filters the grasp points (3x less jitter on the paper suite,

@@ -101,6 +101,19 @@ void RansacPlaneNode::Params::visit(ParamVisitor& v) {
   RansacOptions::visit(v);
   v.field("orientation_tolerance_deg", orientation_tolerance_deg,
           "horizontal / vertical within this angle", Limits::range(0, 45));
+  v.field("aim_deg", aim.aim_deg,
+          "the support the hand is heading for: when most points within this angle of the optical "
+          "axis lie off the largest plane, in front of it, and a parallel plane holds more of them, "
+          "that nearer plane is the one (deg; 0 = the largest plane)",
+          Limits::range(0, 60));
+  v.field("aim_parallel_tolerance_deg", aim.parallel_tolerance_deg, "... parallel within this angle",
+          Limits::range(0, 45));
+  v.field("aim_min_span", aim.min_span, "... and spanning at least this across the view (m): a support",
+          Limits::at_least(0));
+  v.field("aim_min_separation", aim.min_separation,
+          "... and at least this far in front of the largest plane (m; nearer ones, books and trays, are "
+          "the analysers' stacked supports: plane_objects max_height)",
+          Limits::at_least(0));
 }
 NodeSpec RansacPlaneNode::spec() {
   return NodeSpec("ransac_plane",
@@ -119,7 +132,8 @@ void RansacPlaneNode::process(Context& ctx) {
   const Gravity* g = ctx.get_if(kPorts.gravity);
   PlaneConstraint k;
   if (g != nullptr && g->known) k.up = -Eigen::Vector3d(g->down[0], g->down[1], g->down[2]).normalized();
-  PlaneEstimate plane = ransac_plane(ctx.get(kPorts.cloud), o, k);
+  const PointCloud& cloud = ctx.get(kPorts.cloud);
+  PlaneEstimate plane = aimed_plane(cloud, ransac_plane(cloud, o, k), o, p_.aim);
   classify_orientation(plane, g ? *g : Gravity{}, p_.orientation_tolerance_deg);
   ctx.put(kPorts.plane, std::move(plane));
 }

@@ -80,6 +80,7 @@ class RansacPlaneNode final : public Node, public WithPorts<RansacPlanePorts> {
  public:
   struct Params : RansacOptions {
     double orientation_tolerance_deg = 15.0;  ///< horizontal / vertical within this angle
+    AimOptions aim;                           ///< the support the hand is heading for (aimed_plane)
     void visit(ParamVisitor& v);
   };
   static NodeSpec spec();

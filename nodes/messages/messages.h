@@ -130,6 +130,7 @@ struct PlaneEstimate {
   std::array<double, 2> span{0, 0};        ///< in-plane extent of the inliers (m): major, minor
   double curvature = 0.0;                  ///< largest principal curvature of the inliers (1/m)
   double band = 0.0;                       ///< the inlier distance used (m): fixed or from the noise model
+  bool aimed = false;                      ///< a nearer plane where the hand is heading replaced the largest (ransac_plane aim_deg)
   std::vector<std::uint8_t> inlier_mask;   ///< per pixel of the cloud: 1 = on the plane
   /// outliers / inliers, the paper's prominence measure (infinite when no plane).
   double ratio() const { return inliers == 0 ? 1e30 : double(outliers) / double(inliers); }

@@ -131,6 +131,98 @@ double plane_curvature(const PointCloud& c, const std::vector<int>& points, cons
 
 }  // namespace
 
+// Refines the plane (n, d) over `points` and fills `out`: least squares over
+// the inliers within out.band, the inlier mask and counts, span, curvature.
+void finish_plane(const PointCloud& c, const std::vector<int>& points, const RansacOptions& o,
+                  const Vector3d& best_n, double best_d, PlaneEstimate& out) {
+  const double band = out.band;
+  const std::size_t n = points.size();
+  const auto min_inliers = static_cast<std::size_t>(std::max<std::int64_t>(0, o.min_inliers));
+  out.inlier_mask.assign(c.points.size(), 0);
+  out.inliers = 0;
+  // Refine by least squares on all inliers (moments accumulated in one pass,
+  // about a reference point to keep the sums well conditioned), then recount.
+  auto refit = [&](const Vector3d& nn0, double dd0, Vector3d& nn1, double& dd1) {
+    Vector3d ref = Vector3d::Zero(), sum = Vector3d::Zero();
+    Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
+    std::size_t count = 0;
+    for (int i : points) {
+      const Vector3d p = at(c, i);
+      if (std::abs(nn0.dot(p) + dd0) >= band) continue;
+      if (count == 0) ref = p;
+      const Vector3d q = p - ref;
+      sum += q;
+      sq += q * q.transpose();
+      ++count;
+    }
+    if (count < 3) return std::size_t{0};
+    const Vector3d mean = sum / static_cast<double>(count);
+    const Eigen::Matrix3d cov = sq / static_cast<double>(count) - mean * mean.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    if (es.info() != Eigen::Success) return std::size_t{0};
+    nn1 = es.eigenvectors().col(0).normalized();
+    dd1 = -nn1.dot(mean + ref);
+    return count;
+  };
+  auto support = [&](const Vector3d& nn0, double dd0) {
+    std::size_t count = 0;
+    for (int i : points) count += std::abs(nn0.dot(at(c, i)) + dd0) < band;
+    return count;
+  };
+  Vector3d nn = best_n;
+  double dd = best_d;
+  Vector3d refined_n;
+  double refined_d = 0;
+  const std::size_t before = refit(best_n, best_d, refined_n, refined_d);
+  // Keep the refinement only when it does not lose support.
+  if (before > 0 && support(refined_n, refined_d) >= before) {
+    nn = refined_n;
+    dd = refined_d;
+  }
+  if (dd < 0) {  // orient the normal towards the camera (origin on the positive side)
+    nn = -nn;
+    dd = -dd;
+  }
+  for (int i : points) {
+    if (std::abs(nn.dot(at(c, i)) + dd) < band) {
+      out.inlier_mask[i] = 1;
+      ++out.inliers;
+    }
+  }
+  out.outliers = n - out.inliers;
+  // Shape of the plane: the in-plane extent of its inliers (2D PCA over about a
+  // thousand of them), so that a small flat patch is not taken for a table or
+  // a door, and its curvature, measured locally per image tile, so that the
+  // side of a pot is not either (even with a counter's front edge in line with
+  // it). Extent over all inliers, not the largest connected patch: a table 80 %
+  // hidden by clutter shows only fragments between the objects.
+  if (out.inliers >= 3) {
+    Vector3d e1, e2;
+    plane_basis(nn, e1, e2);
+    out.curvature = plane_curvature(c, points, out.inlier_mask, nn, dd, e1, e2, o);
+    const std::size_t stride =
+        std::max<std::size_t>(1, out.inliers / static_cast<std::size_t>(std::max<std::int64_t>(1, o.span_points)));
+    std::vector<Vector2d> q;
+    q.reserve(out.inliers / stride + 1);
+    std::size_t k = 0;
+    for (int i : points)
+      if (out.inlier_mask[i] && (k++ % stride) == 0) q.emplace_back(e1.dot(at(c, i)), e2.dot(at(c, i)));
+    const auto [major, minor] = principal_axes_2d(q);
+    for (int a = 0; a < 2; ++a) {
+      const Vector2d axis = a == 0 ? major : minor;
+      double lo = 1e30, hi = -1e30;
+      for (const auto& p : q) {
+        lo = std::min(lo, axis.dot(p));
+        hi = std::max(hi, axis.dot(p));
+      }
+      out.span[a] = hi - lo;
+    }
+  }
+  out.normal = arr(nn);
+  out.d = dd;
+  out.found = out.inliers >= min_inliers;
+}
+
 PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o, const PlaneConstraint& hint) {
   return ransac_plane(c, c.valid, o, hint);
 }
@@ -213,88 +305,50 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
       }
     }
   }
-  // Refine by least squares on all inliers (moments accumulated in one pass,
-  // about a reference point to keep the sums well conditioned), then recount.
-  auto refit = [&](const Vector3d& nn0, double dd0, Vector3d& nn1, double& dd1) {
-    Vector3d ref = Vector3d::Zero(), sum = Vector3d::Zero();
-    Eigen::Matrix3d sq = Eigen::Matrix3d::Zero();
-    std::size_t count = 0;
-    for (int i : points) {
-      const Vector3d p = at(c, i);
-      if (std::abs(nn0.dot(p) + dd0) >= band) continue;
-      if (count == 0) ref = p;
-      const Vector3d q = p - ref;
-      sum += q;
-      sq += q * q.transpose();
-      ++count;
-    }
-    if (count < 3) return std::size_t{0};
-    const Vector3d mean = sum / static_cast<double>(count);
-    const Eigen::Matrix3d cov = sq / static_cast<double>(count) - mean * mean.transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-    if (es.info() != Eigen::Success) return std::size_t{0};
-    nn1 = es.eigenvectors().col(0).normalized();
-    dd1 = -nn1.dot(mean + ref);
-    return count;
-  };
-  auto support = [&](const Vector3d& nn0, double dd0) {
-    std::size_t count = 0;
-    for (int i : points) count += std::abs(nn0.dot(at(c, i)) + dd0) < band;
-    return count;
-  };
-  Vector3d nn = best_n;
-  double dd = best_d;
-  Vector3d refined_n;
-  double refined_d = 0;
-  const std::size_t before = refit(best_n, best_d, refined_n, refined_d);
-  // Keep the refinement only when it does not lose support.
-  if (before > 0 && support(refined_n, refined_d) >= before) {
-    nn = refined_n;
-    dd = refined_d;
-  }
-  if (dd < 0) {  // orient the normal towards the camera (origin on the positive side)
-    nn = -nn;
-    dd = -dd;
-  }
-  for (int i : points) {
-    if (std::abs(nn.dot(at(c, i)) + dd) < band) {
-      out.inlier_mask[i] = 1;
-      ++out.inliers;
-    }
-  }
-  out.outliers = n - out.inliers;
-  // Shape of the plane: the in-plane extent of its inliers (2D PCA over about a
-  // thousand of them), so that a small flat patch is not taken for a table or
-  // a door, and its curvature, measured locally per image tile, so that the
-  // side of a pot is not either (even with a counter's front edge in line with
-  // it). Extent over all inliers, not the largest connected patch: a table 80 %
-  // hidden by clutter shows only fragments between the objects.
-  if (out.inliers >= 3) {
-    Vector3d e1, e2;
-    plane_basis(nn, e1, e2);
-    out.curvature = plane_curvature(c, points, out.inlier_mask, nn, dd, e1, e2, o);
-    const std::size_t stride =
-        std::max<std::size_t>(1, out.inliers / static_cast<std::size_t>(std::max<std::int64_t>(1, o.span_points)));
-    std::vector<Vector2d> q;
-    q.reserve(out.inliers / stride + 1);
-    std::size_t k = 0;
-    for (int i : points)
-      if (out.inlier_mask[i] && (k++ % stride) == 0) q.emplace_back(e1.dot(at(c, i)), e2.dot(at(c, i)));
-    const auto [major, minor] = principal_axes_2d(q);
-    for (int a = 0; a < 2; ++a) {
-      const Vector2d axis = a == 0 ? major : minor;
-      double lo = 1e30, hi = -1e30;
-      for (const auto& p : q) {
-        lo = std::min(lo, axis.dot(p));
-        hi = std::max(hi, axis.dot(p));
-      }
-      out.span[a] = hi - lo;
-    }
-  }
-  out.normal = arr(nn);
-  out.d = dd;
-  out.found = out.inliers >= min_inliers;
+  finish_plane(c, points, o, best_n, best_d, out);
   return out;
+}
+
+PlaneEstimate aimed_plane(const PointCloud& c, PlaneEstimate found, const RansacOptions& o, const AimOptions& aim) {
+  if (!found.found || aim.aim_deg <= 0) return found;
+  const Vector3d n(found.normal[0], found.normal[1], found.normal[2]);
+  const double t = std::tan(aim.aim_deg * std::numbers::pi / 180.0);
+  const double t2 = t * t;
+  // The points where the hand is heading: within aim_deg of the optical axis.
+  std::size_t on_found = 0;
+  std::vector<int> front;  // ... off the plane, on the camera's side of it
+  for (int i : c.valid) {
+    const auto& p = c.points[i];
+    if (static_cast<double>(p[0]) * p[0] + static_cast<double>(p[1]) * p[1] > t2 * p[2] * p[2]) continue;
+    if (found.inlier_mask[i]) {
+      ++on_found;
+    } else if (n.dot(at(c, i)) + found.d >= found.band) {
+      front.push_back(i);
+    }
+  }
+  if (front.size() <= on_found || front.size() < 3) return found;
+  // A plane parallel to the found one among them, holding more of the aim
+  // than the found plane does.
+  RansacOptions fo = o;
+  fo.min_inliers = std::max<std::int64_t>(static_cast<std::int64_t>(on_found) + 1, 3);
+  PlaneConstraint parallel;
+  parallel.axis = n;
+  parallel.axis_tolerance_deg = aim.parallel_tolerance_deg;
+  const PlaneEstimate near = ransac_plane(c, front, fo, parallel);
+  if (!near.found) return found;
+  // Verified over the whole view: wide enough to be a support, and enough of it.
+  PlaneEstimate full;
+  full.band = near.band;
+  finish_plane(c, c.valid, o, Vector3d(near.normal[0], near.normal[1], near.normal[2]), near.d, full);
+  if (!full.found || full.span[1] < aim.min_span) return found;
+  // How far in front of the found plane, at the nearer plane's inliers.
+  Vector3d mean = Vector3d::Zero();
+  std::size_t k = 0;
+  for (int i : c.valid)
+    if (full.inlier_mask[i]) mean += at(c, i), ++k;
+  if (k == 0 || n.dot(mean / static_cast<double>(k)) + found.d < aim.min_separation) return found;
+  full.aimed = true;
+  return full;
 }
 
 void classify_orientation(PlaneEstimate& plane, const Gravity& g, double tol) {

@@ -64,6 +64,30 @@ PlaneEstimate ransac_plane(const PointCloud& cloud, const std::vector<int>& poin
 /// depth, or fallback_threshold when the camera has no noise model.
 double inlier_band(const PointCloud& cloud, const std::vector<int>& points, const RansacOptions& options);
 
+/// The support the hand is heading for: the wrist camera's optical axis is the
+/// hand's approach. When, of the points within aim_deg of the axis, more lie
+/// off the found plane on the camera's side than on it, and a plane parallel
+/// to it (within parallel_tolerance_deg) holds more of them than the found
+/// plane does, lies at least min_separation in front of it and spans at least
+/// min_span across the whole view, that nearer plane is the one (a table seen
+/// with the floor around it by a wide field of view; the floor has more
+/// points). Nearer planes within min_separation (a book, a tray, an object's
+/// flat top) are the mode analysers' business: their stacked supports.
+/// Else the found plane, unchanged.
+struct AimOptions {
+  double aim_deg = 0.0;  ///< 0: off
+  double parallel_tolerance_deg = 10.0;
+  double min_span = 0.12;
+  double min_separation = 0.35;
+};
+PlaneEstimate aimed_plane(const PointCloud& cloud, PlaneEstimate found, const RansacOptions& options,
+                          const AimOptions& aim);
+/// Refines the plane (normal, d) over `points` and fills `out` (band given in
+/// out.band): least squares over its inliers, inlier mask and counts, span,
+/// curvature.
+void finish_plane(const PointCloud& cloud, const std::vector<int>& points, const RansacOptions& options,
+                  const Eigen::Vector3d& normal, double d, PlaneEstimate& out);
+
 /// Fills orientation and angle_to_gravity_deg: horizontal when the normal is
 /// within tolerance of "up", vertical when within tolerance of 90 degrees.
 void classify_orientation(PlaneEstimate& plane, const Gravity& gravity, double tolerance_deg);

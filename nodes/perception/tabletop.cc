@@ -127,6 +127,41 @@ double face_coverage(const PointCloud& c, const std::vector<int>& comp, const Pl
   return occupied == 0 ? 0.0 : static_cast<double>(occupied) / static_cast<double>(occupied + holes);
 }
 
+// Whether a cluster is a piece of a larger surface that the analysed volume
+// cut (objects_on_plane's surface_share): a plane through most of it, and as
+// twice as many of that plane's points outside the volume (`inside` 0) and
+// off the support (`support` 0: the support's own band is no continuation)
+// near it, in the cluster's image box grown each way by half its longer side,
+// as in it.
+bool piece_of_surface(const PointCloud& c, const std::vector<int>& comp, const std::vector<std::uint8_t>& inside,
+                      const std::vector<std::uint8_t>& support, double band, const PlaneObjectsOptions& o) {
+  if (c.height <= 1 || static_cast<std::int64_t>(comp.size()) < 2 * o.min_points) return false;
+  RansacOptions ro;
+  ro.threshold = band;
+  ro.min_inliers = o.min_points;
+  ro.seed = static_cast<std::int64_t>(comp.size()) + 7;  // deterministic per cluster
+  const PlaneEstimate q = ransac_plane(c, comp, ro);
+  if (!q.found || static_cast<double>(q.inliers) < o.surface_share * static_cast<double>(comp.size())) return false;
+  int u0 = c.width, u1 = -1, v0 = c.height, v1 = -1;
+  for (int i : comp) {
+    const int u = i % c.width, v = i / c.width;
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  }
+  const int grow = std::max(u1 - u0 + 1, v1 - v0 + 1) / 2;  // a strip's neighbourhood is as long as it
+  const int gu = grow, gv = grow;
+  u0 = std::max(0, u0 - gu), u1 = std::min(c.width - 1, u1 + gu);
+  v0 = std::max(0, v0 - gv), v1 = std::min(c.height - 1, v1 + gv);
+  const Vector3d qn(q.normal[0], q.normal[1], q.normal[2]);
+  std::size_t outside = 0;
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * c.width + u;
+      if (inside[i] || support[i] || !std::isfinite(c.points[i][2])) continue;
+      outside += std::abs(qn.dot(at(c, static_cast<int>(i))) + q.d) < band;
+    }
+  return outside >= 2 * q.inliers;
+}
+
 }  // namespace
 
 Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const PlaneObjectsOptions& o) {
@@ -216,6 +251,7 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
   }
   for (const auto& [comp, fn, fd, ftop] : found) {
     if (o.border_margin > 0 && cut(comp)) continue;
+    if (o.surface_share > 0 && piece_of_surface(c, comp, mask, plane.inlier_mask, min_height, o)) continue;
     DetectedObject obj = object_on_plane(c, comp, fn, fd, o.top_quantile, o.isotropy, o.outer, ftop);
     if (o.max_extent > 0 && obj.extent[0] > o.max_extent) continue;
     if (o.max_distance > 0 && Vector3d(obj.centroid[0], obj.centroid[1], obj.centroid[2]).norm() > o.max_distance)
@@ -270,6 +306,11 @@ void PlaneObjectsOptions::visit(ParamVisitor& v) {
   v.field("max_distance", max_distance,
           "drop objects farther from the camera than this: out of reach (m; 0 = keep)",
           Limits::at_least(0));
+  v.field("surface_share", surface_share,
+          "drop a cluster that is a flat sheet (this share of it on one plane) whose plane goes on "
+          "outside the analysed volume nearby over as many points as it holds: a piece of a larger "
+          "surface the prism cut (the floor at a door's foot); 0 = keep",
+          Limits::range(0.0, 1.0));
   v.field("border_margin", border_margin,
           "drop objects with a pixel this close to the border of the valid depth: cut, box "
           "unreliable (px; 0 = keep)",

@@ -48,6 +48,12 @@ struct PlaneObjectsOptions {
   double max_extent = 0.0;     ///< footprint longer than this (m): not hand-sized
   double max_distance = 0.0;   ///< centre farther from the camera (m): out of reach
   int border_margin = 0;       ///< a pixel this close to the border of the valid depth (px): cut
+  /// A cluster that is a flat sheet (at least this share of it on one plane)
+  /// whose plane goes on outside the analysed volume (below the plane, above
+  /// max_height, outside the hull) over at least as many points nearby as it
+  /// holds inside is a piece of a larger surface cut by the prism (the floor
+  /// at a door's foot, a wall at a table's edge), not an object (0 = keep).
+  double surface_share = 0.0;
   void visit(ParamVisitor& v);
 };
 
