@@ -706,11 +706,12 @@ struct ModeRun {
 // Records `frames` of a scene, runs the paper graph on the recording, and
 // evaluates it (eval::Evaluator: each ground-truth object matched to the
 // nearest estimate within 5 cm).
-ModeRun run_paper_on(const std::string& scene, int every, std::uint64_t seed) {
-  const auto dir = temp_path("graspflow_paper_" + scene);
+ModeRun run_paper_on(const std::string& scene, int every, std::uint64_t seed, const std::string& camera = "") {
+  const auto dir = temp_path("graspflow_paper_" + scene + camera);
   fs::remove_all(dir);
   sources::RecordOptions rec;
   rec.scene = kConfigs + "/scenes/" + scene + ".yaml";
+  if (!camera.empty()) rec.camera = kConfigs + "/cameras/" + camera + ".yaml";
   rec.out_dir = dir.string();
   rec.every = every;
   rec.seed = seed;
@@ -776,6 +777,20 @@ TEST(PaperGraph, DoorknobOnARoundKnob) {
   EXPECT_GE(r.recall, 0.6);
   ASSERT_GE(r.grasp_err_mm.size(), 9u);
   EXPECT_LT(median(r.grasp_err_mm), 15.0);  // measured 9.4 mm median on 120 frames
+}
+
+TEST(PaperGraph, PotHandleThroughAStereoCameraWithShinyHoles) {
+  // The same reach through the RealSense D435 model: half the steel pot's
+  // pixels have no depth (shiny), which the handle test's opening used to eat
+  // with the pot's body (then every frame's "thin part" was the whole pot).
+  // Holes count as unknown: measured 13 of 20 frames pot_handle, recall 60 %
+  // (before: 2 frames, 10 %; the rest is the counter: tabletop).
+  const ModeRun r = run_paper_on("pot_handle", 6, 8, "realsense_d435");
+  ASSERT_EQ(r.modes.size(), 20u);
+  int pot = 0;
+  for (const auto& m : r.modes) pot += m == "pot_handle";
+  EXPECT_GE(pot, 10);
+  EXPECT_GE(r.recall, 0.5);
 }
 
 TEST(PaperGraph, PotHandleOnTheFinalReach) {

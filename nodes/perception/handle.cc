@@ -76,7 +76,19 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
   for (int v = v0; v <= v1; ++v)
     for (int u = u0; u <= u1; ++u)
       box[static_cast<std::size_t>(v - v0) * bw + (u - u0)] = mask[static_cast<std::size_t>(v) * w + u];
-  const std::vector<std::uint8_t> closed = erode(dilate(box, bw, bh, 1), bw, bh, 1);
+  // Pixels without depth inside what stands above the support are unknown,
+  // not background: shiny spots (a pot's steel) drop out in patches, and an
+  // opening would eat a body riddled with them. They count as above where a
+  // closing at the opening's scale covers them.
+  std::vector<std::uint8_t> closed = erode(dilate(box, bw, bh, 1), bw, bh, 1);
+  {
+    const std::vector<std::uint8_t> wide = erode(dilate(closed, bw, bh, r), bw, bh, r);
+    for (int v = v0; v <= v1; ++v)
+      for (int u = u0; u <= u1; ++u) {
+        const std::size_t b = static_cast<std::size_t>(v - v0) * bw + (u - u0);
+        if (wide[b] && !std::isfinite(c.points[static_cast<std::size_t>(v) * w + u][2])) closed[b] = 1;
+      }
+  }
   const std::vector<std::uint8_t> body = dilate(erode(closed, bw, bh, r), bw, bh, r);
   for (int v = v0; v <= v1; ++v)
     for (int u = u0; u <= u1; ++u) {
