@@ -1027,6 +1027,10 @@ TEST(PcdReader, BadFilesFailWithAReasonAndOnlyTheirFrame) {
       {write("header_after_data.pcd", head + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary\n# c\nCOLUMNS\xff" +
                                           std::string(40, '\0')),
        "the data after the DATA line begins like a header line ('COLUMNS...')"},
+      // PCL has no type for a 1-byte float (tests/data/fuzz/fuzz_pcd/float_of_size_1.pcd).
+      {write("float_size_1.pcd", "VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 1\nTYPE F F F F\nCOUNT 1 1 1 1\n"
+                                 "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n0 0 0 0\n"),
+       "field 'rgb': TYPE F with SIZE 1 (a float is 4 or 8 bytes)"},
   };
   for (const auto& [path, reason] : cases) {
     try {

@@ -155,6 +155,11 @@ PcdHeader check_pcd_file(const std::string& path) {
       throw fail("field '" + fields[k] + "': SIZE " + std::to_string(sizes[k]) + " (expected 1, 2, 4 or 8)");
     if (types[k] != "F" && types[k] != "I" && types[k] != "U")
       throw fail("field '" + fields[k] + "': TYPE " + types[k] + " (expected F, I or U)");
+    // PCL 1.13 has no field type for other pairs and dereferences a null
+    // reader on them (found by fuzz_pcd, a 10-minute run).
+    if (types[k] == "F" && sizes[k] != 4 && sizes[k] != 8)
+      throw fail("field '" + fields[k] + "': TYPE F with SIZE " + std::to_string(sizes[k]) +
+                 " (a float is 4 or 8 bytes)");
     if (counts[k] == 0 || counts[k] > 1000000) throw fail("field '" + fields[k] + "': COUNT out of range");
     h.point_bytes += sizes[k] * counts[k];
   }

@@ -21,6 +21,41 @@ namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 }  // namespace
 
+namespace {
+
+// Points in a depth jump: for a neighbour pair on opposite sides, both
+// segments to them run within `deg` of the viewing ray (|cos| above cos(deg))
+// and each spans at least `jump` x the point's depth along the ray (more
+// than noise and depth quantization make between neighbours on a surface).
+void drop_veil_points(PointCloud& c, double deg, double jump) {
+  const double cos_max = std::cos(deg * std::numbers::pi / 180.0);
+  const int w = c.width, h = c.height;
+  auto along_ray = [&](int i, int j) {
+    const auto& p = c.points[i];
+    const auto& q = c.points[j];
+    if (!std::isfinite(q[2])) return false;
+    const double dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
+    const double seg = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double ray = std::sqrt(static_cast<double>(p[0]) * p[0] + static_cast<double>(p[1]) * p[1] +
+                                 static_cast<double>(p[2]) * p[2]);
+    if (seg <= 0 || ray <= 0) return false;
+    const double along = std::abs(dx * p[0] + dy * p[1] + dz * p[2]) / ray;
+    return along >= cos_max * seg && along >= jump * ray;
+  };
+  std::vector<int> drop;
+  for (int i : c.valid) {
+    const int u = i % w, v = i / w;
+    const bool across = u > 0 && u + 1 < w && along_ray(i, i - 1) && along_ray(i, i + 1);
+    const bool down = !across && v > 0 && v + 1 < h && along_ray(i, i - w) && along_ray(i, i + w);
+    if (across || down) drop.push_back(i);
+  }
+  if (drop.empty()) return;
+  for (int i : drop) c.points[i] = {kNaN, kNaN, kNaN};
+  std::erase_if(c.valid, [&](int i) { return !std::isfinite(c.points[i][2]); });
+}
+
+}  // namespace
+
 PointCloud cloud_from_depth(const DepthFrame& f, const CloudOptions& o) {
   const int stride = std::max(1, o.stride);
   const CameraIntrinsics& k = f.camera;
@@ -50,6 +85,7 @@ PointCloud cloud_from_depth(const DepthFrame& f, const CloudOptions& o) {
       c.valid.push_back(j);
     }
   }
+  if (o.veil_deg > 0) drop_veil_points(c, o.veil_deg, o.veil_min_jump);
   return c;
 }
 
@@ -57,6 +93,15 @@ void CloudOptions::visit(ParamVisitor& v) {
   v.field("min_range", min_range, "drop points nearer than this (m)", Limits::at_least(0));
   v.field("max_range", max_range, "drop points farther than this (m)", Limits::at_least(0));
   v.field("stride", stride, "keep every n-th pixel in u and v (decimation)", Limits::range(1, 16));
+  v.field("veil_deg", veil_deg,
+          "drop mixed pixels: a point whose neighbours on both sides lie within this angle of its "
+          "viewing ray sits in a depth jump (flying pixels, stereo streaks, smoothed edges; deg, 0 = keep)",
+          Limits::range(0, 45));
+  v.field("veil_min_jump", veil_min_jump,
+          "... and each neighbour at least this share of the depth away along the ray (noise and "
+          "quantization between neighbours on a surface stay below: a Kinect v1's disparity step is "
+          "1.6 % of the depth at 5 m)",
+          Limits::range(0, 1));
 }
 
 }  // namespace graspflow::perception

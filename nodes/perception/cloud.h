@@ -15,6 +15,12 @@ struct CloudOptions {
   double min_range = 0.0;  ///< metres; points nearer are dropped
   double max_range = 1.2;
   int stride = 1;          ///< keep every stride-th pixel in u and v
+  /// Mixed pixels: a point whose neighbours on both sides (left and right, or
+  /// above and below) lie within this angle of its viewing ray sits in a
+  /// depth jump, between a silhouette and what is behind it (flying pixels,
+  /// stereo streaks, smoothed edges): dropped (degrees; 0 = keep).
+  double veil_deg = 0.0;
+  double veil_min_jump = 0.02;  ///< ... each neighbour this share of the depth away along the ray
   void visit(ParamVisitor& v);
 };
 

@@ -341,6 +341,9 @@ PlaneEstimate aimed_plane(const PointCloud& c, PlaneEstimate found, const Ransac
   full.band = near.band;
   finish_plane(c, c.valid, o, Vector3d(near.normal[0], near.normal[1], near.normal[2]), near.d, full);
   if (!full.found || full.span[1] < aim.min_span) return found;
+  // The refits take the normal from the data: still parallel?
+  const Vector3d fn(full.normal[0], full.normal[1], full.normal[2]);
+  if (std::abs(fn.dot(n)) < std::cos(aim.parallel_tolerance_deg * std::numbers::pi / 180.0)) return found;
   // How far in front of the found plane, at the nearer plane's inliers.
   Vector3d mean = Vector3d::Zero();
   std::size_t k = 0;
