@@ -21,7 +21,12 @@ nodes:
   - id: cloud
     type: range_to_cloud
     inputs: {depth: source/depth}            # DepthFrame
-    params: {min_range: 0.05, max_range: 1.0, stride: 1}
+    # veil_deg 8: mixed pixels in depth jumps (flying pixels, stereo streaks,
+    # a phone's smoothed edges) are dropped: both neighbours within 8 degrees
+    # of the viewing ray, each at least 2 % of the depth away (a surface seen
+    # that close to grazing gives no usable depth anyway; the CamBoard model
+    # drops returns beyond 81 degrees of incidence).
+    params: {min_range: 0.05, max_range: 1.0, stride: 1, veil_deg: 8}
     # out: cloud (PointCloud, organized, invalid pixels NaN)
 
   - id: gravity
@@ -39,7 +44,10 @@ nodes:
     # aim_deg 15: the support the hand is heading for, not the largest plane,
     # when they differ by more than the analysers' 35 cm (a table seen with
     # the floor around it by a wide camera; docs/sensors.md).
-    params: {threshold: 0, iterations: 150, seed: 1, orientation_tolerance_deg: 15, aim_deg: 15}
+    # iterations: at most 1000; the adaptive stop ends after ~50 when the plane
+    # holds half the points, and a plane with 17 % of them (a door at 5 m) needs
+    # ~1400 for 99.9 % (150 found it with 3 of 5 seeds).
+    params: {threshold: 0, iterations: 1000, seed: 1, orientation_tolerance_deg: 15, aim_deg: 15}
     # out: plane (PlaneEstimate: normal, d, inliers, outliers, orientation)
 
   - id: gate

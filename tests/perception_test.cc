@@ -87,6 +87,38 @@ TEST(CloudFromDepth, BackProjectsAndDropsInvalidPixels) {
   EXPECT_TRUE(s.valid.empty());
 }
 
+// Mixed pixels between a silhouette and the floor behind it (flying pixels,
+// stereo streaks, a phone's smoothing) are dropped; a clean edge keeps both
+// sides, and a far wall's quantization steps are not mistaken for jumps.
+TEST(CloudFromDepth, VeilFilterDropsMixedPixelsOnly) {
+  DepthFrame f;
+  f.camera = {160, 120, 80.0, 80.0, 79.5, 59.5, 0.05, 10.0, {}};
+  f.depth.assign(160 * 120, 0.8f);  // floor 0.8 m away
+  f.flags.assign(160 * 120, kPixelValid);
+  for (int v = 40; v < 80; ++v)
+    for (int u = 60; u < 100; ++u) f.depth[v * 160 + u] = 0.3f;  // a box top, 50 cm nearer
+  // Left edge: a ramp of four mixed pixels 10 cm apart along the ray and at
+  // most 1 cm across it (under 6 degrees); right edge: a clean step.
+  for (int v = 40; v < 80; ++v)
+    for (int k = 1; k <= 4; ++k) f.depth[v * 160 + 60 - k] = 0.3f + 0.1f * static_cast<float>(k);
+  CloudOptions o = kNoCrop;
+  o.veil_deg = 8;
+  const PointCloud c = cloud_from_depth(f, o);
+  auto valid = [&](int u, int v) { return std::isfinite(c.points[v * 160 + u][2]); };
+  for (int v = 41; v < 79; ++v) {
+    for (int k = 1; k <= 4; ++k) EXPECT_FALSE(valid(60 - k, v)) << v << " " << k;  // the ramp
+    EXPECT_TRUE(valid(60, v));   // the box's edge pixel
+    EXPECT_TRUE(valid(99, v));   // clean step: both sides stay
+    EXPECT_TRUE(valid(100, v));
+  }
+  EXPECT_EQ(cloud_from_depth(f, kNoCrop).valid.size(), 160u * 120u);  // off: everything
+  // A wall at 5 m in Kinect v1 steps of 8 cm every few pixels: no jump.
+  DepthFrame wall = f;
+  for (int v = 0; v < 120; ++v)
+    for (int u = 0; u < 160; ++u) wall.depth[v * 160 + u] = 5.0f + 0.08f * static_cast<float>((u + (v % 2)) / 3);
+  EXPECT_EQ(cloud_from_depth(wall, o).valid.size(), 160u * 120u);
+}
+
 TEST(RansacPlane, NormalWithinOneDegreeUnderNoiseAndOutliers) {
   for (const Vector3d& n : {Vector3d(0, -0.7, -0.7).normalized(), Vector3d(0.2, 0.1, -1).normalized()}) {
     const DepthFrame f = plane_frame(n, 0.5, 0.005, 3, 0.3);  // 5 mm noise, 30 % outliers
