@@ -24,30 +24,41 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 namespace {
 
 // Points in a depth jump: for a neighbour pair on opposite sides, both
-// segments to them run within `deg` of the viewing ray (|cos| above cos(deg))
-// and each spans at least `jump` x the point's depth along the ray (more
-// than noise and depth quantization make between neighbours on a surface).
+// segments to them run within `deg` of the viewing ray and each spans, along
+// the ray, at least `jump` x the point's distance and 3 standard deviations of
+// the difference of two readings (3 sqrt 2 sigma(z), when the camera's noise
+// is known): more than noise and quantization make between neighbours on a
+// surface, so that a noise spike is not taken for a jump.
 void drop_veil_points(PointCloud& c, double deg, double jump) {
-  const double cos_max = std::cos(deg * std::numbers::pi / 180.0);
+  // Squared forms: |d.p| >= J |p| (the jump, tested first: most neighbours
+  // on a surface fail it at once) and (d.p)^2 >= cos^2 |d|^2 |p|^2 (the angle).
+  const auto cos2 = static_cast<float>(std::pow(std::cos(deg * std::numbers::pi / 180.0), 2));
+  const DepthNoise noise = c.camera.noise;
   const int w = c.width, h = c.height;
-  auto along_ray = [&](int i, int j) {
-    const auto& p = c.points[i];
+  auto along_ray = [&](const std::array<float, 3>& p, float p2, float min_dot, int j) {
     const auto& q = c.points[j];
     if (!std::isfinite(q[2])) return false;
-    const double dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
-    const double seg = std::sqrt(dx * dx + dy * dy + dz * dz);
-    const double ray = std::sqrt(static_cast<double>(p[0]) * p[0] + static_cast<double>(p[1]) * p[1] +
-                                 static_cast<double>(p[2]) * p[2]);
-    if (seg <= 0 || ray <= 0) return false;
-    const double along = std::abs(dx * p[0] + dy * p[1] + dz * p[2]) / ray;
-    return along >= cos_max * seg && along >= jump * ray;
+    const float dx = q[0] - p[0], dy = q[1] - p[1], dz = q[2] - p[2];
+    const float dot = dx * p[0] + dy * p[1] + dz * p[2];
+    if (std::abs(dot) < min_dot) return false;
+    return dot * dot >= cos2 * (dx * dx + dy * dy + dz * dz) * p2;
   };
   std::vector<int> drop;
-  for (int i : c.valid) {
-    const int u = i % w, v = i / w;
-    const bool across = u > 0 && u + 1 < w && along_ray(i, i - 1) && along_ray(i, i + 1);
-    const bool down = !across && v > 0 && v + 1 < h && along_ray(i, i - w) && along_ray(i, i + w);
-    if (across || down) drop.push_back(i);
+  for (int v = 0; v < h; ++v) {  // by rows: no division per point
+    for (int u = 0; u < w; ++u) {
+      const int i = v * w + u;
+      const auto& p = c.points[i];
+      if (!std::isfinite(p[2])) continue;
+      const float p2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+      const float r = std::sqrt(p2);
+      double j = jump * r;
+      if (noise.known()) j = std::max(j, 3.0 * std::sqrt(2.0) * noise.at(p[2]));
+      const auto min_dot = static_cast<float>(j) * r;
+      const bool across = u > 0 && u + 1 < w && along_ray(p, p2, min_dot, i - 1) && along_ray(p, p2, min_dot, i + 1);
+      const bool down = !across && v > 0 && v + 1 < h && along_ray(p, p2, min_dot, i - w) &&
+                        along_ray(p, p2, min_dot, i + w);
+      if (across || down) drop.push_back(i);
+    }
   }
   if (drop.empty()) return;
   for (int i : drop) c.points[i] = {kNaN, kNaN, kNaN};
