@@ -70,11 +70,6 @@ std::string resolve_data_path(const std::string& path) {
   return path;  // the caller reports it missing, under the name it was given
 }
 
-bool NoiseModel::has_artefacts() const {
-  return shadow || disparity_step_px > 0 || edge_bleed_px > 0 || streak_rate > 0 || multipath > 0 ||
-         smoothing_px > 0;
-}
-
 DepthNoise NoiseModel::gaussian() const {
   DepthNoise n;
   if (sigma0 >= 0 || sigma1 >= 0 || sigma2 >= 0) {

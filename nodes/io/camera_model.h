@@ -41,8 +41,6 @@ struct NoiseModel {
   int multipath_px = 6;            ///< ... this many pixels from where two surfaces meet
   int smoothing_px = 0;            ///< phone LiDAR: depth averaged over this radius, across edges too
 
-  /// Whether any sensor artefact beyond the ToF model is on.
-  bool has_artefacts() const;
 
   /// Std of the Gaussian depth noise at depth z (m).
   double std_at(double z) const;

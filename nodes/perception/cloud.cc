@@ -19,9 +19,6 @@ using detail::at;
 
 namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-}  // namespace
-
-namespace {
 
 // Points in a depth jump: for a neighbour pair on opposite sides, both
 // segments to them run within `deg` of the viewing ray and each spans, along

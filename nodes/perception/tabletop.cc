@@ -128,11 +128,11 @@ double face_coverage(const PointCloud& c, const std::vector<int>& comp, const Pl
 }
 
 // Whether a cluster is a piece of a larger surface that the analysed volume
-// cut (objects_on_plane's surface_share): a plane through most of it, and as
-// twice as many of that plane's points outside the volume (`inside` 0) and
-// off the support (`support` 0: the support's own band is no continuation)
-// near it, in the cluster's image box grown each way by half its longer side,
-// as in it.
+// cut (objects_on_plane's surface_share): a plane holds most of it, and near
+// it (in the cluster's image box grown each way by half its longer side) that
+// plane holds at least twice as many points outside the volume (`inside` 0)
+// and off the support (`support` 0: the support's own band is no
+// continuation) as in the cluster.
 bool piece_of_surface(const PointCloud& c, const std::vector<int>& comp, const std::vector<std::uint8_t>& inside,
                       const std::vector<std::uint8_t>& support, double band, const PlaneObjectsOptions& o) {
   if (c.height <= 1 || static_cast<std::int64_t>(comp.size()) < 2 * o.min_points) return false;
@@ -148,9 +148,8 @@ bool piece_of_surface(const PointCloud& c, const std::vector<int>& comp, const s
     u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
   }
   const int grow = std::max(u1 - u0 + 1, v1 - v0 + 1) / 2;  // a strip's neighbourhood is as long as it
-  const int gu = grow, gv = grow;
-  u0 = std::max(0, u0 - gu), u1 = std::min(c.width - 1, u1 + gu);
-  v0 = std::max(0, v0 - gv), v1 = std::min(c.height - 1, v1 + gv);
+  u0 = std::max(0, u0 - grow), u1 = std::min(c.width - 1, u1 + grow);
+  v0 = std::max(0, v0 - grow), v1 = std::min(c.height - 1, v1 + grow);
   const Vector3d qn(q.normal[0], q.normal[1], q.normal[2]);
   std::size_t outside = 0;
   for (int v = v0; v <= v1; ++v)

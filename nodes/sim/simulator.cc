@@ -90,6 +90,8 @@ void mark_shadows(const Scene& scene, const CameraIntrinsics& cam, const CameraP
 
 void add_geometric_artefacts(const NoiseModel& m, const CameraIntrinsics& cam, std::uint64_t seed, int frame,
                              IdealRender& ideal) {
+  const bool silhouettes = m.edge_bleed_px > 0 || m.streak_rate > 0;
+  if (!(m.multipath > 0) && !silhouettes) return;  // none of these artefacts: no copies, no passes
   const int w = ideal.width, h = ideal.height;
   const std::vector<double> z0 = ideal.depth;
   const std::vector<int> p0 = ideal.primitive;
@@ -129,6 +131,7 @@ void add_geometric_artefacts(const NoiseModel& m, const CameraIntrinsics& cam, s
     const std::size_t i = idx(u, v), j = idx(uu, v);
     return p0[j] >= 0 && (p0[i] < 0 || z0[i] - z0[j] > m.flying_threshold);
   };
+  if (!silhouettes) return;
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       for (int dir : {-1, 1}) {
@@ -402,7 +405,7 @@ SimFrame Simulator::frame(int index) const {
   if (m.enabled && m.shadow && m.baseline > 0) mark_shadows(scene_, camera_.intrinsics, f.pose, m.baseline, ideal);
   // Ground truth (visible pixels) from the geometry, before the artefacts.
   f.truth = truth_for(f.pose, ideal);
-  if (m.enabled && m.has_artefacts()) add_geometric_artefacts(m, camera_.intrinsics, seed_, index, ideal);
+  if (m.enabled) add_geometric_artefacts(m, camera_.intrinsics, seed_, index, ideal);
   f.depth.camera = camera_.intrinsics;
   f.depth.origin = scene_.file;
   add_noise(camera_.noise, scene_, ideal, seed_, index, f.depth);

@@ -39,7 +39,8 @@ IdealRender render_ideal(const Scene& scene, const CameraIntrinsics& camera, con
 void mark_shadows(const Scene& scene, const CameraIntrinsics& camera, const CameraPose& pose, double baseline,
                   IdealRender& ideal);
 /// The geometric artefacts of NoiseModel (multipath, edge bleeding, streaks)
-/// applied to an ideal depth image, seeded; the noise comes after.
+/// applied to an ideal depth image, seeded; the noise comes after. Nothing
+/// to do (and no copies) when none of the three is on.
 void add_geometric_artefacts(const NoiseModel& noise, const CameraIntrinsics& camera, std::uint64_t seed,
                              int frame, IdealRender& ideal);
 
