@@ -42,9 +42,10 @@ ground truth (centres of the opposing side faces along the minor axis parallel
 to the support), for the better pairing. Width error: |estimated - true|
 distance between the two points (the paper's caliper measure). Recall: true
 visible objects with an estimate within 5 cm (one to one). Precision: the share of
-detections matched to a true object; the simulator's ground truth lists only the
-graspable objects, so detected clutter (the occlusion rows' boxes, the keypad's
-keys, the shelf's items) counts as false there. Decision delay: frames from a
+detections that are on a real thing: matched to a true object, or (one per
+thing) with its centre within 1 cm of an ungraded thing's box (the simulator
+lists clutter, trays, plates and keypad keys as ungraded: a detection there is
+right but finds nothing graded). Decision delay: frames from a
 change of the true mode (the first frame counts) to the first right decision.
 Spurious switches: changes of the decided mode into a mode other than the true
 one (flicker), beside the same count for the raw per-frame decision (the

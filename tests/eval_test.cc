@@ -181,6 +181,59 @@ TEST(Evaluator, PrecisionMatchesDetectionsToTrueObjectsOneToOne) {
   EXPECT_DOUBLE_EQ(Evaluator("none").finish().precision(), -1);
 }
 
+// A detection on a real thing the truth does not grade (a clutter box, a
+// tray, a key) is a true detection that finds nothing: it raises the
+// precision, not the recall. One per thing; a second fragment of it, or a
+// detection just outside its box (beyond the margin), is false.
+TEST(Evaluator, DetectionsOnUngradedThingsAreTrueButFindNothing) {
+  Evaluator ev("others");
+  GroundTruth truth;
+  truth.mode = "tabletop";
+  GroundTruthObject eraser;
+  eraser.centroid = {0, 0, 0.5};
+  truth.objects = {eraser};
+  // An 8 x 8 x 10 cm box whose axes are turned 45 deg about the camera's z.
+  GroundTruthOther box;
+  box.center = {0.3, 0, 0.5};
+  const double c = std::sqrt(0.5);
+  box.axes = {{{c, c, 0}, {-c, c, 0}, {0, 0, 1}}};
+  box.half = {0.04, 0.04, 0.05};
+  truth.others = {box};
+  auto det = [](Vec3 p) {
+    DetectedObject o;
+    o.centroid = p;
+    return o;
+  };
+  Objects est;
+  // The eraser; two fragments in the box (the nearer one to its centre
+  // counts); one 0.04 + 0.008 along the box's first axis (inside the 1 cm
+  // margin), on the second frame; one at the box's corner direction but
+  // 0.04 + 0.02 out (outside).
+  est.objects = {det({0.01, 0, 0.5}), det({0.3 + 0.02, 0, 0.5}), det({0.3, 0.005, 0.5})};
+  ev.add(frame(0, "tabletop"), &est, &truth);
+  Objects edge;
+  edge.objects = {det({0.3 + 0.048 * c, 0.048 * c, 0.5})};
+  ev.add(frame(1, "tabletop"), &edge, &truth);
+  Objects out;
+  out.objects = {det({0.3 + 0.06 * c, 0.06 * c, 0.5})};
+  ev.add(frame(2, "tabletop"), &out, &truth);
+  const EvalReport r = ev.finish();
+  EXPECT_EQ(r.truth_objects, 3u);
+  EXPECT_EQ(r.found_objects, 1u);
+  EXPECT_EQ(r.detections, 5u);
+  EXPECT_EQ(r.on_others, 2u);
+  EXPECT_EQ(r.true_detections(), 3u);
+  EXPECT_DOUBLE_EQ(r.precision(), 0.6);
+  EXPECT_DOUBLE_EQ(r.recall(), 1.0 / 3.0);
+  ASSERT_EQ(r.grasp_error_mm.size(), 1u);  // nothing graded on the box
+  const auto j = nlohmann::json::parse(eval::to_json({r}, r, {}));
+  EXPECT_EQ(j["total"]["objects"]["on_ungraded"].get<int>(), 2);
+  EXPECT_DOUBLE_EQ(j["other_margin_m"].get<double>(), 0.01);
+  EvalReport total = r;
+  total.merge(r);
+  EXPECT_EQ(total.on_others, 4u);
+}
+
 fs::path write_suite(const std::string& name, const std::string& text) {
   const fs::path p = temp_path("graspflow_suite_" + name + ".yaml");
   std::ofstream(p) << text;

@@ -528,6 +528,52 @@ TEST(GroundTruth, VisibleObjectsInCameraFrame) {
   }
 }
 
+// What the scene does not mark graspable (clutter, the book under the
+// eraser, a keypad's keys) is listed as an ungraded thing: its true box in
+// the camera frame, which the recording keeps.
+TEST(GroundTruth, UngradedThingsAreBoxesInTheCameraFrame) {
+  const Scene s = load_scene(kConfigs + "/scenes/book_on_table.yaml");
+  const Simulator sim(s, load_camera(s.camera), 1);
+  const SimFrame f = sim.frame(10);
+  ASSERT_EQ(f.truth.objects.size(), 1u);
+  EXPECT_EQ(f.truth.objects[0].name, "eraser");
+  ASSERT_EQ(f.truth.others.size(), 1u);
+  const GroundTruthOther& book = f.truth.others[0];
+  EXPECT_EQ(book.name, "book");
+  // The book's centre is (0, 0, 0.0125) in the world, 0.0125 below the eraser's.
+  const Eigen::Matrix3d rt = f.pose.rotation.transpose();
+  const Vector3d want = rt * (Vector3d(0, 0, 0.0125) - f.pose.position);
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(book.center[a], want[a], 1e-9);
+  EXPECT_NEAR(book.half[0], 0.12, 1e-12);
+  EXPECT_NEAR(book.half[1], 0.085, 1e-12);
+  EXPECT_NEAR(book.half[2], 0.0125, 1e-12);
+  // Its third axis is the world's up, seen from the camera.
+  const Vector3d up = rt * Vector3d::UnitZ();
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(book.axes[2][a], up[a], 1e-9);
+  const GroundTruth back = parse_truth_line(format_truth_line(10, 1.0, f.truth), "line 11");
+  ASSERT_EQ(back.others.size(), 1u);
+  EXPECT_EQ(back.others[0].name, "book");
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_DOUBLE_EQ(back.others[0].center[a], book.center[a]);
+    EXPECT_DOUBLE_EQ(back.others[0].half[a], book.half[a]);
+    for (int b = 0; b < 3; ++b) EXPECT_DOUBLE_EQ(back.others[0].axes[a][b], book.axes[a][b]);
+  }
+  // A keypad's keys are things too; the scene has no graded object.
+  const Scene k = load_scene(kConfigs + "/scenes/keypad.yaml");
+  EXPECT_EQ(std::count_if(k.objects.begin(), k.objects.end(), [](const SceneObject& o) { return o.graded; }), 0);
+  EXPECT_EQ(k.objects.size(), 12u);
+  // A malformed entry names the line.
+  EXPECT_THAT([] { parse_truth_line(R"({"mode": "tabletop", "others": [{"center": [0, 0, 1]}]})", "gt.jsonl:3"); },
+              ThrowsMessage<ConfigError>(HasSubstr("gt.jsonl:3: an entry of 'others' needs")));
+  EXPECT_THAT(
+      [] {
+        parse_truth_line(
+            R"({"mode": "tabletop", "others": [{"center": [0, 0, 1], "axes": [[1,0,0],[0,1,0],[0,0,1]], "half": [0.1, -1, 0]}]})",
+            "gt.jsonl:4");
+      },
+      ThrowsMessage<ConfigError>(HasSubstr("gt.jsonl:4: 'half' of an entry of 'others' must be >= 0")));
+}
+
 // ---------------------------------------------------------------- record / read
 
 TEST(Record, RoundTripThroughTheTumReaderIsEqualWithinQuantisation) {

@@ -68,6 +68,37 @@ double EvalReport::overall_accuracy() const {
   return all == 0 ? -1 : static_cast<double>(right) / static_cast<double>(all);
 }
 
+void Evaluator::count_on_others(const GroundTruth& truth, const Objects& objects, const std::vector<bool>& used) {
+  // Each ungraded thing takes at most one detection (a second fragment of it
+  // is false), the one nearest its centre.
+  struct Pair {
+    double d;
+    std::size_t other, estimate;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t t = 0; t < truth.others.size(); ++t) {
+    const GroundTruthOther& g = truth.others[t];
+    for (std::size_t e = 0; e < objects.objects.size(); ++e) {
+      if (used[e]) continue;
+      const Vec3& c = objects.objects[e].centroid;
+      const Vec3 rel{c[0] - g.center[0], c[1] - g.center[1], c[2] - g.center[2]};
+      bool inside = true;
+      for (int a = 0; a < 3 && inside; ++a) {
+        const double along = rel[0] * g.axes[a][0] + rel[1] * g.axes[a][1] + rel[2] * g.axes[a][2];
+        inside = std::abs(along) <= g.half[a] + options_.other_margin;
+      }
+      if (inside) pairs.push_back({dist(c, g.center), t, e});
+    }
+  }
+  std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.d < b.d; });
+  std::vector<bool> taken(truth.others.size(), false), on(objects.objects.size(), false);
+  for (const Pair& p : pairs) {
+    if (taken[p.other] || on[p.estimate]) continue;
+    taken[p.other] = on[p.estimate] = true;
+    ++report_.on_others;
+  }
+}
+
 double EvalReport::raw_accuracy() const {
   std::size_t all = 0;
   for (const auto& [truth, row] : confusion)
@@ -91,6 +122,7 @@ void EvalReport::merge(const EvalReport& o) {
   truth_objects += o.truth_objects;
   found_objects += o.found_objects;
   detections += o.detections;
+  on_others += o.on_others;
   auto append = [](std::vector<double>& a, const std::vector<double>& b) { a.insert(a.end(), b.begin(), b.end()); };
   append(grasp_error_mm, o.grasp_error_mm);
   append(width_error_mm, o.width_error_mm);
@@ -169,6 +201,7 @@ void Evaluator::add(const FrameRecord& f, const Objects* objects,
     match[p.truth] = &objects->objects[p.estimate];
     used[p.estimate] = true;
   }
+  count_on_others(*truth, *objects, used);
   for (std::size_t t = 0; t < truth->objects.size(); ++t) {
     const DetectedObject* best = match[t];
     if (best == nullptr) continue;
@@ -237,7 +270,8 @@ nlohmann::ordered_json report_json(const EvalReport& r, const EvalOptions& o) {
   j["overall_accuracy"] = r.overall_accuracy();
   j["objects"] = {{"truth", r.truth_objects},         {"found", r.found_objects},
                   {"recall", r.recall()},               {"detections", r.detections},
-                  {"true_detections", r.true_detections()}, {"precision", r.precision()}};
+                  {"on_ungraded", r.on_others},        {"true_detections", r.true_detections()},
+                  {"precision", r.precision()}};
   j["grasp_error_mm"] = stats_json(r.grasp_error_mm);
   j["width_error_mm"] = stats_json(r.width_error_mm);
   j["grasp_jitter_mm"] = stats_json(r.grasp_jitter_mm);
@@ -268,6 +302,7 @@ std::string to_json(const std::vector<EvalReport>& sequences, const EvalReport& 
                     const EvalOptions& options) {
   nlohmann::ordered_json j;
   j["match_radius_m"] = options.match_radius;
+  j["other_margin_m"] = options.other_margin;
   j["total"] = report_json(total, options);
   j["sequences"] = nlohmann::ordered_json::array();
   for (const auto& s : sequences) j["sequences"].push_back(report_json(s, options));

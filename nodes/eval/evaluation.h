@@ -20,6 +20,11 @@ namespace graspflow::eval {
 struct EvalOptions {
   double match_radius = 0.05;      ///< a ground-truth object is found when an estimate's centre is this near (m)
   double distance_bin = 0.1;       ///< width of the distance bins of the error table (m)
+  /// A detection not matched to a graded object is on an ungraded thing
+  /// (GroundTruth::others) when its centre lies in that thing's box grown by
+  /// this much (m): the centre of a visible part lies in the solid, give or
+  /// take the depth noise.
+  double other_margin = 0.01;
 };
 
 /// Euclidean distance (m).
@@ -49,6 +54,9 @@ struct EvalReport {
   /// matched to a true object are found_objects (one to one: a second
   /// fragment of one object is a false detection).
   std::size_t detections = 0;
+  /// Detections on an ungraded real thing (one per thing and frame): true
+  /// detections that find nothing graded.
+  std::size_t on_others = 0;
   std::vector<double> grasp_error_mm;   ///< per found object: the worse of the two points
   std::vector<double> width_error_mm;   ///< per found object: |est width - true width|
   std::vector<double> distance_m;       ///< per found object: its distance from the camera
@@ -72,7 +80,8 @@ struct EvalReport {
   double accuracy(const std::string& mode) const;  ///< right / frames of that true mode; -1 when none
   double overall_accuracy() const;
   double recall() const;
-  std::size_t true_detections() const { return found_objects; }  ///< matching is one to one
+  /// Matching is one to one: graded objects found plus ungraded things detected.
+  std::size_t true_detections() const { return found_objects + on_others; }
   double precision() const;  ///< true_detections / detections; -1 when nothing was detected
   void merge(const EvalReport& other);  ///< pools the samples (the suite's total)
 };
@@ -88,6 +97,7 @@ class Evaluator {
   EvalReport finish();
 
  private:
+  void count_on_others(const GroundTruth& truth, const Objects& objects, const std::vector<bool>& used);
   EvalReport report_;
   EvalOptions options_;
   std::string last_truth_;

@@ -239,6 +239,17 @@ std::string format_truth_line(std::uint64_t frame, double stamp, const GroundTru
     obj["visible_pixels"] = o.visible_pixels;
     j["objects"].push_back(obj);
   }
+  if (!truth.others.empty()) {
+    j["others"] = nlohmann::ordered_json::array();
+    for (const auto& o : truth.others) {
+      nlohmann::ordered_json obj;
+      obj["name"] = o.name;
+      obj["center"] = o.center;
+      obj["axes"] = {o.axes[0], o.axes[1], o.axes[2]};
+      obj["half"] = o.half;
+      j["others"].push_back(obj);
+    }
+  }
   if (truth.support_hidden >= 0) j["support_hidden"] = truth.support_hidden;
   return j.dump();
 }
@@ -266,6 +277,22 @@ GroundTruth parse_truth_line(const std::string& line, const std::string& where_t
       if (o.contains("visible_pixels") && o["visible_pixels"].is_number_integer())
         obj.visible_pixels = o["visible_pixels"].get<int>();
       gt.objects.push_back(obj);
+    }
+  }
+  if (j.contains("others")) {
+    if (!j["others"].is_array()) throw ConfigError(where_text + ": 'others' is not a list");
+    for (const auto& o : j["others"]) {
+      if (!o.is_object() || !o.contains("center") || !o.contains("axes") || !o.contains("half") ||
+          !o["axes"].is_array() || o["axes"].size() != 3)
+        throw ConfigError(where_text + ": an entry of 'others' needs 'center', three 'axes' and 'half'");
+      GroundTruthOther other;
+      other.center = vec3_json(o["center"], where_text);
+      for (int a = 0; a < 3; ++a) other.axes[a] = vec3_json(o["axes"][a], where_text);
+      other.half = vec3_json(o["half"], where_text);
+      for (double h : other.half)
+        if (!(h >= 0)) throw ConfigError(where_text + ": 'half' of an entry of 'others' must be >= 0");
+      if (o.contains("name") && o["name"].is_string()) other.name = o["name"].get<std::string>();
+      gt.others.push_back(other);
     }
   }
   if (j.contains("support_hidden") && j["support_hidden"].is_number())

@@ -74,10 +74,21 @@ struct GroundTruthObject {
   int visible_pixels = 0;
 };
 
+/// A real thing in view that the ground truth does not grade (clutter, a
+/// tray, a keypad's key): an oriented box, camera frame. A detection on it is
+/// a true detection for the precision but finds nothing for the recall.
+struct GroundTruthOther {
+  std::string name;
+  Vec3 center{0, 0, 0};
+  std::array<Vec3, 3> axes{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};  ///< unit box axes
+  Vec3 half{0, 0, 0};                                             ///< half sizes along them (m)
+};
+
 /// Ground truth of one frame (docs/formats.md §3).
 struct GroundTruth {
   std::string mode = "none";
   std::vector<GroundTruthObject> objects;
+  std::vector<GroundTruthOther> others;  ///< ungraded real things in view
   /// Share of the support's pixels in view hidden by other things (the
   /// paper's occlusion), when the scene names its support; -1 = unknown.
   double support_hidden = -1.0;

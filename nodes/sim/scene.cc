@@ -106,7 +106,8 @@ struct ObjectFields {
     const Limits positive = Limits::at_least(kTiny);
     v.field("type", type, "object type", Limits::one_of(types()));
     v.field("name", name, "object name (ground truth, support)");
-    v.field("graspable", graspable, "has ground truth (boxes, cylinders, spheres)");
+    v.field("graspable", graspable,
+            "graded by the ground truth (boxes, cylinders, spheres; the others are listed as ungraded things)");
     v.field("reflective", reflective, "saturates the ToF sensor with some probability");
     v.field("position", position, "position (m, world; meaning per type)");
     v.field("yaw_deg", yaw_deg, "rotation about world z (deg)");
@@ -184,8 +185,8 @@ class SceneReader {
 
  private:
   int add_object(const std::string& name, const Vector3d& c, const Matrix3d& axes,
-                 const Vector3d& half, const Vector3d& support, int round_axis) {
-    s_.objects.push_back({name, c, axes, half, support.normalized(), round_axis});
+                 const Vector3d& half, const Vector3d& support, int round_axis, bool graded = true) {
+    s_.objects.push_back({name, c, axes, half, support.normalized(), round_axis, graded});
     return static_cast<int>(s_.objects.size()) - 1;
   }
 
@@ -230,15 +231,15 @@ class SceneReader {
     } else if (type == "box") {
       if (!sizes(o, f, 3, "[x, y, z], each > 0")) return;
       const Vector3d size(f.size[0], f.size[1], f.size[2]);
-      const int obj = f.graspable ? add_object(name, pos, rot, size / 2, support, -1) : -1;
+      const int obj = add_object(name, pos, rot, size / 2, support, -1, f.graspable);
       add(Shape::kBox, rot, pos, size / 2, obj, reflective, name);
     } else if (type == "cylinder") {
       const double r = f.radius, h = f.height;
-      const int obj = f.graspable ? add_object(name, pos, rot, {r, r, h / 2}, support, 2) : -1;
+      const int obj = add_object(name, pos, rot, {r, r, h / 2}, support, 2, f.graspable);
       add(Shape::kCylinder, rot, pos, {r, r, h / 2}, obj, reflective, name);
     } else if (type == "sphere") {
       const double r = f.radius;
-      const int obj = f.graspable ? add_object(name, pos, rot, {r, r, r}, support, 2) : -1;
+      const int obj = add_object(name, pos, rot, {r, r, r}, support, 2, f.graspable);
       add(Shape::kSphere, rot, pos, {r, r, r}, obj, reflective, name);
     } else if (type == "table") {
       // Top surface at z = height, centred on position (x, y).
@@ -322,8 +323,9 @@ class SceneReader {
           const Vector3d c = pos + n * (0.01 + kd / 2) +
                              fr.col(0) * ((j - (cols - 1) / 2.0) * (key + gap)) +
                              fr.col(1) * ((i - (rows - 1) / 2.0) * (key + gap));
-          add(Shape::kBox, fr, c, {key / 2, key / 2, kd / 2}, -1, reflective,
-              name + "_key" + std::to_string(i * cols + j));
+          const std::string key_name = name + "_key" + std::to_string(i * cols + j);
+          const int obj = add_object(key_name, c, fr, {key / 2, key / 2, kd / 2}, n, -1, false);
+          add(Shape::kBox, fr, c, {key / 2, key / 2, kd / 2}, obj, reflective, key_name);
         }
     }
   }

@@ -19,14 +19,17 @@ struct Primitive {
   /// box: half sizes; cylinder: (radius, radius, half height) about local z;
   /// sphere: (r, r, r); plane: local z is the normal, (half x, half y, 0), 0 = unbounded.
   Eigen::Vector3d half = Eigen::Vector3d::Zero();
-  int object = -1;          ///< index into Scene::objects, -1 = not graspable
+  int object = -1;          ///< index into Scene::objects, -1 = none (a support, a wall)
   bool reflective = false;  ///< saturates the ToF sensor with some probability
   std::string name;
   /// Radius of a sphere about `center` that holds the primitive (ray culling).
   double bound() const;
 };
 
-/// A graspable object: its true geometry, for ground truth.
+/// A separate rigid thing: its true geometry, for ground truth. Graded
+/// objects (`graspable: true`, knobs, levers, handles) are what recall and
+/// grasp errors are scored on; the others (clutter, trays, keys) are real
+/// things a detection may rightly be on.
 struct SceneObject {
   std::string name;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
@@ -34,6 +37,7 @@ struct SceneObject {
   Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();
   Eigen::Vector3d support_normal = Eigen::Vector3d::UnitZ();  ///< normal of its supporting plane
   int round_axis = -1;  ///< axis index it is round about (cylinder, sphere: 2), -1 = none
+  bool graded = true;
 };
 
 struct Trajectory {

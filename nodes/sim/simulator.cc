@@ -385,6 +385,15 @@ GroundTruth Simulator::truth_for(const CameraPose& pose, const IdealRender& idea
   for (std::size_t k = 0; k < scene_.objects.size(); ++k) {
     if (pixels[k] == 0) continue;  // not in view
     const SceneObject& o = scene_.objects[k];
+    if (!o.graded) {
+      GroundTruthOther other;
+      other.name = o.name;
+      other.center = to_array(rt * (o.centroid - pose.position));
+      for (int a = 0; a < 3; ++a) other.axes[a] = to_array(rt * o.axes.col(a));
+      other.half = to_array(o.half_extents);
+      gt.others.push_back(other);
+      continue;
+    }
     const auto g = grasp_points(o, pose.rotation.col(2));
     GroundTruthObject out;
     out.name = o.name;
