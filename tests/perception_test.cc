@@ -860,6 +860,34 @@ TEST(PaperGraph, PotHandleOnACounterWinsOverTheCounter) {
   EXPECT_LT(median(r.grasp_err_mm), 20.0);
 }
 
+TEST(PaperGraph, PotOnACounterThroughAWideCamera) {
+  // The Azure Kinect's 120 deg view: the handle is a small share of the image
+  // (0.4 % of the valid points), and the rule's old min_fraction (1 % of them)
+  // rejected it on every frame. Size is min_points and min_share (among what
+  // stands above the counter), which do not depend on the field of view.
+  // Measured every 3rd frame: 14 of 20 pot_handle (before: 0), the rest tabletop.
+  const ModeRun r = run_paper_on("pot_on_counter", 3, 9, "azure_kinect_wfov");
+  ASSERT_EQ(r.modes.size(), 20u);
+  int pot = 0;
+  for (const auto& m : r.modes) pot += m == "pot_handle";
+  EXPECT_GE(pot, 10);
+}
+
+TEST(PaperGraph, NoPotHandleOnTablesThroughAnyCamera) {
+  // What is thin above a table is not a handle unless it sticks out of a
+  // body, clear of the height cut: an eraser's top lying at the cut (5 cm up,
+  // on a book) breaks into noisy speckle through the phone's LiDAR, and the
+  // opening shaves thin slivers off ragged edges through the Kinect. Measured
+  // before: 5 of 45 book frames and 3 of 60 desk frames (every 2nd) pot_handle.
+  for (const auto& [scene, camera] : {std::pair{"book_on_table", "phone_lidar"}, std::pair{"book_on_table",
+                                      "azure_kinect_wfov"}, std::pair{"table_objects", "kinect_v1"}}) {
+    const ModeRun r = run_paper_on(scene, 2, 1, camera);
+    ASSERT_GE(r.modes.size(), 30u);
+    for (std::size_t k = 0; k < r.modes.size(); ++k)
+      EXPECT_NE(r.modes[k], "pot_handle") << scene << " @ " << camera << ", frame " << 2 * k;
+  }
+}
+
 TEST(PaperGraph, RealFramesAreTabletopWithTheirObjects) {
   // README of the data: four objects in the milk scene, one cut by the image
   // border, and two in the laptop frames. The cut one (a bottle 0.4 m away, under

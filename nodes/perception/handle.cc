@@ -101,10 +101,61 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
   // and sticks out of a body (at most max_share: an eraser lying on a book is
   // all there is above the table, and it is thin and elongated too).
   std::optional<HandleCandidate> best;
+  // A handle sticks out of a body: it touches the body (a body pixel next to
+  // it, within a gap in depth) at its root, one short end, and is free along
+  // the rest of its outline. What the opening shaves off a body's ragged
+  // edge is thin and elongated too, but lies along the body on a long side.
+  // For a part of elongation e, one end is 1 / (2 (1 + e)) of its outline and
+  // a long side e / (2 (1 + e)): a quarter lies between for every e >= 1.
+  auto in_body = [&](int u, int v) {
+    return u >= u0 && u <= u1 && v >= v0 && v <= v1 && body[static_cast<std::size_t>(v - v0) * bw + (u - u0)];
+  };
+  const float gap2 = static_cast<float>(o.max_gap * o.max_gap);
+  auto body_contact = [&](const std::vector<int>& comp) {
+    std::vector<std::uint8_t> in(static_cast<std::size_t>(bw) * bh, 0);
+    for (int i : comp) in[static_cast<std::size_t>(i / w - v0) * bw + (i % w - u0)] = 1;
+    std::size_t outline = 0, touching = 0;
+    for (int i : comp) {
+      const int u = i % w, v = i / w;
+      const int nu[4] = {u - 1, u + 1, u, u}, nv[4] = {v, v, v - 1, v + 1};
+      for (int k = 0; k < 4; ++k) {
+        if (nu[k] < u0 || nu[k] > u1 || nv[k] < v0 || nv[k] > v1) {
+          ++outline;
+          continue;
+        }
+        if (in[static_cast<std::size_t>(nv[k] - v0) * bw + (nu[k] - u0)]) continue;
+        ++outline;
+        if (!in_body(nu[k], nv[k])) continue;
+        const auto& a = c.points[i];
+        const auto& b = c.points[static_cast<std::size_t>(nv[k]) * w + nu[k]];
+        const float dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+        touching += std::isfinite(b[2]) && dx * dx + dy * dy + dz * dz <= gap2;
+      }
+    }
+    return outline == 0 ? 0.0 : static_cast<double>(touching) / static_cast<double>(outline);
+  };
   for (auto& comp : grid_components(c, mask, o.max_gap, min_points)) {
     const DetectedObject obj = object_by_pca(c, comp, up);
     const double middle = std::max(obj.extent[1], 1e-3);
     if (obj.extent[0] / middle < o.min_elongation || middle > o.max_width) continue;
+    if (body_contact(comp) > 0.25) continue;
+    // A handle stands clear of the height cut. A surface that lies at the cut
+    // (an eraser's top on a book, 5 cm up) is cut into speckle by the noise,
+    // and speckle is thin: a part whose median height is within the noise
+    // band of the cut (2.5 sigma at its depth, the RANSAC band's width; the
+    // band itself when the camera gives no noise model) is such a surface.
+    if (support) {
+      std::vector<double> heights;
+      heights.reserve(comp.size());
+      for (int i : comp)
+        heights.push_back(support->first.dot(Vector3d(c.points[i][0], c.points[i][1], c.points[i][2])) +
+                          support->second);
+      std::nth_element(heights.begin(), heights.begin() + static_cast<std::ptrdiff_t>(heights.size() / 2),
+                       heights.end());
+      const DepthNoise& noise = c.camera.noise;
+      const double band = noise.known() ? 2.5 * noise.at(obj.centroid[2]) : plane.band;
+      if (heights[heights.size() / 2] < o.min_height + band) continue;
+    }
     const double fraction = static_cast<double>(comp.size()) / static_cast<double>(c.valid.size());
     if (fraction < o.min_fraction) continue;
     // A thin part that reaches the range cut (within a gap of it) may go on
@@ -167,7 +218,9 @@ void HandleOptions::visit(ParamVisitor& v) {
   v.field("thin", thin, "parts thinner than this in the image (m) are handle candidates",
           Limits::at_least(0.001));
   v.field("min_elongation", min_elongation, "major / middle extent at least", Limits::at_least(1));
-  v.field("min_fraction", min_fraction, "handle's share of valid points at least", Limits::range(0, 1));
+  v.field("min_fraction", min_fraction,
+          "handle's share of valid points at least (0: off; a share of the image depends on the field of view)",
+          Limits::range(0, 1));
   v.field("min_share", min_share,
           "handle at least this share of the points above the support (prominent among them)",
           Limits::range(0, 1));

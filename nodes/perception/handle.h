@@ -41,7 +41,7 @@ struct HandleOptions {
   double min_elongation = 2.5;    ///< major / middle extent
   double max_width = 0.06;        ///< middle extent (m): "a small minor axis"
   double thin = 0.035;            ///< parts thinner than this (m) in the image are candidates
-  double min_fraction = 0.01;     ///< of the valid points: big enough to measure
+  double min_fraction = 0.0;      ///< of the valid points (0: off; min_points and min_share measure size)
   double min_share = 0.03;        ///< of the points above the support: prominent among them
   double max_share = 0.5;         ///< of the points above the support: it sticks out of a body
   double level_bin = 0.01;        ///< height bins (m) when looking for the support's level
