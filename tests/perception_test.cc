@@ -893,7 +893,7 @@ TEST(PaperGraph, RealFramesAreTabletopWithTheirObjects) {
   // border, and two in the laptop frames. The cut one (a bottle 0.4 m away, under
   // the Kinect's minimum range) has no depth: 86 % of its image region is NaN, so
   // three can be seen. Chair casters, a cart and a big carton in the background
-  // are dropped as not graspable (graphs/modes/tabletop_far.yaml: <= 40 cm,
+  // are dropped as not graspable (graphs/paper_real.yaml sets: <= 40 cm,
   // within 1.3 m, not cut by the depth's border).
   struct Frame {
     std::string file, gravity;

@@ -473,6 +473,91 @@ TEST(Validation, BadOverrides) {
   EXPECT_THROW(Override::parse("scale.factor"), std::invalid_argument);
 }
 
+// A variant graph: `base:` names a graph; its `nodes:` replace the base's
+// node of the same id where it stands, or are added; its `set:` sets
+// parameters like --set; the command line applies after it.
+std::filesystem::path write_file(const std::filesystem::path& p, const std::string& text) {
+  std::filesystem::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+  return p;
+}
+
+TEST(Variant, ReplacesNodesSetsParametersAndTheCommandLineWins) {
+  const auto dir = temp_path("graspflow_variant");
+  std::filesystem::remove_all(dir);
+  write_file(dir / "base.yaml", R"(name: base
+nodes:
+  - {id: source, type: scalar_source, params: {values: [1, 2, 3]}}
+  - {id: scale, type: scale, inputs: {in: source/value}, params: {factor: 2}}
+)");
+  const auto variant = write_file(dir / "v" / "variant.yaml", R"(name: variant
+base: ../base.yaml
+nodes:
+  - {id: source, type: scalar_source, params: {values: [10, 20]}}
+  - {id: again, type: scale, inputs: {in: scale/out}, params: {factor: 10}}
+set:
+  scale.factor: 3
+)");
+  auto run = [&](const LoadOptions& load) {
+    Graph g = Graph::load(variant.string(), load);
+    std::vector<double> out;
+    RunOptions options;
+    options.on_frame_values = [&](const FrameRecord&, const FrameValues& v) {
+      if (const Scalar* s = v.get<Scalar>("again/out")) out.push_back(s->value);
+    };
+    g.run(options);
+    return std::make_pair(g.node_ids(), out);
+  };
+  const auto [ids, out] = run({});
+  EXPECT_THAT(ids, ::testing::ElementsAre("source", "scale", "again"));  // replaced in place
+  EXPECT_THAT(out, ::testing::ElementsAre(300.0, 600.0));
+  LoadOptions cli;
+  cli.overrides = {Override::parse("scale.factor=5")};
+  EXPECT_THAT(run(cli).second, ::testing::ElementsAre(500.0, 1000.0));
+}
+
+TEST(Variant, ErrorsNameTheirFileAndLine) {
+  const auto dir = temp_path("graspflow_variant_errors");
+  std::filesystem::remove_all(dir);
+  write_file(dir / "base.yaml", R"(nodes:
+  - {id: source, type: scalar_source}
+  - {id: scale, type: scale, inputs: {in: source/value}, params: {facter: 2}}
+)");
+  const auto v = write_file(dir / "variant.yaml", R"(base: base.yaml
+set:
+  scael.factor: 3
+  scale: 3
+nodes:
+  - {id: source, type: no_such_type}
+)");
+  const auto d = Graph::validate(v.string());
+  std::string all;
+  for (const auto& x : d) all += x.format() + "\n";
+  ASSERT_EQ(d.size(), 5u) << all;
+  EXPECT_THAT(d[0].format(), HasSubstr("variant.yaml:3:3: no node 'scael' in the graph (did you mean 'scale'?)"));
+  EXPECT_THAT(d[1].format(), HasSubstr("variant.yaml:4:3: 'scale' in 'set': expected NODE.PARAM"));
+  EXPECT_THAT(d[2].format(), HasSubstr("variant.yaml:6:24: node 'source': unknown node type 'no_such_type'"));
+  // The base's own mistake names the base's line.
+  EXPECT_THAT(d[3].format(), HasSubstr("base.yaml:3:75: node 'scale': unknown parameter 'facter'"));
+  EXPECT_THAT(d[4].message, HasSubstr("no source node"));  // the replaced one has no known type
+  // A missing base, a variant based on itself, a gate replaced.
+  write_file(dir / "missing.yaml", "base: nowhere.yaml\n");
+  const auto m = Graph::validate((dir / "missing.yaml").string());
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_THAT(m[0].format(), HasSubstr("nowhere.yaml"));
+  EXPECT_THAT(m[0].format(), HasSubstr("the base graph of " + (dir / "missing.yaml").string() + ":1"));
+  write_file(dir / "a.yaml", "base: b.yaml\n");
+  write_file(dir / "b.yaml", "base: a.yaml\n");
+  const auto loop = Graph::validate((dir / "a.yaml").string());
+  ASSERT_EQ(loop.size(), 1u);
+  EXPECT_THAT(loop[0].format(), HasSubstr("b.yaml:1:7: base graph"));
+  EXPECT_THAT(loop[0].format(), HasSubstr("is this graph or one it is based on"));
+  write_file(dir / "gate.yaml", "base: " GRASPFLOW_SOURCE_DIR "/graphs/paper.yaml\nnodes:\n  - {id: gate, type: scale}\n");
+  const auto g = Graph::validate((dir / "gate.yaml").string());
+  ASSERT_EQ(g.size(), 1u);
+  EXPECT_THAT(g[0].format(), HasSubstr("gate.yaml:3:5: node 'gate': a variant cannot replace 'gate'"));
+}
+
 TEST(Validation, MissingGraphFile) {
   const auto d = Graph::validate("/nonexistent/graph.yaml");
   ASSERT_EQ(d.size(), 1u);

@@ -20,6 +20,9 @@ namespace {
 
 const std::vector<std::string> kGraphKeys = {"name", "description", "plugins", "execution",
                                              "nodes"};
+/// A variant: its base graph with nodes replaced or added and parameters set.
+const std::vector<std::string> kVariantKeys = {"name", "description", "base", "plugins", "execution",
+                                               "nodes", "set"};
 const std::vector<std::string> kModuleKeys = {"name", "description", "plugins", "inputs",
                                               "outputs", "nodes"};
 const std::vector<std::string> kNodeKeys = {"id", "type", "module", "params", "inputs",
@@ -63,6 +66,10 @@ class Reader {
       error(location_of(root, file), "", "a graph file must be a mapping with a 'nodes:' list");
       return;
     }
+    if (root["base"]) {
+      read_variant(root, file);
+      return;
+    }
     check_keys(root, file, "", kGraphKeys, "graph file");
     if (root["name"]) out_.name = root["name"].as<std::string>("");
     read_plugins(root, file);
@@ -70,6 +77,103 @@ class Reader {
     include_stack_.push_back(canonical(file));
     read_nodes(root["nodes"], file, "", {}, "", location_of(root, file));
     include_stack_.pop_back();
+  }
+
+  // `base: FILE` (relative to this file): that graph, read as it is (its
+  // diagnostics name its own lines), then this file's `nodes:` replace the
+  // base's nodes of the same id in place (or are added after them) and its
+  // `set:` entries set parameters as --set does, naming this file's lines.
+  // The command line applies after both: --input, --output and --set win.
+  void read_variant(const YAML::Node& root, const std::string& file) {
+    check_keys(root, file, "", kVariantKeys, "graph file (a variant, with 'base:')");
+    const YAML::Node base_node = root["base"];
+    if (!base_node.IsScalar() || base_node.Scalar().empty()) {
+      error(location_of(base_node, file), "", "'base' must name a graph file (relative to this one)");
+      return;
+    }
+    const std::string base = resolve_path(base_node.Scalar(), file);
+    const std::string key = canonical(file);
+    if (std::find(include_stack_.begin(), include_stack_.end(), canonical(base)) != include_stack_.end() ||
+        canonical(base) == key) {
+      error(location_of(base_node, file), "", "base graph '" + base + "' is this graph or one it is based on");
+      return;
+    }
+    if (include_stack_.size() > kMaxIncludeDepth) {
+      error(location_of(base_node, file), "",
+            fmt::format("base graphs nest more than {} deep here (a graph file's limit)", kMaxIncludeDepth));
+      return;
+    }
+    const std::size_t before = diags_.size();
+    const std::optional<YAML::Node> parsed = parse_yaml(base, diags_);
+    if (!parsed) {
+      for (std::size_t k = before; k < diags_.size(); ++k)
+        diags_[k].message += " (the base graph of " + file + ":" + std::to_string(location_of(base_node, file).line) + ")";
+      return;
+    }
+    include_stack_.push_back(key);
+    read_main(*parsed, base);
+    include_stack_.pop_back();
+    if (root["name"]) out_.name = root["name"].as<std::string>("");
+    read_plugins(root, file);
+    if (root["execution"]) read_execution(root["execution"], file);
+    if (const YAML::Node nodes = root["nodes"]) {
+      if (!nodes.IsSequence()) {
+        error(location_of(nodes, file), "", "'nodes' must be a list of node entries");
+      } else {
+        include_stack_.push_back(key);
+        for (const auto& entry : nodes) replace_or_add_node(entry, file);
+        include_stack_.pop_back();
+      }
+    }
+    if (const YAML::Node set = root["set"]) {
+      if (!set.IsMap()) {
+        error(location_of(set, file), "", "'set' must be a mapping of NODE.PARAM: VALUE");
+        return;
+      }
+      for (const auto& kv : set) {
+        const std::string text = kv.first.as<std::string>("");
+        const SourceLocation where = location_of(kv.first, file);
+        const auto dot = text.find('.');
+        if (dot == std::string::npos || dot == 0 || dot + 1 == text.size()) {
+          error(where, "", "'" + text + "' in 'set': expected NODE.PARAM");
+          continue;
+        }
+        set_param(text.substr(0, dot), text.substr(dot + 1), kv.second, where);
+      }
+    }
+  }
+
+  // A variant's node entry: replaces the base's node of that id where it
+  // stands, else is added. Mode gates and subgraph instances expand into
+  // nodes of their own and are not replaced (set their parameters instead).
+  void replace_or_add_node(const YAML::Node& entry, const std::string& file) {
+    const YAML::Node id_node = entry.IsMap() ? entry["id"] : YAML::Node();
+    const std::string id = id_node && id_node.IsScalar() ? id_node.Scalar() : "";
+    std::optional<std::size_t> at;
+    for (std::size_t k = 0; k < out_.nodes.size(); ++k)
+      if (out_.nodes[k].id == id) at = k;
+    if (at) {
+      const NodeDecl& old = out_.nodes[*at];
+      const bool expands = old.type == gate_type_name() ||
+                           std::any_of(out_.nodes.begin(), out_.nodes.end(), [&](const NodeDecl& n) {
+                             return n.id.rfind(id + "/", 0) == 0;
+                           });
+      if (expands) {
+        error(location_of(entry, file), id,
+              "a variant cannot replace '" + id + "': it expands into nodes of its own (a mode gate or a "
+              "subgraph); set its parameters with 'set:'");
+        return;
+      }
+      out_.nodes.erase(out_.nodes.begin() + static_cast<std::ptrdiff_t>(*at));
+      seen_ids_.erase(id);
+    }
+    const std::size_t end = out_.nodes.size();
+    read_node(entry, file, "", {}, "");
+    if (at && out_.nodes.size() == end + 1) {
+      NodeDecl decl = std::move(out_.nodes.back());
+      out_.nodes.pop_back();
+      out_.nodes.insert(out_.nodes.begin() + static_cast<std::ptrdiff_t>(*at), std::move(decl));
+    }
   }
 
   void apply_options() {
@@ -482,30 +586,39 @@ class Reader {
 
   void apply_override(const Override& o) {
     const SourceLocation where{"--set " + o.text, 0, 0};
-    NodeDecl* decl = find(o.node);
+    if (find(o.node) == nullptr) {
+      set_param(o.node, o.param, YAML::Node(), where);  // the error naming the nodes
+      return;
+    }
+    const std::optional<YAML::Node> parsed = parse_value(o.value, where, o.node);
+    if (parsed) set_param(o.node, o.param, *parsed, where);
+  }
+
+  // One parameter of a node (`mode.param` of a gate's mode rule), from --set
+  // or a variant's `set:`.
+  void set_param(const std::string& node, const std::string& param, const YAML::Node& value,
+                 const SourceLocation& where) {
+    NodeDecl* decl = find(node);
     if (decl == nullptr) {
-      std::string msg = "no node '" + o.node + "' in the graph";
-      const std::string guess = did_you_mean(o.node, ids());
+      std::string msg = "no node '" + node + "' in the graph";
+      const std::string guess = did_you_mean(node, ids());
       if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
       error(where, "", msg + "; nodes: " + join(ids()));
       return;
     }
-    const std::optional<YAML::Node> parsed = parse_value(o.value, where, o.node);
-    if (!parsed) return;
-    const YAML::Node& value = *parsed;
-    const auto dot = o.param.find('.');
+    const auto dot = param.find('.');
     if (decl->type == gate_type_name() && dot != std::string::npos) {
-      const std::string mode = o.param.substr(0, dot);
+      const std::string mode = param.substr(0, dot);
       for (auto& m : decl->modes) {
         if (m.name == mode) {
-          m.params[o.param.substr(dot + 1)] = {value, where, {}};
+          m.params[param.substr(dot + 1)] = {value, where, {}};
           return;
         }
       }
-      error(where, o.node, "the gate has no mode '" + mode + "'");
+      error(where, node, "the gate has no mode '" + mode + "'");
       return;
     }
-    decl->params[o.param] = {value, where, {}};
+    decl->params[param] = {value, where, {}};
   }
 
   // Parameters for the graph's source, whatever its id (the CLI's --realtime).
