@@ -218,6 +218,23 @@ TEST(ResultLine, HasTheDesignFieldsInOrder) {
   EXPECT_EQ(j["outcome"], "failed");
   EXPECT_EQ(j["failed_node"], "ransac");
   EXPECT_TRUE(j["value"].is_null());  // NaN is not valid JSON: written as null
+  // A found plane: the format's fields, then its shape and the inlier band used.
+  PlaneEstimate plane;
+  plane.found = true;
+  plane.normal = {0, -1, 0};
+  plane.d = 0.41;
+  plane.inliers = 12000;
+  plane.outliers = 3000;
+  plane.orientation = Orientation::kHorizontal;
+  plane.span = {0.8, 0.5};
+  plane.curvature = 0.3;
+  plane.band = 0.004;
+  const auto p = nlohmann::json::parse(sinks::format_result_line(r, nullptr, &plane))["plane"];
+  EXPECT_EQ(p["orientation"], "horizontal");
+  EXPECT_EQ(p["inliers"].get<int>(), 12000);
+  EXPECT_DOUBLE_EQ(p["d"].get<double>(), 0.41);
+  EXPECT_DOUBLE_EQ(p["span"][1].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(p["band"].get<double>(), 0.004);
 }
 
 TEST(JsonlSink, WritesOneLinePerFrameAndReportsUnwritablePaths) {

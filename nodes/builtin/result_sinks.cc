@@ -33,7 +33,8 @@ std::string format_result_line(const FrameRecord& r, const Scalar* value,
                   {"inliers", plane->inliers}, {"outliers", plane->outliers},
                   {"orientation", to_string(plane->orientation)},
                   {"span", {finite_or_null(plane->span[0]), finite_or_null(plane->span[1])}},
-                  {"curvature", finite_or_null(plane->curvature)}};
+                  {"curvature", finite_or_null(plane->curvature)},
+                  {"band", finite_or_null(plane->band)}};
   } else {
     j["plane"] = nullptr;
   }
