@@ -234,6 +234,61 @@ TEST(Evaluator, DetectionsOnUngradedThingsAreTrueButFindNothing) {
   EXPECT_EQ(total.on_others, 4u);
 }
 
+// Intent: frames whose ground truth names the target and puts it within
+// 30 cm score whether the estimate's target is the detection matched to it;
+// a frame without a target, or with the other object as target, is wrong.
+TEST(Evaluator, IntentScoresTheTargetWithinThirtyCentimetres) {
+  Evaluator ev("intent");
+  auto truth_at = [](double z) {
+    GroundTruth t;
+    t.mode = "tabletop";
+    t.target = "taken";
+    GroundTruthObject passed, taken;
+    passed.name = "passed";
+    passed.centroid = {-0.1, 0, z};
+    taken.name = "taken";
+    taken.centroid = {0.1, 0, z};
+    t.objects = {passed, taken};
+    return t;
+  };
+  auto estimate = [](double z, int target) {
+    Objects o;
+    DetectedObject a, b;
+    a.centroid = {-0.1, 0, z};
+    b.centroid = {0.1, 0, z};
+    o.objects = {a, b};
+    o.target = target;
+    return o;
+  };
+  const GroundTruth far = truth_at(0.5), near = truth_at(0.25);
+  const Objects far_wrong = estimate(0.5, 0), right = estimate(0.25, 1), wrong = estimate(0.25, 0),
+                none = estimate(0.25, -1);
+  ev.add(frame(0, "tabletop"), &far_wrong, &far);  // 51 cm away: not scored
+  ev.add(frame(1, "tabletop"), &right, &near);
+  ev.add(frame(2, "tabletop"), &right, &near);
+  ev.add(frame(3, "tabletop"), &wrong, &near);
+  ev.add(frame(4, "tabletop"), &none, &near);
+  ev.add(frame(5, "tabletop"), nullptr, &near);  // the branch did not run
+  const EvalReport r = ev.finish();
+  EXPECT_EQ(r.intent_frames, 5u);
+  EXPECT_EQ(r.intent_right, 2u);
+  EXPECT_DOUBLE_EQ(r.intent(), 0.4);
+  const auto j = nlohmann::json::parse(eval::to_json({r}, r, {}));
+  EXPECT_EQ(j["total"]["intent"]["frames"].get<int>(), 5);
+  EXPECT_DOUBLE_EQ(j["total"]["intent"]["accuracy"].get<double>(), 0.4);
+  EXPECT_NE(eval::summary(r).find("intent 40.0 % of 5 frames"), std::string::npos) << eval::summary(r);
+  eval::Expectation e;
+  e.intent = 0.95;
+  ASSERT_EQ(eval::check(r, e).size(), 1u);
+  EXPECT_NE(eval::check(r, e)[0].find("intent 0.400 < 0.950 (5 frames)"), std::string::npos);
+  // No target named: nothing scored, nothing reported.
+  Evaluator plain("plain");
+  GroundTruth untargeted = near;
+  untargeted.target.clear();
+  plain.add(frame(0, "tabletop"), &right, &untargeted);
+  EXPECT_DOUBLE_EQ(plain.finish().intent(), -1);
+}
+
 fs::path write_suite(const std::string& name, const std::string& text) {
   const fs::path p = temp_path("graspflow_suite_" + name + ".yaml");
   std::ofstream(p) << text;

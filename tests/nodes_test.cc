@@ -235,6 +235,15 @@ TEST(ResultLine, HasTheDesignFieldsInOrder) {
   EXPECT_DOUBLE_EQ(p["d"].get<double>(), 0.41);
   EXPECT_DOUBLE_EQ(p["span"][1].get<double>(), 0.5);
   EXPECT_DOUBLE_EQ(p["band"].get<double>(), 0.004);
+  // A target from the hand's approach carries its confidence; the detector's does not.
+  Objects objs;
+  objs.objects.resize(2);
+  objs.target = 1;
+  auto line_of = [&] { return nlohmann::json::parse(sinks::format_result_line(r, nullptr, nullptr, &objs)); };
+  EXPECT_EQ(line_of()["target"].get<int>(), 1);
+  EXPECT_FALSE(line_of().contains("target_confidence"));
+  objs.target_confidence = 0.8125;
+  EXPECT_DOUBLE_EQ(line_of()["target_confidence"].get<double>(), 0.813);  // to 3 decimals
 }
 
 TEST(JsonlSink, WritesOneLinePerFrameAndReportsUnwritablePaths) {

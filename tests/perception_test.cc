@@ -733,6 +733,7 @@ struct ModeRun {
   std::vector<std::string> modes;
   std::vector<double> grasp_err_mm;  ///< per matched ground-truth object
   double recall = 0.0;               ///< ground-truth objects matched / all
+  double intent = -1.0;              ///< target right within 30 cm of the true one (-1: not scored)
 };
 
 // Records `frames` of a scene, runs the paper graph on the recording, and
@@ -764,6 +765,7 @@ ModeRun run_paper_on(const std::string& scene, int every, std::uint64_t seed, co
   const auto report = evaluator.finish();
   out.grasp_err_mm = report.grasp_error_mm;
   out.recall = report.recall();
+  out.intent = report.intent();
   return out;
 }
 
@@ -886,6 +888,17 @@ TEST(PaperGraph, NoPotHandleOnTablesThroughAnyCamera) {
     for (std::size_t k = 0; k < r.modes.size(); ++k)
       EXPECT_NE(r.modes[k], "pot_handle") << scene << " @ " << camera << ", frame " << 2 * k;
   }
+}
+
+TEST(PaperGraph, TheTargetIsTheObjectTheHandGoesFor) {
+  // The hand passes one box and takes the other while the camera looks
+  // between them: the nearest to the optical axis is the passed one on every
+  // frame of the last 30 cm (intent 0 %); the one the hand closes in on is
+  // the taken one. Measured on all 90 frames, seeds 1-4: 100, 96.7, 100,
+  // 100 % of the 30 frames within 30 cm. Every frame of seed 5 here.
+  const ModeRun r = run_paper_on("pass_and_take", 1, 5);
+  ASSERT_EQ(r.modes.size(), 90u);
+  EXPECT_GE(r.intent, 0.9);
 }
 
 TEST(PaperGraph, RealFramesAreTabletopWithTheirObjects) {

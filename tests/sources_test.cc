@@ -562,6 +562,17 @@ TEST(GroundTruth, UngradedThingsAreBoxesInTheCameraFrame) {
   const Scene k = load_scene(kConfigs + "/scenes/keypad.yaml");
   EXPECT_EQ(std::count_if(k.objects.begin(), k.objects.end(), [](const SceneObject& o) { return o.graded; }), 0);
   EXPECT_EQ(k.objects.size(), 12u);
+  // A scene's target must be a graded object; the truth names it.
+  const Scene pt = load_scene(kConfigs + "/scenes/pass_and_take.yaml");
+  EXPECT_EQ(pt.target, "taken");
+  const SimFrame pf = Simulator(pt, load_camera(pt.camera), 1).frame(80);
+  EXPECT_EQ(pf.truth.target, "taken");
+  EXPECT_EQ(parse_truth_line(format_truth_line(80, 1.0, pf.truth), "x").target, "taken");
+  const auto bad = fresh_dir("bad_target") / "s.yaml";
+  std::ofstream(bad) << "mode: tabletop\ntarget: book\nobjects:\n  - {type: table, size: [1, 1]}\n"
+                        "  - {type: box, name: book, size: [0.2, 0.1, 0.03], position: [0, 0, 0.015]}\n";
+  EXPECT_THAT([&] { load_scene(bad.string()); },
+              ThrowsMessage<ConfigError>(HasSubstr("s.yaml:2:9: no graded object named 'book' for 'target'")));
   // A malformed entry names the line.
   EXPECT_THAT([] { parse_truth_line(R"({"mode": "tabletop", "others": [{"center": [0, 0, 1]}]})", "gt.jsonl:3"); },
               ThrowsMessage<ConfigError>(HasSubstr("gt.jsonl:3: an entry of 'others' needs")));

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <random>
 
+#include <Eigen/Geometry>
+
 #include "perception/tracking.h"
 
 namespace graspflow::test {
@@ -176,6 +178,55 @@ TEST(Tracking, MeasurementNoiseFollowsTheCamerasModel) {
   DepthNoise noisy;
   noisy.sigma0 = 0.01;
   EXPECT_LT(filtered_step(noisy), 0.5 * filtered_step({}));
+}
+
+// Intent: the hand moves at 0.3 m/s in a straight line for one of two
+// objects while the camera turns to keep looking between them (no gyro).
+// The target is the object whose distance shrinks fastest, not the one
+// nearest the optical axis (the detector's target, index 0 here).
+TEST(Tracking, TheTargetIsTheObjectTheHandClosesInOn) {
+  const Eigen::Vector3d taken(0.15, 0.05, 0.0), passed(0.0, 0.0, 0.0), look(0.05, 0.03, 0.0);
+  const Eigen::Vector3d start(-0.25, -0.35, 0.45);
+  const Eigen::Vector3d dir = (taken - start).normalized();
+  auto run = [&](double speed, double seconds, TrackerOptions o = {}) {
+    ObjectTracker tracker(o);
+    std::vector<int> targets;
+    std::vector<double> confidences;
+    const int frames = static_cast<int>(seconds * 30);
+    for (int i = 0; i < frames; ++i) {
+      const double t = i / 30.0;
+      const Eigen::Vector3d cam = start + dir * speed * t;
+      // Camera frame: z towards `look`, x horizontal.
+      const Eigen::Vector3d z = (look - cam).normalized();
+      const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized(), y = z.cross(x);
+      auto in_camera = [&](const Eigen::Vector3d& w) {
+        const Eigen::Vector3d d = w - cam;
+        return Vec3{d.dot(x), d.dot(y), d.dot(z)};
+      };
+      Objects in;
+      in.objects = {object_at(in_camera(passed), 0.03), object_at(in_camera(taken), 0.03)};
+      in.target = 0;  // the detector's: nearest the axis, say
+      const Objects out = tracker.update(in, t, std::nullopt, {});
+      targets.push_back(out.target);
+      confidences.push_back(out.target_confidence);
+    }
+    return std::make_pair(targets, confidences);
+  };
+  // 0.3 m/s for 1.5 s (45 cm of the 70): the taken object from the fourth
+  // frame (three matches give a velocity), and sure of it.
+  const auto [targets, confidences] = run(0.3, 1.5);
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(targets[k], 0) << k;
+  for (std::size_t k = 6; k < targets.size(); ++k) {
+    EXPECT_EQ(targets[k], 1) << k;
+    EXPECT_GT(confidences[k], 0.5) << k;
+    EXPECT_LE(confidences[k], 1.0) << k;
+  }
+  // Holding still (tremor-slow, 2 cm/s): the detector's target, no confidence.
+  const auto [still, none] = run(0.02, 1.0);
+  for (std::size_t k = 0; k < still.size(); ++k) {
+    EXPECT_EQ(still[k], 0) << k;
+    EXPECT_LT(none[k], 0) << k;
+  }
 }
 
 }  // namespace

@@ -18,6 +18,10 @@ sequences:
   - {name: door knob, scene: ../scenes/door_knob.yaml, expect: {accuracy: 0.99}, paper: "doorknob 100 %"}
   - {name: door lever, scene: ../scenes/door_lever.yaml, expect: {accuracy: 0.99}, paper: "doorknob 100 %"}
   - {name: keypad, scene: ../scenes/keypad.yaml, paper: "doorknob mode (keypads, II.C)"}
+  # Beyond the paper (its future work): the hand passes one object and takes
+  # another, the camera looking between them; `target` should be the taken one
+  # on the last 30 cm (intent).
+  - {name: pass and take, scene: ../scenes/pass_and_take.yaml, expect: {accuracy: 0.99, intent: 0.95}}
   - {name: pot handle, scene: ../scenes/pot_handle.yaml, expect: {accuracy: 0.9}, paper: "pot handle 85 %"}
   # Beyond the paper: the counter in view is the prominent plane, and the hand
   # goes for the handle (the gate's `policy: confidence`).

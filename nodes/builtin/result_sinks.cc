@@ -57,6 +57,9 @@ std::string format_result_line(const FrameRecord& r, const Scalar* value,
   // The decision on this frame alone, before the gate's switching policy.
   j["raw_mode"] = r.raw_mode;
   j["raw_confidence"] = r.raw_confidence;
+  // The target from the hand's approach (track_objects), and how sure.
+  if (objects != nullptr && objects->target >= 0 && objects->target_confidence >= 0)
+    j["target_confidence"] = std::round(objects->target_confidence * 1000.0) / 1000.0;
   if (!r.failed_node.empty()) j["failed_node"] = r.failed_node;
   if (!r.error.empty()) j["error"] = r.error;
   if (value != nullptr) {

@@ -110,6 +110,10 @@ double EvalReport::recall() const {
   return truth_objects == 0 ? -1 : static_cast<double>(found_objects) / static_cast<double>(truth_objects);
 }
 
+double EvalReport::intent() const {
+  return intent_frames == 0 ? -1 : static_cast<double>(intent_right) / static_cast<double>(intent_frames);
+}
+
 double EvalReport::precision() const {
   return detections == 0 ? -1 : static_cast<double>(true_detections()) / static_cast<double>(detections);
 }
@@ -123,6 +127,8 @@ void EvalReport::merge(const EvalReport& o) {
   found_objects += o.found_objects;
   detections += o.detections;
   on_others += o.on_others;
+  intent_frames += o.intent_frames;
+  intent_right += o.intent_right;
   auto append = [](std::vector<double>& a, const std::vector<double>& b) { a.insert(a.end(), b.begin(), b.end()); };
   append(grasp_error_mm, o.grasp_error_mm);
   append(width_error_mm, o.width_error_mm);
@@ -182,6 +188,13 @@ void Evaluator::add(const FrameRecord& f, const Objects* objects,
   // first, within the match radius. Unmatched true objects lower the recall,
   // unmatched estimates the precision.
   report_.truth_objects += truth->objects.size();
+  // Intent: the true target, when named and within range.
+  std::optional<std::size_t> target;
+  for (std::size_t t = 0; t < truth->objects.size() && !truth->target.empty(); ++t)
+    if (truth->objects[t].name == truth->target &&
+        dist(truth->objects[t].centroid, Vec3{0, 0, 0}) <= options_.intent_range)
+      target = t;
+  if (target) ++report_.intent_frames;
   if (objects == nullptr) return;
   report_.detections += objects->objects.size();
   struct Pair {
@@ -202,6 +215,9 @@ void Evaluator::add(const FrameRecord& f, const Objects* objects,
     used[p.estimate] = true;
   }
   count_on_others(*truth, *objects, used);
+  if (target && objects->target >= 0 && static_cast<std::size_t>(objects->target) < objects->objects.size() &&
+      match[*target] == &objects->objects[static_cast<std::size_t>(objects->target)])
+    ++report_.intent_right;
   for (std::size_t t = 0; t < truth->objects.size(); ++t) {
     const DetectedObject* best = match[t];
     if (best == nullptr) continue;
@@ -272,6 +288,8 @@ nlohmann::ordered_json report_json(const EvalReport& r, const EvalOptions& o) {
                   {"recall", r.recall()},               {"detections", r.detections},
                   {"on_ungraded", r.on_others},        {"true_detections", r.true_detections()},
                   {"precision", r.precision()}};
+  if (r.intent_frames > 0)
+    j["intent"] = {{"frames", r.intent_frames}, {"right", r.intent_right}, {"accuracy", r.intent()}};
   j["grasp_error_mm"] = stats_json(r.grasp_error_mm);
   j["width_error_mm"] = stats_json(r.width_error_mm);
   j["grasp_jitter_mm"] = stats_json(r.grasp_jitter_mm);
@@ -303,6 +321,7 @@ std::string to_json(const std::vector<EvalReport>& sequences, const EvalReport& 
   nlohmann::ordered_json j;
   j["match_radius_m"] = options.match_radius;
   j["other_margin_m"] = options.other_margin;
+  j["intent_range_m"] = options.intent_range;
   j["total"] = report_json(total, options);
   j["sequences"] = nlohmann::ordered_json::array();
   for (const auto& s : sequences) j["sequences"].push_back(report_json(s, options));
@@ -366,6 +385,7 @@ std::string summary(const EvalReport& r) {
   out << r.name << ": " << r.frames << " frames, accuracy " << pct(r.overall_accuracy());
   for (const auto& [m, row] : r.confusion) out << " [" << m << " " << pct(r.accuracy(m)) << "]";
   out << ", recall " << pct(r.recall()) << ", precision " << pct(r.precision());
+  if (r.intent_frames > 0) out << ", intent " << pct(r.intent()) << " of " << r.intent_frames << " frames";
   if (g.n) out << ", grasp error " << fmt(g.median) << " / " << fmt(g.p95) << " mm (median / p95)";
   if (w.n) out << ", width error " << fmt(w.median) << " / " << fmt(w.p95) << " mm";
   out << "\n";

@@ -25,6 +25,10 @@ struct EvalOptions {
   /// this much (m): the centre of a visible part lies in the solid, give or
   /// take the depth noise.
   double other_margin = 0.01;
+  /// Intent: frames whose ground truth names the target, with the camera
+  /// within this distance of the target's centre (m: the last 30 cm of the
+  /// approach), score whether the estimate's `target` is that object.
+  double intent_range = 0.3;
 };
 
 /// Euclidean distance (m).
@@ -57,6 +61,10 @@ struct EvalReport {
   /// Detections on an ungraded real thing (one per thing and frame): true
   /// detections that find nothing graded.
   std::size_t on_others = 0;
+  /// Intent: frames within intent_range of the true target, and those whose
+  /// estimated target is the one matched to it.
+  std::size_t intent_frames = 0, intent_right = 0;
+  double intent() const;  ///< intent_right / intent_frames; -1 when none
   std::vector<double> grasp_error_mm;   ///< per found object: the worse of the two points
   std::vector<double> width_error_mm;   ///< per found object: |est width - true width|
   std::vector<double> distance_m;       ///< per found object: its distance from the camera

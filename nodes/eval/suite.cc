@@ -63,13 +63,15 @@ struct SequenceFields {
 
 struct ExpectFields {
   double accuracy = std::nan(""), recall = std::nan(""), precision = std::nan(""),
-         grasp_median_mm = std::nan("");
+         grasp_median_mm = std::nan(""), intent = std::nan("");
   void visit(ParamVisitor& v) {
     v.field("accuracy", accuracy, "overall mode accuracy at least", Limits::range(0, 1));
     v.field("recall", recall, "object recall at least", Limits::range(0, 1));
     v.field("precision", precision, "object precision at least (share of detections that are a true object)",
             Limits::range(0, 1));
     v.field("grasp_median_mm", grasp_median_mm, "grasp error median at most (mm)", Limits::at_least(0));
+    v.field("intent", intent, "share of the frames within 30 cm of the true target whose target is it, at least",
+            Limits::range(0, 1));
   }
 };
 
@@ -165,6 +167,7 @@ Suite load_suite(const std::string& path) {
       if (!std::isnan(x.recall)) out.expect.recall = x.recall;
       if (!std::isnan(x.precision)) out.expect.precision = x.precision;
       if (!std::isnan(x.grasp_median_mm)) out.expect.grasp_median_mm = x.grasp_median_mm;
+      if (!std::isnan(x.intent)) out.expect.intent = x.intent;
     }
     // The suite's cameras: one sequence per camera for a scene without its own.
     std::vector<SuiteSequence> expanded;
@@ -388,6 +391,11 @@ std::vector<std::string> check(const EvalReport& r, const Expectation& e) {
   }
   if (e.precision && r.precision() < *e.precision) {
     std::snprintf(buf, sizeof buf, "%s: object precision %.3f < %.3f", r.name.c_str(), r.precision(), *e.precision);
+    out.emplace_back(buf);
+  }
+  if (e.intent && !(r.intent() >= *e.intent)) {
+    std::snprintf(buf, sizeof buf, "%s: intent %.3f < %.3f (%zu frames)", r.name.c_str(), r.intent(), *e.intent,
+                  r.intent_frames);
     out.emplace_back(buf);
   }
   if (e.grasp_median_mm) {

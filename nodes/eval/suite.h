@@ -31,6 +31,7 @@ struct Expectation {
   std::optional<double> recall;           ///< object recall at least
   std::optional<double> precision;        ///< object precision at least
   std::optional<double> grasp_median_mm;  ///< grasp error median at most
+  std::optional<double> intent;           ///< intent (target right within 30 cm) at least
 };
 
 struct SuiteSequence {

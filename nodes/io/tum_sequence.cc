@@ -251,6 +251,7 @@ std::string format_truth_line(std::uint64_t frame, double stamp, const GroundTru
     }
   }
   if (truth.support_hidden >= 0) j["support_hidden"] = truth.support_hidden;
+  if (!truth.target.empty()) j["target"] = truth.target;
   return j.dump();
 }
 
@@ -297,6 +298,10 @@ GroundTruth parse_truth_line(const std::string& line, const std::string& where_t
   }
   if (j.contains("support_hidden") && j["support_hidden"].is_number())
     gt.support_hidden = j["support_hidden"].get<double>();
+  if (j.contains("target")) {
+    if (!j["target"].is_string()) throw ConfigError(where_text + ": 'target' must be an object's name");
+    gt.target = j["target"].get<std::string>();
+  }
   return gt;
 }
 

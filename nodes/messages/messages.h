@@ -89,6 +89,8 @@ struct GroundTruth {
   std::string mode = "none";
   std::vector<GroundTruthObject> objects;
   std::vector<GroundTruthOther> others;  ///< ungraded real things in view
+  /// Name of the graded object the hand goes for ("" = not said).
+  std::string target;
   /// Share of the support's pixels in view hidden by other things (the
   /// paper's occlusion), when the scene names its support; -1 = unknown.
   double support_hidden = -1.0;
@@ -162,6 +164,9 @@ struct DetectedObject {
 struct Objects {
   std::vector<DetectedObject> objects;
   int target = -1;                     ///< object the hand most likely goes for, -1 none
+  /// How sure (0-1) when the target comes from the hand's approach
+  /// (track_objects), -1 when it is the nearest to the optical axis.
+  double target_confidence = -1;
 };
 
 }  // namespace graspflow

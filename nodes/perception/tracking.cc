@@ -34,6 +34,16 @@ void TrackerOptions::visit(ParamVisitor& v) {
           Limits::range(0.0, 3600.0));
   v.field("smooth", smooth,
           "output the filtered centroid and grasp points (false: the measured ones, with track ids)");
+  v.field("approach_speed", approach_speed,
+          "intent: the target is the object the hand closes in on fastest when that is at least this "
+          "fast (m/s); slower, the detector's (nearest the optical axis)",
+          Limits::range(0.0, 100.0));
+  v.field("switch_margin", switch_margin,
+          "intent: another object takes over only when it closes this much faster (share of the "
+          "current target's closing speed)",
+          Limits::range(0.0, 10.0));
+  v.field("min_updates", min_updates, "intent: tracks matched this many frames give velocities and may be targets",
+          Limits::range(1, 1000));
 }
 
 void AxisFilter::reset(double z, double r, double velocity_var) {
@@ -158,6 +168,7 @@ Objects ObjectTracker::update(const Objects& detections, double stamp,
     t.grasp[0].update(swap ? m.grasp[1] : m.grasp[0], r);
     t.grasp[1].update(swap ? m.grasp[0] : m.grasp[1], r);
     t.last_seen = stamp;
+    ++t.updates;
     o.track = t.id;
     if (!o_.smooth) {
       if (swap) std::swap(o.grasp[0], o.grasp[1]);  // the track's order all the same
@@ -166,9 +177,50 @@ Objects ObjectTracker::update(const Objects& detections, double stamp,
     o.centroid = t.centroid.position();
     o.grasp = {t.grasp[0].position(), t.grasp[1].position()};
   }
+  approach_target(out, track_of);
   // Tracks not seen for drop_after_s leave.
   std::erase_if(tracks_, [&](const Track& t) { return stamp - t.last_seen > o_.drop_after_s; });
   return out;
+}
+
+void ObjectTracker::approach_target(Objects& out, const std::vector<int>& track_of) {
+  // The object the hand goes for is the one it closes in on: for a hand
+  // moving at speed s, an object at angle a off its line of motion comes
+  // nearer at s cos(a). The rate is that of the object's distance from the
+  // camera, |p|' = p . p' / |p| from its track's filtered position and
+  // velocity: a turn of the camera moves p at right angles to p and leaves
+  // it alone, so no gyroscope is needed and the camera may look elsewhere.
+  std::optional<std::size_t> best, current, second;
+  std::vector<double> closing(out.objects.size(), 0.0);
+  for (std::size_t e = 0; e < out.objects.size(); ++e) {
+    if (track_of[e] < 0) continue;
+    const Track& t = tracks_[static_cast<std::size_t>(track_of[e])];
+    if (t.updates < o_.min_updates) continue;
+    const Vec3 p = t.centroid.position();
+    const double r = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    if (r <= 0) continue;
+    double dot = 0;
+    for (int a = 0; a < 3; ++a) dot += p[a] * t.centroid.axis[a].v;
+    closing[e] = -dot / r;
+    if (out.objects[e].track == target_id_) current = e;
+    if (!best || closing[e] > closing[*best]) {
+      second = best;
+      best = e;
+    } else if (!second || closing[e] > closing[*second]) {
+      second = e;
+    }
+  }
+  if (!best || closing[*best] < o_.approach_speed) return;
+  std::size_t pick = *best;
+  if (current && current != best && closing[*current] >= o_.approach_speed &&
+      closing[*best] <= closing[*current] * (1.0 + o_.switch_margin))
+    pick = *current;
+  // How sure: its share of the closing speed of the two fastest.
+  const std::size_t other = pick == *best ? (second ? *second : pick) : *best;
+  const double runner_up = other == pick ? 0.0 : std::max(0.0, closing[other]);
+  out.target = static_cast<int>(pick);
+  out.target_confidence = closing[pick] / (closing[pick] + runner_up);
+  target_id_ = out.objects[pick].track;
 }
 
 }  // namespace graspflow::perception

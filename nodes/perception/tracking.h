@@ -35,6 +35,17 @@ struct TrackerOptions {
   /// Output the filtered centroid and grasp points; false: the measured ones
   /// (tracks and ids only).
   bool smooth = true;
+  /// Intent: the target is the tracked object the hand closes in on fastest
+  /// (its distance from the camera shrinking), when that is at least this
+  /// fast (m/s); slower (holding still, tremor) it is the detector's (nearest
+  /// the optical axis).
+  double approach_speed = 0.05;
+  /// The current target stays unless another closes this much faster (a
+  /// share of its closing speed): no flicker between two objects side by side.
+  double switch_margin = 0.1;
+  /// Tracks matched at least this many frames give velocities and may be
+  /// targets (a new track's velocity is not known yet).
+  std::int64_t min_updates = 3;
   void visit(ParamVisitor& v);
 };
 
@@ -78,12 +89,16 @@ class ObjectTracker {
     PointFilter centroid;
     std::array<PointFilter, 2> grasp;
     double last_seen = 0;
+    std::int64_t updates = 0;  ///< frames matched
   };
+  /// Sets out.target (and its confidence) from the hand's approach, when it moves.
+  void approach_target(Objects& out, const std::vector<int>& track_of);
   double measurement_var(const DetectedObject& o, const DepthNoise& noise) const;
 
   TrackerOptions o_;
   std::vector<Track> tracks_;
   int next_id_ = 0;
+  int target_id_ = -1;  ///< track id of the last approach target
   bool have_stamp_ = false;
   double last_stamp_ = 0;
 };

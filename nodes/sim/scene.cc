@@ -43,7 +43,7 @@ Matrix3d frame_from_normal(const Vector3d& normal) {
 
 // The top level of a scene file.
 struct SceneFields {
-  std::string name, description, mode = "none", camera, support;
+  std::string name, description, mode = "none", camera, support, target;
   int frames = 120;
   void visit(ParamVisitor& v) {
     v.field("name", name, "scene name (default: the file's stem)");
@@ -53,6 +53,7 @@ struct SceneFields {
     v.field("camera", camera, "camera file, relative to the scene file (default: the source's)");
     v.field("frames", frames, "frames in the sequence", Limits::range(1, 1000000));
     v.field("support", support, "name of the object whose hidden share is measured (support_hidden)");
+    v.field("target", target, "name of the graded object the hand goes for (ground truth 'target')");
   }
 };
 
@@ -180,6 +181,12 @@ class SceneReader {
       for (std::size_t i = 0; i < s_.primitives.size(); ++i)
         if (s_.primitives[i].name == f.support) s_.support = static_cast<int>(i);
       if (s_.support < 0) root_.error("support", "no object named '" + f.support + "' for 'support'");
+    }
+    if (!f.target.empty()) {
+      const bool graded = std::any_of(s_.objects.begin(), s_.objects.end(),
+                                      [&](const SceneObject& o) { return o.graded && o.name == f.target; });
+      if (!graded) root_.error("target", "no graded object named '" + f.target + "' for 'target'");
+      s_.target = f.target;
     }
   }
 

@@ -61,6 +61,7 @@ struct Scene {
   std::vector<Primitive> primitives;
   std::vector<SceneObject> objects;
   int support = -1;  ///< primitive whose hidden share the ground truth reports, -1 = none
+  std::string target;  ///< graded object the hand goes for ("" = not said)
 };
 
 /// Loads a scene file; throws ConfigError naming file:line.

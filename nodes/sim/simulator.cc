@@ -356,6 +356,7 @@ void Simulator::add_noise(const NoiseModel& m, const Scene& scene, const IdealRe
 GroundTruth Simulator::truth_for(const CameraPose& pose, const IdealRender& ideal) const {
   GroundTruth gt;
   gt.mode = scene_.mode;
+  gt.target = scene_.target;
   std::vector<int> pixels(scene_.objects.size(), 0);
   for (int p : ideal.primitive)
     if (p >= 0 && scene_.primitives[p].object >= 0) ++pixels[scene_.primitives[p].object];
