@@ -734,6 +734,7 @@ struct ModeRun {
   std::vector<double> grasp_err_mm;  ///< per matched ground-truth object
   double recall = 0.0;               ///< ground-truth objects matched / all
   double intent = -1.0;              ///< target right within 30 cm of the true one (-1: not scored)
+  double precision = -1.0;           ///< detections on a real thing / all
 };
 
 // Records `frames` of a scene, runs the paper graph on the recording, and
@@ -766,6 +767,7 @@ ModeRun run_paper_on(const std::string& scene, int every, std::uint64_t seed, co
   out.grasp_err_mm = report.grasp_error_mm;
   out.recall = report.recall();
   out.intent = report.intent();
+  out.precision = report.precision();
   return out;
 }
 
@@ -888,6 +890,19 @@ TEST(PaperGraph, NoPotHandleOnTablesThroughAnyCamera) {
     for (std::size_t k = 0; k < r.modes.size(); ++k)
       EXPECT_NE(r.modes[k], "pot_handle") << scene << " @ " << camera << ", frame " << 2 * k;
   }
+}
+
+TEST(PaperGraph, TheFloorBeforeADoorIsNoHandleThroughAWideCamera) {
+  // The Azure Kinect's 120 deg view sees the floor in front of the door as a
+  // strip 2-2.6 m long and 1 cm thick inside the analysed 15 cm; nothing a
+  // hand grasps on a door is longer than the door is wide (doorknob module
+  // max_extent 1 m). Measured every 2nd frame, seed 1: precision 69.2 ->
+  // 88.5 % (the sensors suite's seed: 75.0 -> 98.2 %); the rest are small
+  // fragments (20-30 points) where the door meets the floor.
+  const ModeRun r = run_paper_on("door_lever", 2, 1, "azure_kinect_wfov");
+  for (const auto& m : r.modes) EXPECT_EQ(m, "doorknob");
+  EXPECT_GE(r.precision, 0.85);
+  EXPECT_GE(r.recall, 0.8);
 }
 
 TEST(PaperGraph, TheTargetIsTheObjectTheHandGoesFor) {

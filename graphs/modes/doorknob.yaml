@@ -12,8 +12,12 @@ nodes:
     # outer: grasp the knob, not its stem. surface_share: a flat strip whose
     # plane goes on outside the analysed volume (the floor at the door's foot)
     # is not a handle.
+    # max_extent 1.0: nothing a hand grasps on a door is longer than the
+    # door is wide (a panic bar spans ~0.9 m); a wide camera sees the floor
+    # in front of the door as a strip 2-2.6 m long, 1 cm thick, within the
+    # analysed 15 cm.
     params: {min_height: 0.015, max_height: 0.15, max_gap: 0.02, min_points: 20,
-             outer: true, surface_share: 0.8}
+             outer: true, surface_share: 0.8, max_extent: 1.0}
   - id: track
     type: track_objects                 # stable ids across frames ('id' in the JSONL)
     # smooth: true filters the grasp points (3x less jitter on the paper suite,
