@@ -32,7 +32,9 @@ target_compile_definitions(graspflow_tests PRIVATE
   GRASPFLOW_CLI="$<TARGET_FILE:graspflow>"
   GRASPFLOW_EMPTY_PLUGIN="$<TARGET_FILE:graspflow_empty_plugin>")
 add_dependencies(graspflow_tests graspflow graspflow_empty_plugin)
-gtest_discover_tests(graspflow_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+# 300 s per test: the scenario tests (a recorded approach through the paper
+# graph) take 2-9 s in the release build and 8-12 times that under ASan+UBSan.
+gtest_discover_tests(graspflow_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The out-of-tree plug-in example, built against the *installed* package.
 set(example_prefix ${CMAKE_BINARY_DIR}/_install)

@@ -486,12 +486,14 @@ TEST(Variant, ReplacesNodesSetsParametersAndTheCommandLineWins) {
   const auto dir = temp_path("graspflow_variant");
   std::filesystem::remove_all(dir);
   write_file(dir / "base.yaml", R"(name: base
+execution: {max_in_flight: 8}
 nodes:
   - {id: source, type: scalar_source, params: {values: [1, 2, 3]}}
   - {id: scale, type: scale, inputs: {in: source/value}, params: {factor: 2}}
 )");
   const auto variant = write_file(dir / "v" / "variant.yaml", R"(name: variant
 base: ../base.yaml
+execution: {threads: 1}
 nodes:
   - {id: source, type: scalar_source, params: {values: [10, 20]}}
   - {id: again, type: scale, inputs: {in: scale/out}, params: {factor: 10}}
@@ -508,6 +510,10 @@ set:
     g.run(options);
     return std::make_pair(g.node_ids(), out);
   };
+  // Execution key by key: the variant's threads, the base's in-flight limit.
+  const Graph loaded = Graph::load(variant.string());
+  EXPECT_EQ(loaded.execution().threads, 1);
+  EXPECT_EQ(loaded.execution().max_in_flight, 8);
   const auto [ids, out] = run({});
   EXPECT_THAT(ids, ::testing::ElementsAre("source", "scale", "again"));  // replaced in place
   EXPECT_THAT(out, ::testing::ElementsAre(300.0, 600.0));

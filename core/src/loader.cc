@@ -244,8 +244,12 @@ class Reader {
     }
   }
 
+  // Keys not given keep what is set (the defaults, or a variant's base).
   void read_execution(const YAML::Node& exec, const std::string& file) {
     ExecutionParams params;
+    params.max_in_flight = out_.execution.max_in_flight;
+    params.policy = out_.execution.policy == Policy::kLatest ? "latest" : "block";
+    params.threads = out_.execution.threads;
     if (exec) {
       if (!exec.IsMap()) {
         error(location_of(exec, file), "", "'execution' must be a mapping");
