@@ -92,9 +92,8 @@ class Reader {
       return;
     }
     const std::string base = resolve_path(base_node.Scalar(), file);
-    const std::string key = canonical(file);
-    if (std::find(include_stack_.begin(), include_stack_.end(), canonical(base)) != include_stack_.end() ||
-        canonical(base) == key) {
+    const std::string key = canonical(file), base_key = canonical(base);
+    if (base_key == key || std::find(include_stack_.begin(), include_stack_.end(), base_key) != include_stack_.end()) {
       error(location_of(base_node, file), "", "base graph '" + base + "' is this graph or one it is based on");
       return;
     }
@@ -138,7 +137,8 @@ class Reader {
           error(where, "", "'" + text + "' in 'set': expected NODE.PARAM");
           continue;
         }
-        set_param(text.substr(0, dot), text.substr(dot + 1), kv.second, where);
+        if (NodeDecl* decl = node_for_param(text.substr(0, dot), where))
+          set_param(*decl, text.substr(dot + 1), kv.second, where);
       }
     }
   }
@@ -590,39 +590,39 @@ class Reader {
 
   void apply_override(const Override& o) {
     const SourceLocation where{"--set " + o.text, 0, 0};
-    if (find(o.node) == nullptr) {
-      set_param(o.node, o.param, YAML::Node(), where);  // the error naming the nodes
-      return;
-    }
-    const std::optional<YAML::Node> parsed = parse_value(o.value, where, o.node);
-    if (parsed) set_param(o.node, o.param, *parsed, where);
+    NodeDecl* decl = node_for_param(o.node, where);
+    if (decl == nullptr) return;
+    if (const std::optional<YAML::Node> parsed = parse_value(o.value, where, o.node))
+      set_param(*decl, o.param, *parsed, where);
   }
 
-  // One parameter of a node (`mode.param` of a gate's mode rule), from --set
-  // or a variant's `set:`.
-  void set_param(const std::string& node, const std::string& param, const YAML::Node& value,
-                 const SourceLocation& where) {
+  // The node a --set or a variant's `set:` names; nullptr, with an error
+  // listing the nodes, when there is none.
+  NodeDecl* node_for_param(const std::string& node, const SourceLocation& where) {
     NodeDecl* decl = find(node);
-    if (decl == nullptr) {
-      std::string msg = "no node '" + node + "' in the graph";
-      const std::string guess = did_you_mean(node, ids());
-      if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
-      error(where, "", msg + "; nodes: " + join(ids()));
-      return;
-    }
+    if (decl != nullptr) return decl;
+    std::string msg = "no node '" + node + "' in the graph";
+    const std::string guess = did_you_mean(node, ids());
+    if (!guess.empty()) msg += " (did you mean '" + guess + "'?)";
+    error(where, "", msg + "; nodes: " + join(ids()));
+    return nullptr;
+  }
+
+  // One parameter of a node (`mode.param` of a gate's mode rule).
+  void set_param(NodeDecl& decl, const std::string& param, const YAML::Node& value, const SourceLocation& where) {
     const auto dot = param.find('.');
-    if (decl->type == gate_type_name() && dot != std::string::npos) {
+    if (decl.type == gate_type_name() && dot != std::string::npos) {
       const std::string mode = param.substr(0, dot);
-      for (auto& m : decl->modes) {
+      for (auto& m : decl.modes) {
         if (m.name == mode) {
           m.params[param.substr(dot + 1)] = {value, where, {}};
           return;
         }
       }
-      error(where, node, "the gate has no mode '" + mode + "'");
+      error(where, decl.id, "the gate has no mode '" + mode + "'");
       return;
     }
-    decl->params[param] = {value, where, {}};
+    decl.params[param] = {value, where, {}};
   }
 
   // Parameters for the graph's source, whatever its id (the CLI's --realtime).

@@ -28,6 +28,25 @@ std::string fmt(double v, int digits = 1) {
 
 std::string pct(double v) { return v < 0 ? "–" : fmt(100 * v, 1) + " %"; }
 
+/// A candidate pairing of a (truth object or thing) with b (estimate), d apart.
+struct Pair {
+  double d;
+  std::size_t a, b;
+};
+
+/// One to one, nearest pairs first: calls keep(a, b) for each pair kept,
+/// skipping those whose a or b is already taken (a b with used[b] set too).
+template <class Keep>
+void nearest_first(std::vector<Pair> pairs, std::size_t na, std::vector<bool> used, Keep&& keep) {
+  std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) { return x.d < y.d; });
+  std::vector<bool> taken(na, false);
+  for (const Pair& p : pairs) {
+    if (taken[p.a] || used[p.b]) continue;
+    taken[p.a] = used[p.b] = true;
+    keep(p.a, p.b);
+  }
+}
+
 }  // namespace
 
 Stats Stats::of(std::vector<double> v) {
@@ -71,10 +90,6 @@ double EvalReport::overall_accuracy() const {
 void Evaluator::count_on_others(const GroundTruth& truth, const Objects& objects, const std::vector<bool>& used) {
   // Each ungraded thing takes at most one detection (a second fragment of it
   // is false), the one nearest its centre.
-  struct Pair {
-    double d;
-    std::size_t other, estimate;
-  };
   std::vector<Pair> pairs;
   for (std::size_t t = 0; t < truth.others.size(); ++t) {
     const GroundTruthOther& g = truth.others[t];
@@ -90,13 +105,7 @@ void Evaluator::count_on_others(const GroundTruth& truth, const Objects& objects
       if (inside) pairs.push_back({dist(c, g.center), t, e});
     }
   }
-  std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.d < b.d; });
-  std::vector<bool> taken(truth.others.size(), false), on(objects.objects.size(), false);
-  for (const Pair& p : pairs) {
-    if (taken[p.other] || on[p.estimate]) continue;
-    taken[p.other] = on[p.estimate] = true;
-    ++report_.on_others;
-  }
+  nearest_first(std::move(pairs), truth.others.size(), used, [&](std::size_t, std::size_t) { ++report_.on_others; });
 }
 
 double EvalReport::raw_accuracy() const {
@@ -190,30 +199,26 @@ void Evaluator::add(const FrameRecord& f, const Objects* objects,
   report_.truth_objects += truth->objects.size();
   // Intent: the true target, when named and within range.
   std::optional<std::size_t> target;
-  for (std::size_t t = 0; t < truth->objects.size() && !truth->target.empty(); ++t)
-    if (truth->objects[t].name == truth->target &&
-        dist(truth->objects[t].centroid, Vec3{0, 0, 0}) <= options_.intent_range)
-      target = t;
+  if (!truth->target.empty())
+    for (std::size_t t = 0; t < truth->objects.size(); ++t)
+      if (truth->objects[t].name == truth->target &&
+          dist(truth->objects[t].centroid, Vec3{0, 0, 0}) <= options_.intent_range)
+        target = t;
   if (target) ++report_.intent_frames;
   if (objects == nullptr) return;
   report_.detections += objects->objects.size();
-  struct Pair {
-    double d;
-    std::size_t truth, estimate;
-  };
   std::vector<Pair> pairs;
   for (std::size_t t = 0; t < truth->objects.size(); ++t)
     for (std::size_t e = 0; e < objects->objects.size(); ++e)
       if (const double d = dist(objects->objects[e].centroid, truth->objects[t].centroid); d <= options_.match_radius)
         pairs.push_back({d, t, e});
-  std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.d < b.d; });
   std::vector<const DetectedObject*> match(truth->objects.size(), nullptr);
   std::vector<bool> used(objects->objects.size(), false);
-  for (const Pair& p : pairs) {
-    if (match[p.truth] != nullptr || used[p.estimate]) continue;
-    match[p.truth] = &objects->objects[p.estimate];
-    used[p.estimate] = true;
-  }
+  nearest_first(std::move(pairs), truth->objects.size(), std::vector<bool>(objects->objects.size(), false),
+                [&](std::size_t t, std::size_t e) {
+                  match[t] = &objects->objects[e];
+                  used[e] = true;
+                });
   count_on_others(*truth, *objects, used);
   if (target && objects->target >= 0 && static_cast<std::size_t>(objects->target) < objects->objects.size() &&
       match[*target] == &objects->objects[static_cast<std::size_t>(objects->target)])

@@ -33,14 +33,14 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
     if (const auto level = lowest_level(c, rest, up, o.level_bin, min_points, o.level_contrast))
       support.emplace(up, -*level);
   }
+  auto height_of = [&](int i) {
+    return support->first.dot(Vector3d(c.points[i][0], c.points[i][1], c.points[i][2])) + support->second;
+  };
   // Everything at least min_height above the support (the most prominent
   // plane's inliers included: a pot's curved side holds the handle's root).
   std::vector<std::uint8_t> above(c.points.size(), 0);
   for (int i : c.valid) {
-    if (support) {
-      const Vector3d p = Vector3d(c.points[i][0], c.points[i][1], c.points[i][2]);
-      if (support->first.dot(p) + support->second < o.min_height) continue;  // on, near or below it
-    }
+    if (support && height_of(i) < o.min_height) continue;  // on, near or below it
     above[i] = 1;
   }
   std::vector<std::uint8_t> mask = above;
@@ -107,31 +107,32 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
   // edge is thin and elongated too, but lies along the body on a long side.
   // For a part of elongation e, one end is 1 / (2 (1 + e)) of its outline and
   // a long side e / (2 (1 + e)): a quarter lies between for every e >= 1.
-  auto in_body = [&](int u, int v) {
-    return u >= u0 && u <= u1 && v >= v0 && v <= v1 && body[static_cast<std::size_t>(v - v0) * bw + (u - u0)];
+  // Box-local index of an image pixel (-1 outside the filtered box, where
+  // nothing is set: neither the part nor the body).
+  auto in_box = [&](int u, int v) {
+    return u < u0 || u > u1 || v < v0 || v > v1 ? std::ptrdiff_t{-1}
+                                                : static_cast<std::ptrdiff_t>(v - v0) * bw + (u - u0);
   };
   const float gap2 = static_cast<float>(o.max_gap * o.max_gap);
+  std::vector<std::uint8_t> part(box.size(), 0);  // the candidate's pixels, set and cleared per candidate
   auto body_contact = [&](const std::vector<int>& comp) {
-    std::vector<std::uint8_t> in(static_cast<std::size_t>(bw) * bh, 0);
-    for (int i : comp) in[static_cast<std::size_t>(i / w - v0) * bw + (i % w - u0)] = 1;
+    for (int i : comp) part[static_cast<std::size_t>(in_box(i % w, i / w))] = 1;
     std::size_t outline = 0, touching = 0;
     for (int i : comp) {
       const int u = i % w, v = i / w;
       const int nu[4] = {u - 1, u + 1, u, u}, nv[4] = {v, v, v - 1, v + 1};
       for (int k = 0; k < 4; ++k) {
-        if (nu[k] < u0 || nu[k] > u1 || nv[k] < v0 || nv[k] > v1) {
-          ++outline;
-          continue;
-        }
-        if (in[static_cast<std::size_t>(nv[k] - v0) * bw + (nu[k] - u0)]) continue;
+        const std::ptrdiff_t b = in_box(nu[k], nv[k]);
+        if (b >= 0 && part[static_cast<std::size_t>(b)]) continue;
         ++outline;
-        if (!in_body(nu[k], nv[k])) continue;
-        const auto& a = c.points[i];
-        const auto& b = c.points[static_cast<std::size_t>(nv[k]) * w + nu[k]];
-        const float dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
-        touching += std::isfinite(b[2]) && dx * dx + dy * dy + dz * dz <= gap2;
+        if (b < 0 || !body[static_cast<std::size_t>(b)]) continue;
+        const auto& p = c.points[i];
+        const auto& q = c.points[static_cast<std::size_t>(nv[k]) * w + nu[k]];
+        const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+        touching += std::isfinite(q[2]) && dx * dx + dy * dy + dz * dz <= gap2;
       }
     }
+    for (int i : comp) part[static_cast<std::size_t>(in_box(i % w, i / w))] = 0;
     return outline == 0 ? 0.0 : static_cast<double>(touching) / static_cast<double>(outline);
   };
   for (auto& comp : grid_components(c, mask, o.max_gap, min_points)) {
@@ -147,9 +148,7 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
     if (support) {
       std::vector<double> heights;
       heights.reserve(comp.size());
-      for (int i : comp)
-        heights.push_back(support->first.dot(Vector3d(c.points[i][0], c.points[i][1], c.points[i][2])) +
-                          support->second);
+      for (int i : comp) heights.push_back(height_of(i));
       std::nth_element(heights.begin(), heights.begin() + static_cast<std::ptrdiff_t>(heights.size() / 2),
                        heights.end());
       const DepthNoise& noise = c.camera.noise;

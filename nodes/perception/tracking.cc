@@ -190,8 +190,8 @@ void ObjectTracker::approach_target(Objects& out, const std::vector<int>& track_
   // camera, |p|' = p . p' / |p| from its track's filtered position and
   // velocity: a turn of the camera moves p at right angles to p and leaves
   // it alone, so no gyroscope is needed and the camera may look elsewhere.
-  std::optional<std::size_t> best, current, second;
-  std::vector<double> closing(out.objects.size(), 0.0);
+  std::optional<std::size_t> best, current;
+  std::vector<double> closing(out.objects.size(), 0.0);  // 0: not an established track
   for (std::size_t e = 0; e < out.objects.size(); ++e) {
     if (track_of[e] < 0) continue;
     const Track& t = tracks_[static_cast<std::size_t>(track_of[e])];
@@ -203,12 +203,7 @@ void ObjectTracker::approach_target(Objects& out, const std::vector<int>& track_
     for (int a = 0; a < 3; ++a) dot += p[a] * t.centroid.axis[a].v;
     closing[e] = -dot / r;
     if (out.objects[e].track == target_id_) current = e;
-    if (!best || closing[e] > closing[*best]) {
-      second = best;
-      best = e;
-    } else if (!second || closing[e] > closing[*second]) {
-      second = e;
-    }
+    if (!best || closing[e] > closing[*best]) best = e;
   }
   if (!best || closing[*best] < o_.approach_speed) return;
   std::size_t pick = *best;
@@ -216,8 +211,9 @@ void ObjectTracker::approach_target(Objects& out, const std::vector<int>& track_
       closing[*best] <= closing[*current] * (1.0 + o_.switch_margin))
     pick = *current;
   // How sure: its share of the closing speed of the two fastest.
-  const std::size_t other = pick == *best ? (second ? *second : pick) : *best;
-  const double runner_up = other == pick ? 0.0 : std::max(0.0, closing[other]);
+  double runner_up = 0.0;
+  for (std::size_t e = 0; e < closing.size(); ++e)
+    if (e != pick) runner_up = std::max(runner_up, closing[e]);
   out.target = static_cast<int>(pick);
   out.target_confidence = closing[pick] / (closing[pick] + runner_up);
   target_id_ = out.objects[pick].track;
