@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Sets up, builds and runs every test: once in a normal build, once under
-# AddressSanitizer + UndefinedBehaviorSanitizer, then every libFuzzer target
-# for FUZZ_SECONDS (60) each with its saved regression inputs.
+# AddressSanitizer + UndefinedBehaviorSanitizer, the concurrent parts' tests
+# under ThreadSanitizer (scripts/tsan.sh), then every libFuzzer target for
+# FUZZ_SECONDS (60) each with its saved regression inputs.
 #
 #   bash scripts/test.sh            # every pass
 #   SKIP_SANITIZERS=1 bash scripts/test.sh   # no sanitizer pass
+#   SKIP_TSAN=1 bash scripts/test.sh         # no ThreadSanitizer pass
 #   SKIP_FUZZ=1 bash scripts/test.sh         # no fuzzing
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,6 +20,10 @@ if [ "${SKIP_SANITIZERS:-0}" != "1" ]; then
     -DGRASPFLOW_BUILD_BENCH=OFF
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --test-dir build-asan --output-on-failure --parallel "$jobs"
+fi
+
+if [ "${SKIP_TSAN:-0}" != "1" ]; then
+  bash scripts/tsan.sh build-tsan
 fi
 
 if [ "${SKIP_FUZZ:-0}" != "1" ]; then

@@ -10,17 +10,16 @@ target_link_libraries(graspflow_test_nodes PUBLIC graspflow_core)
 add_library(graspflow_empty_plugin MODULE support/empty_plugin.cc)
 graspflow_target_options(graspflow_empty_plugin)
 
-add_executable(graspflow_tests
-  cli_test.cc
-  eval_test.cc
-  executor_test.cc
-  nodes_test.cc
-  params_test.cc
-  perception_test.cc
-  sources_test.cc
-  switching_test.cc
-  tracking_test.cc
-  validation_test.cc)
+# The ThreadSanitizer build (scripts/tsan.sh) holds the tests of the
+# concurrent parts only: the executor, the gate's switching, tracking, nodes
+# and sinks, graph building, and the CLI's runs (the perception, source and
+# evaluation tests are single-threaded algorithms, covered by the other passes).
+set(test_sources cli_test.cc executor_test.cc nodes_test.cc switching_test.cc tracking_test.cc
+                 validation_test.cc)
+if(NOT GRASPFLOW_TSAN)
+  list(APPEND test_sources eval_test.cc params_test.cc perception_test.cc sources_test.cc)
+endif()
+add_executable(graspflow_tests ${test_sources})
 graspflow_target_options(graspflow_tests)
 target_link_libraries(graspflow_tests PRIVATE graspflow_core graspflow_nodes graspflow_eval
                       graspflow_test_nodes GTest::gtest_main
@@ -35,6 +34,10 @@ add_dependencies(graspflow_tests graspflow graspflow_empty_plugin)
 # 300 s per test: the scenario tests (a recorded approach through the paper
 # graph) take 2-9 s in the release build and 8-12 times that under ASan+UBSan.
 gtest_discover_tests(graspflow_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+if(GRASPFLOW_TSAN)
+  return()
+endif()
 
 # The out-of-tree plug-in example, built against the *installed* package.
 set(example_prefix ${CMAKE_BINARY_DIR}/_install)
