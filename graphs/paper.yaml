@@ -59,8 +59,11 @@ nodes:
     # Switching: a mode is kept 0.2 s through frames where no rule applies
     # (bridges dropouts); tabletop takes over from another mode only after 2
     # frames in a row (a pot's handle lost for a frame does not hand the
-    # frame to the counter). README, "Switching".
-    params: {policy: confidence, hold_s: 0.2}
+    # frame to the counter). Frames without depth (no rule can judge them: a
+    # camera inside its minimum range, Kinect-class 40-50 cm, in the last part
+    # of a reach) keep the mode 3 s: the final 45 cm at a slow reach's
+    # 0.15 m/s. README, "Switching".
+    params: {policy: confidence, hold_s: 0.2, blind_hold_s: 3.0}
     modes:
       # A plane is prominent when outliers/inliers < max_ratio (the paper's rule;
       # it gives no value: 6 keeps a table 80 % hidden, ratio ~5, as it reports),

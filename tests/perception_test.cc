@@ -150,7 +150,17 @@ TEST(RansacPlane, DegenerateClouds) {
   EXPECT_FALSE(ransac_plane(empty, {}).found);
   DepthFrame f = plane_frame(Vector3d(0, 0, -1), 0.5, 0, 1);
   for (auto& z : f.depth) z = std::nanf("");
-  EXPECT_FALSE(ransac_plane(cloud_from_depth(f, kNoCrop), {}).found);
+  const PlaneEstimate blind = ransac_plane(cloud_from_depth(f, kNoCrop), {});
+  EXPECT_FALSE(blind.found);
+  // No depth: no plane could have been found, so the plane modes cannot judge
+  // the frame (the gate's blind_hold_s); nor with fewer valid points than min_inliers.
+  EXPECT_FALSE(blind.enough_points);
+  const PlaneEstimate flat = ransac_plane(cloud_from_depth(plane_frame(Vector3d(0, 0, -1), 0.5, 0, 1), kNoCrop), {});
+  EXPECT_TRUE(flat.found);
+  EXPECT_TRUE(flat.enough_points);
+  RansacOptions many;
+  many.min_inliers = static_cast<std::int64_t>(flat.inliers) + 1;
+  EXPECT_FALSE(ransac_plane(cloud_from_depth(plane_frame(Vector3d(0, 0, -1), 0.5, 0, 1), kNoCrop), many).enough_points);
 }
 
 // A vertical cylinder (axis along camera y) of radius r, its nearest point

@@ -90,6 +90,51 @@ TEST(Switching, HoldBridgesADropoutThenFallsToNone) {
   EXPECT_DOUBLE_EQ(*r.values.at("high/result")[3], 2.0);
 }
 
+// band_graph's modes as blind_band rules (tests/support/test_nodes.h): a
+// value of 1000 is a frame the sensor saw nothing in, which no rule judges.
+std::string blind_graph(const std::vector<double>& values, const std::string& gate_params) {
+  return R"(execution: {max_in_flight: 4, threads: 2}
+nodes:
+  - {id: source, type: scalar_source, params: {frame_hz: 10, values: )" +
+         list(values) + R"(}}
+  - id: gate
+    type: mode_gate
+    inputs: {value: source/value}
+    params: )" + gate_params + R"(
+    modes:
+      high: {rule: blind_band, params: {min: 0.5, blind_from: 100}, subgraph: modules/double.yaml,
+             inputs: {value: source/value}}
+      low:  {rule: blind_band, params: {max: -0.5, blind_from: 100}}
+)";
+}
+
+TEST(Switching, BlindFramesKeepTheModeForBlindHold) {
+  // 10 Hz, hold 0.15 s, blind hold 0.45 s: four blind frames (B) are held
+  // (0.1-0.4 s after high last applied), the fifth (0.5 s) is 'none'. A judged
+  // frame where no mode applies (0) still ends at hold_s: frame 7 (0.1 s) is
+  // held, frame 8 (0.2 s) is not, and the blind frame after it stays 'none'.
+  const double B = 1000;
+  const std::vector<double> v{1, B, B, B, B, B, 1, 0, 0, B};
+  const auto r = run_graph(blind_graph(v, "{hold_s: 0.15, blind_hold_s: 0.45}"), {"high/result"});
+  EXPECT_EQ(r.modes(), (V{"high", "high", "high", "high", "high", "none", "high", "high", "none",
+                          "none"}));
+  EXPECT_EQ(raw_modes(r), (V{"high", "none", "none", "none", "none", "none", "high", "none",
+                             "none", "none"}));
+  // A blind frame is no evidence for the branch either: no branch runs.
+  EXPECT_EQ(r.records[2].outcome, Outcome::kGated);
+  EXPECT_FALSE(r.values.at("high/result")[2].has_value());
+  EXPECT_DOUBLE_EQ(*r.values.at("high/result")[6], 2.0);
+  // Without blind_hold_s a blind frame is any frame without a mode: hold_s.
+  EXPECT_EQ(run_graph(blind_graph(v, "{hold_s: 0.15}")).modes(),
+            (V{"high", "high", "none", "none", "none", "none", "high", "high", "none", "none"}));
+  // A frame only one rule cannot judge is not blind (low judges 0: not low).
+  const auto judged = run_graph(blind_graph({1, 0, 0, 0}, "{blind_hold_s: 1.0}"));
+  EXPECT_EQ(judged.modes(), (V{"high", "none", "none", "none"}));
+  // Blind frames never keep a mode against another that applies.
+  EXPECT_EQ(run_graph(blind_graph({1, B, -1, B}, "{blind_hold_s: 1.0}")).modes(),
+            (V{"high", "high", "low", "low"}));
+}
+
 TEST(Switching, ARivalThatAppliesTakesOverAtOnceDespiteTheHold) {
   // Hold bridges frames where no mode applies; it never keeps a mode whose
   // rule stopped applying against another mode's.

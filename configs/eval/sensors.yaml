@@ -10,8 +10,9 @@
 # Every scene sequence is recorded once per camera ("NAME @ CAMERA"), every
 # second frame. Cameras whose near limit is beyond part of a scene's
 # approach (Kinect v1 from 40 cm, Azure Kinect from 25 cm, the phone from
-# 20 cm) see nothing there: those frames count as they are, no figure is
-# adjusted for them. No `expect` yet: the targets (mode accuracy >= 0.99,
+# 20 cm) see nothing there: no rule can judge those frames, the gate keeps
+# its mode through them (blind_hold_s), and they count as decided; no figure
+# is adjusted for them. No `expect` yet: the targets (mode accuracy >= 0.99,
 # recall and precision >= 0.95, grasp error median <= 5 mm on boxes and
 # levers) are not all reached; docs/results_sensors.md has today's figures.
 name: sensors

@@ -70,6 +70,13 @@ GateNode::Scores GateNode::score(FrameState& frame) const {
   out.scores.resize(rules_.size());
   out.raw = best_of(frame, false, out.scores);
   if (out.raw < 0) out.raw = best_of(frame, true, out.scores);
+  if (out.raw < 0) {
+    out.blind = true;
+    for (std::size_t i = 0; i < rules_.size() && out.blind; ++i) {
+      Context ctx(frame, bindings_[i]);
+      out.blind = !rules_[i]->judges(ctx);
+    }
+  }
   return out;
 }
 

@@ -43,6 +43,7 @@ class GateNode final : public Node, public WithPorts<NoPorts> {
   struct Scores {
     int raw = -1;                               ///< -1: no mode applies
     std::vector<std::optional<double>> scores;  ///< per mode, in [0, 1]; nullopt: not applicable
+    bool blind = false;  ///< no mode applies and no rule could judge the frame (ModeRule::judges)
   };
   static NodeSpec spec();
   explicit GateNode(const Params& p);
@@ -60,7 +61,8 @@ class GateNode final : public Node, public WithPorts<NoPorts> {
   /// What rule `mode` reads (gate input slots) and writes (its evidence slots).
   void bind_mode(std::size_t mode, PortBinding binding) { bindings_[mode] = std::move(binding); }
   /// Scores the rules on the frame (policy fallback: the fallback modes only
-  /// when no other applies) and picks the raw decision.
+  /// when no other applies), picks the raw decision and, when there is none,
+  /// asks every rule whether it could judge the frame at all.
   Scores score(FrameState& frame) const;
   /// Clears the evidence of every mode but `branch` (-1: all), so a branch
   /// only ever sees its own rule's.

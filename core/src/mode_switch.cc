@@ -9,6 +9,11 @@ void SwitchParams::visit(ParamVisitor& v) {
           "keep the current mode this long (s) after its rule last applied, then 'none' (bridges "
           "dropouts; 0: leave at once)",
           Limits::range(0.0, 3600.0));
+  v.field("blind_hold_s", blind_hold_s,
+          "through blind frames (no rule could judge them: no valid depth, as inside the "
+          "camera's minimum range at the end of a reach), keep the current mode this long (s) "
+          "after its rule last applied (the longer of this and hold_s)",
+          Limits::range(0.0, 3600.0));
   v.field("dwell_s", dwell_s,
           "no other mode takes over before the current one has lasted this long (s)",
           Limits::range(0.0, 3600.0));
@@ -39,7 +44,8 @@ void ModeSwitch::enter(int mode, double stamp) {
   challenger_frames_ = 0;
 }
 
-int ModeSwitch::update(double stamp, int raw, const std::vector<std::optional<double>>& scores) {
+int ModeSwitch::update(double stamp, int raw, const std::vector<std::optional<double>>& scores,
+                       bool blind) {
   if (raw >= 0 && raw != current_) {
     challenger_frames_ = raw == challenger_ ? challenger_frames_ + 1 : 1;
     challenger_ = raw;
@@ -60,7 +66,9 @@ int ModeSwitch::update(double stamp, int raw, const std::vector<std::optional<do
   if (confirmed && in_mode >= p.dwell_s &&
       (!applies_now || *scores[challenger_] >= *scores[current_] + p.switch_margin)) {
     enter(challenger_, stamp);
-  } else if (!applies_now && std::max(0.0, stamp - last_applied_) >= p.hold_s) {
+  } else if (!applies_now &&
+             std::max(0.0, stamp - last_applied_) >= (blind ? std::max(p.hold_s, p.blind_hold_s)
+                                                            : p.hold_s)) {
     // The hold ran out: 'none', unless a confirmed challenger only waited for
     // the dwell, which no longer binds.
     current_ = -1;

@@ -4,7 +4,8 @@
 // challenger win for some frames in a row (confirm) and by a margin while the
 // current mode still applies (switch_margin, stay_confidence: hysteresis on
 // confidence), and lets no other mode take over before a minimum time in the
-// current one (dwell). Times are in seconds of the frames' stamps, so a policy
+// current one (dwell), and keeps it longer through frames that hold no
+// evidence either way (blind_hold: no valid depth). Times are in seconds of the frames' stamps, so a policy
 // means the same at 15 and at 60 fps. Every setting at its default gives the
 // raw decision unchanged.
 #pragma once
@@ -20,6 +21,7 @@ namespace graspflow::detail {
 /// its entry's `switching:`).
 struct SwitchParams {
   double hold_s = 0.0;
+  double blind_hold_s = 0.0;
   double dwell_s = 0.0;
   double switch_margin = 0.0;
   double stay_confidence = -1.0;  ///< < 0: the gate's min_confidence
@@ -28,7 +30,7 @@ struct SwitchParams {
   void visit(ParamVisitor& v);
   /// Whether any setting differs from the raw decision's.
   bool active() const {
-    return hold_s > 0 || dwell_s > 0 || switch_margin > 0 || stay_confidence >= 0 ||
+    return hold_s > 0 || blind_hold_s > 0 || dwell_s > 0 || switch_margin > 0 || stay_confidence >= 0 ||
            confirm_frames > 1;
   }
 };
@@ -40,9 +42,11 @@ class ModeSwitch {
       : params_(std::move(per_mode)), min_confidence_(min_confidence) {}
 
   /// `raw`: this frame's raw decision (-1: none); `scores[i]`: mode i's
-  /// confidence, nullopt when its rule did not apply (or was not consulted).
+  /// confidence, nullopt when its rule did not apply (or was not consulted);
+  /// `blind`: no rule could judge the frame (GateNode::Scores::blind).
   /// Returns the decided mode (-1: none).
-  int update(double stamp, int raw, const std::vector<std::optional<double>>& scores);
+  int update(double stamp, int raw, const std::vector<std::optional<double>>& scores,
+             bool blind);
 
   int current() const { return current_; }
 

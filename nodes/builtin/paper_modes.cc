@@ -52,6 +52,10 @@ std::optional<double> PotHandleMode::score(Context& ctx) const {
   ctx.put(kPorts.handle, std::move(*h));
   return std::exp(-0.5 * off * off / (sigma * sigma));
 }
+bool PotHandleMode::judges(Context& ctx) const {
+  const PlaneEstimate& p = ctx.get(kPorts.plane);  // counts every valid point of the cloud
+  return static_cast<std::int64_t>(p.inliers + p.outliers) >= p_.handle.min_points;
+}
 GRASPFLOW_REGISTER_MODE(PotHandleMode);
 
 NodeSpec HandleObjectNode::spec() {

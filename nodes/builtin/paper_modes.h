@@ -63,6 +63,8 @@ class PlaneModeRule final : public ModeRule, public WithPorts<PlaneModePorts> {
     if (!p_.prominent(p) || p.orientation != Kind::kOrientation) return std::nullopt;
     return 1.0 / (1.0 + p.ratio());
   }
+  /// No plane can be judged in a cloud with fewer valid points than RANSAC's min_inliers.
+  bool judges(Context& ctx) const override { return ctx.get(kPorts.plane).enough_points; }
 
  private:
   Params p_;
@@ -99,6 +101,8 @@ class PotHandleMode final : public ModeRule, public WithPorts<PotHandleModePorts
   static ModeSpec spec();
   explicit PotHandleMode(const Params& p) : p_(p) {}
   std::optional<double> score(Context& ctx) const override;
+  /// No handle can be found among fewer valid points than its min_points.
+  bool judges(Context& ctx) const override;
 
  private:
   Params p_;

@@ -144,6 +144,9 @@ struct PlaneEstimate {
   double curvature = 0.0;                  ///< largest principal curvature of the inliers (1/m)
   double band = 0.0;                       ///< the inlier distance used (m): fixed or from the noise model
   bool aimed = false;                      ///< a nearer plane where the hand is heading replaced the largest (ransac_plane aim_deg)
+  /// The cloud held at least min_inliers valid points: a plane could have
+  /// been found. False on a frame without depth (the plane modes cannot judge it).
+  bool enough_points = true;
   std::vector<std::uint8_t> inlier_mask;   ///< per pixel of the cloud: 1 = on the plane
   /// outliers / inliers, the paper's prominence measure (infinite when no plane).
   double ratio() const { return inliers == 0 ? 1e30 : double(outliers) / double(inliers); }

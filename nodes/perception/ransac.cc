@@ -250,6 +250,7 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
   const auto min_inliers = static_cast<std::size_t>(std::max<std::int64_t>(0, o.min_inliers));
   if (n < std::max<std::size_t>(3, min_inliers)) {
     out.outliers = n;
+    out.enough_points = false;
     return out;
   }
   std::vector<int> pool;

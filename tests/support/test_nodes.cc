@@ -1,5 +1,7 @@
 #include "support/test_nodes.h"
 
+#include <cmath>
+
 #include "graspflow/registry.h"
 
 namespace graspflow::test {
@@ -27,5 +29,23 @@ void FaultNode::process(Context& ctx) {
   ctx.put(kPorts.out, ctx.share(kPorts.in));
 }
 GRASPFLOW_REGISTER_NODE(FaultNode);
+
+void BlindBandMode::Params::visit(ParamVisitor& v) {
+  v.field("min", min, "lower bound (inclusive)");
+  v.field("max", max, "upper bound (exclusive)");
+  v.field("blind_from", blind_from, "|value| at least this: the frame is not judged");
+}
+ModeSpec BlindBandMode::spec() {
+  return ModeSpec("blind_band", "value in [min, max); |value| >= blind_from: not judged (tests)");
+}
+std::optional<double> BlindBandMode::score(Context& ctx) const {
+  const double v = ctx.get(kPorts.value).value;
+  if (v >= params_.min && v < params_.max && std::abs(v) < params_.blind_from) return 1.0;
+  return std::nullopt;
+}
+bool BlindBandMode::judges(Context& ctx) const {
+  return std::abs(ctx.get(kPorts.value).value) < params_.blind_from;
+}
+GRASPFLOW_REGISTER_MODE(BlindBandMode);
 
 }  // namespace graspflow::test

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "graspflow/mode.h"
 #include "graspflow/node.h"
 
 namespace graspflow::test {
@@ -27,6 +28,28 @@ class FaultNode final : public Node, public WithPorts<FaultPorts> {
   static NodeSpec spec();
   explicit FaultNode(const Params& p) : params_(p) {}
   void process(Context& ctx) override;
+
+ private:
+  Params params_;
+};
+
+/// Ports of BlindBandMode.
+struct BlindBandPorts {
+  Input<Scalar> value{"value", "the value the band tests"};
+};
+/// Mode rule `blind_band`: applies (confidence 1) when the value lies in
+/// [min, max); a value with |value| >= blind_from stands for a frame the
+/// sensor saw nothing in: the rule does not judge it (ModeRule::judges).
+class BlindBandMode final : public ModeRule, public WithPorts<BlindBandPorts> {
+ public:
+  struct Params {
+    double min = -1e300, max = 1e300, blind_from = 1e300;
+    void visit(ParamVisitor& v);
+  };
+  static ModeSpec spec();
+  explicit BlindBandMode(const Params& p) : params_(p) {}
+  std::optional<double> score(Context& ctx) const override;
+  bool judges(Context& ctx) const override;
 
  private:
   Params params_;

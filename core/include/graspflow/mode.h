@@ -45,6 +45,14 @@ class ModeRule {
  public:
   virtual ~ModeRule() = default;
   virtual std::optional<double> score(Context& ctx) const = 0;
+  /// Whether the frame holds enough data for this rule to judge it at all:
+  /// false when the rule could not have applied whatever was in front of the
+  /// sensor (no valid depth, as with a camera inside its minimum range at the
+  /// end of a reach; fewer points than the rule's smallest evidence). A frame
+  /// that no rule of the gate judges and none applies to is *blind*: no
+  /// evidence against the current mode, which the gate's `blind_hold_s`
+  /// keeps (README, "Switching"). Inputs as for `score`; pure, concurrent.
+  virtual bool judges(Context& /*ctx*/) const { return true; }
 };
 
 namespace detail {
