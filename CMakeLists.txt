@@ -39,6 +39,16 @@ find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
 # PCL for point types, PCD I/O and (later) hulls/PCA. Its VTK config needs C enabled.
 find_package(PCL 1.13 REQUIRED COMPONENTS common io)
+# Live Kinect v1 through libfreenect (libfreenect-dev): the freenect_source
+# node, built when the library is there; its hardware-free test needs
+# libfreenect's replay library (fakenect, in libfreenect0.5).
+option(GRASPFLOW_FREENECT "Build the freenect_source node when libfreenect is found" ON)
+if(GRASPFLOW_FREENECT)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(FREENECT IMPORTED_TARGET libfreenect)
+  find_file(GRASPFLOW_FAKENECT_LIBRARY libfreenect.so.0.5
+            PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/fakenect NO_DEFAULT_PATH)
+endif()
 
 # Installed layout: the CLI finds libgraspflow_* beside it in ../lib.
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")

@@ -4,8 +4,10 @@
 //                 [--frames N] [--profile F.json] [--trace F.json] [--log-level L]
 //   graspflow validate GRAPH
 //   graspflow nodes [TYPE]
+//   graspflow devices
 //   graspflow dot GRAPH
 //   graspflow record SCENE.yaml --out DIR [--frames N] [--seed S] [--camera CAM.yaml] [--then SCENE]...
+//                    [--format tum|fakenect]
 //   graspflow eval [GRAPH] (--input SEQ... | --suite SUITE.yaml) [--report DIR] [--check]
 //   graspflow bench GRAPH [--input PATH] [--frames N] [--threads 1,2] [--repeat R] [--json F]
 //
@@ -35,6 +37,9 @@
 #include "graspflow/trace_file.h"
 #include "write_file.h"
 #include "sim/record.h"
+#ifdef GRASPFLOW_HAVE_FREENECT
+#include "builtin/freenect_source.h"
+#endif
 
 namespace {
 
@@ -372,6 +377,7 @@ int main(int argc, char** argv) {
 
   std::string node_type;
   std::vector<std::string> nodes_plugins;
+  auto* devices = app.add_subcommand("devices", "list the depth cameras connected (live sources)");
   auto* nodes = app.add_subcommand("nodes", "document the registered node types and mode rules");
   nodes->add_option("type", node_type, "only this type");
   nodes->add_option("--plugin", nodes_plugins, "load a plug-in library first");
@@ -397,6 +403,11 @@ int main(int argc, char** argv) {
       ->check(whole_number(1, 1000));
   record->add_option("--then", rec.then, "record this scene next in the same sequence (repeatable): "
                                           "the true mode changes between them");
+  record->add_option("--format", rec.format,
+                     "tum (the TUM layout) or fakenect (a libfreenect replay dump of a 640x480 "
+                     "Kinect v1, for freenect_source: --camera configs/cameras/kinect_v1.yaml)")
+      ->check(CLI::IsMember({"tum", "fakenect"}))
+      ->capture_default_str();
 
   BenchArgs bench_args;
   auto* bench = app.add_subcommand("bench", "frames/s of a graph with 1 and 2 threads, per-node latency, peak memory");
@@ -454,6 +465,21 @@ int main(int argc, char** argv) {
   if (*validate) return cmd_validate(validate_path, validate_plugins);
   if (*eval) return graspflow::apps::cmd_eval(eval_args);
   if (*bench) return cmd_bench(bench_args);
+  if (*devices) {
+#ifdef GRASPFLOW_HAVE_FREENECT
+    try {
+      const auto found = graspflow::sources::freenect_devices();
+      for (const auto& d : found) std::cout << d << "\n";
+      if (found.empty()) std::cout << "no camera connected (libfreenect: Kinect v1)\n";
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kRuntimeFailure;
+    }
+#else
+    std::cout << "no live camera support in this build (libfreenect-dev was not found)\n";
+#endif
+    return kOk;
+  }
   if (*nodes) {
     try {
       for (const auto& p : nodes_plugins) graspflow::load_plugin(p);

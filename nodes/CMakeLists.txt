@@ -47,6 +47,7 @@ target_link_libraries(graspflow_perception PUBLIC graspflow_messages Eigen3::Eig
 
 graspflow_library(graspflow_io
   io/camera_model.cc
+  io/fakenect_dump.cc
   io/pcd_frame.cc
   io/png16.cc
   io/tum_sequence.cc)
@@ -78,6 +79,11 @@ graspflow_library(graspflow_nodes
 target_link_libraries(graspflow_nodes
   PUBLIC graspflow_core graspflow_messages graspflow_perception graspflow_io graspflow_sim
   PRIVATE spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json PNG::PNG)
+if(FREENECT_FOUND)
+  target_sources(graspflow_nodes PRIVATE builtin/freenect_source.cc)
+  target_link_libraries(graspflow_nodes PRIVATE PkgConfig::FREENECT)
+  target_compile_definitions(graspflow_nodes PUBLIC GRASPFLOW_HAVE_FREENECT=1)
+endif()
 
 graspflow_library(graspflow_eval
   eval/evaluation.cc

@@ -15,6 +15,7 @@ packages=(
   g++ cmake ninja-build pkg-config
   libtbb-dev libpcl-dev libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev libpng-dev
+  libfreenect-dev libfreenect0.5
 )
 # Extra packages for one build (scripts/fuzz.sh: clang-14 libfuzzer-14-dev).
 read -r -a extra <<< "${GRASPFLOW_EXTRA_PACKAGES:-}"

@@ -17,9 +17,14 @@ graspflow_target_options(graspflow_empty_plugin)
 set(test_sources cli_test.cc executor_test.cc nodes_test.cc switching_test.cc tracking_test.cc
                  validation_test.cc)
 if(NOT GRASPFLOW_TSAN)
-  list(APPEND test_sources eval_test.cc params_test.cc perception_test.cc sources_test.cc)
+  list(APPEND test_sources eval_test.cc live_test.cc params_test.cc perception_test.cc sources_test.cc)
 endif()
 add_executable(graspflow_tests ${test_sources})
+if(GRASPFLOW_FAKENECT_LIBRARY)
+  # freenect_source's replay test loads libfreenect's fakenect from here.
+  get_filename_component(fakenect_dir ${GRASPFLOW_FAKENECT_LIBRARY} DIRECTORY)
+  target_compile_definitions(graspflow_tests PRIVATE GRASPFLOW_FAKENECT_DIR="${fakenect_dir}")
+endif()
 graspflow_target_options(graspflow_tests)
 target_link_libraries(graspflow_tests PRIVATE graspflow_core graspflow_nodes graspflow_eval
                       graspflow_test_nodes GTest::gtest_main

@@ -418,7 +418,11 @@ TEST(NodeSpecs, EveryNodeTypeHasAUsageSnippetThatLoads) {
     if (name == "overlay_png") load.overrides = {Override::parse("overlay.dir=" + (dir / "overlay").string())};
     try {
       Graph g = Graph::from_string(yaml, load, dir.string());
-      EXPECT_GT(g.run().frames, 0u) << name;
+      // A live camera's snippet loads; it runs without hardware only through
+      // a replay library (live_test.cc: freenect_source under fakenect).
+      if (name != "freenect_source") {
+        EXPECT_GT(g.run().frames, 0u) << name;
+      }
       ++checked;
     } catch (const GraphError& e) {
       ADD_FAILURE() << name << " snippet does not load:\n" << yaml << e.what();

@@ -224,6 +224,12 @@ class Executor {
       }
       tm.state = RunState::kRan;
       source_failures_ = 0;
+    } catch (const SourceGone& e) {
+      spdlog::error("source '{}': {}", src.id, e.what());
+      gave_up_ = true;
+      --next_seq_;  // no frame
+      fc.stop();
+      return {};
     } catch (const std::exception& e) {
       t->fail(src.id, e.what());
       tm.state = RunState::kFailed;

@@ -5,13 +5,38 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "io/fakenect_dump.h"
 #include "sim/simulator.h"
 #include "io/tum_sequence.h"
 
 namespace graspflow::sources {
 
+namespace {
+
+/// The simulated IMU's specific force in the Kinect accelerometer's counts.
+std::vector<std::int16_t> kinect_counts(const Vec3& accel, const Mat3& imu_to_camera) {
+  std::array<double, 3> cam{0, 0, 0};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) cam[r] += imu_to_camera[3 * r + c] * accel[c];
+  std::vector<std::int16_t> out(3);
+  for (int k = 0; k < 3; ++k) {
+    double f = 0;  // freenect frame = kKinectImuToCamera^T camera frame
+    for (int r = 0; r < 3; ++r) f += kKinectImuToCamera[3 * r + k] * cam[r];
+    out[k] = static_cast<std::int16_t>(std::clamp(std::round(f / kGravity * kCountsPerG), -32768.0, 32767.0));
+  }
+  return out;
+}
+
+}  // namespace
+
 int record_sequence(const RecordOptions& o) {
   namespace fs = std::filesystem;
+  if (o.format != "tum" && o.format != "fakenect")
+    throw std::invalid_argument("record format '" + o.format + "': tum or fakenect");
   Scene first = load_scene(o.scene);
   const std::string cam_path = o.camera.empty() ? first.camera : o.camera;
   CameraModel camera = cam_path.empty() ? CameraModel{} : load_camera(cam_path);
@@ -21,23 +46,37 @@ int record_sequence(const RecordOptions& o) {
   for (const auto& path : o.then) scenes.push_back(load_scene(path));
   if (o.frames)
     for (auto& s : scenes) s.frames = *o.frames;
-  fs::create_directories(fs::path(o.out_dir) / "depth");
-  std::ofstream depth(fs::path(o.out_dir) / "depth.txt");
-  std::ofstream accel(fs::path(o.out_dir) / "accelerometer.txt");
-  std::ofstream gyro(fs::path(o.out_dir) / "gyroscope.txt");
+  const bool fakenect = o.format == "fakenect";
+  if (fakenect && (camera.intrinsics.width != kKinectWidth || camera.intrinsics.height != kKinectHeight))
+    throw std::invalid_argument(fmt::format(
+        "a fakenect dump holds {}x{} Kinect v1 frames; camera '{}' is {}x{} (--camera "
+        "configs/cameras/kinect_v1.yaml)",
+        kKinectWidth, kKinectHeight, camera.name, camera.intrinsics.width, camera.intrinsics.height));
+  std::optional<FakenectWriter> dump;
+  if (fakenect) dump.emplace(o.out_dir, kKinectClockHz);
+  else fs::create_directories(fs::path(o.out_dir) / "depth");
+  std::ofstream depth, accel, gyro;
+  if (!fakenect) {
+    depth.open(fs::path(o.out_dir) / "depth.txt");
+    accel.open(fs::path(o.out_dir) / "accelerometer.txt");
+    gyro.open(fs::path(o.out_dir) / "gyroscope.txt");
+  }
   std::ofstream truth(fs::path(o.out_dir) / "groundtruth.jsonl");
   std::ofstream cam(fs::path(o.out_dir) / "camera.yaml");
-  if (!depth || !accel || !gyro || !truth || !cam)
+  if ((!fakenect && (!depth || !accel || !gyro)) || !truth || !cam)
     throw std::runtime_error(o.out_dir + ": cannot create the sequence files");
   std::string names = o.scene;
   for (const auto& path : o.then) names += " then " + path;
   const std::string header = fmt::format("# graspflow record: scene {} seed {} camera {}\n", names, o.seed,
                                          camera.name);
-  depth << header << "# timestamp filename\n";
-  accel << header << "# timestamp ax ay az (specific force, m/s^2, IMU frame)\n";
-  gyro << header << "# timestamp wx wy wz (rad/s, IMU frame)\n";
-  cam << format_tum_camera(camera.intrinsics, camera.depth_scale, camera.imu.imu_to_camera,
-                           camera.rate_hz);
+  if (!fakenect) {
+    depth << header << "# timestamp filename\n";
+    accel << header << "# timestamp ax ay az (specific force, m/s^2, IMU frame)\n";
+    gyro << header << "# timestamp wx wy wz (rad/s, IMU frame)\n";
+  }
+  // A dump's accelerometer is the Kinect's, in its own axes.
+  cam << format_tum_camera(camera.intrinsics, camera.depth_scale,
+                           fakenect ? Mat3(kKinectImuToCamera) : camera.imu.imu_to_camera, camera.rate_hz);
   const int every = std::max(1, o.every);
   int written = 0;
   double offset = 0.0;  // stamp of the segment's first frame
@@ -48,6 +87,11 @@ int record_sequence(const RecordOptions& o) {
       const SimFrame f = sim.frame(k * every);
       const double stamp = offset + f.stamp;
       last = stamp;
+      truth << format_truth_line(static_cast<std::uint64_t>(written), stamp, f.truth) << "\n";
+      if (fakenect) {
+        dump->add(stamp, f.depth.depth, kinect_counts(f.imu.accel, camera.imu.imu_to_camera));
+        continue;
+      }
       depth << write_tum_depth(o.out_dir, static_cast<std::uint64_t>(written), stamp, f.depth,
                                camera.depth_scale)
             << "\n";
@@ -55,11 +99,12 @@ int record_sequence(const RecordOptions& o) {
                            f.imu.accel[2]);
       gyro << fmt::format("{:.6f} {:.6f} {:.6f} {:.6f}\n", stamp, f.imu.gyro[0], f.imu.gyro[1],
                           f.imu.gyro[2]);
-      truth << format_truth_line(static_cast<std::uint64_t>(written), stamp, f.truth) << "\n";
     }
     offset = last + every / camera.rate_hz;
   }
+  if (dump) dump->finish();
   for (std::ofstream* s : {&depth, &accel, &gyro, &truth, &cam}) {
+    if (!s->is_open()) continue;
     s->flush();
     if (!*s) throw std::runtime_error(o.out_dir + ": write failed");
   }

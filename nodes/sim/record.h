@@ -22,6 +22,10 @@ struct RecordOptions {
   /// stamps continue; the first scene's camera; seed + segment index): the
   /// true mode changes where one ends, for the decision delay.
   std::vector<std::string> then;
+  /// "tum": the TUM layout (docs/formats.md §1). "fakenect": a libfreenect
+  /// replay dump (io/fakenect_dump.h) for the freenect_source, with
+  /// groundtruth.jsonl and camera.yaml beside it; the camera must be 640x480.
+  std::string format = "tum";
 };
 
 /// Returns the number of frames written; throws on any error.

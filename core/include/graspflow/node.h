@@ -128,6 +128,15 @@ class NodeError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Error a source throws when it cannot go on at all (no camera connected,
+/// no permission to open it, the device unplugged): the run stops at once,
+/// as when a source gives up (exit code 1), instead of failing frame after
+/// frame. The message should name the device and what to check.
+class SourceGone : public NodeError {
+ public:
+  using NodeError::NodeError;
+};
+
 /// A node's view of the current frame: typed reads of its inputs, typed
 /// writes of its outputs. Valid only during the call it is passed to.
 class Context {
