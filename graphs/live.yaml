@@ -21,4 +21,3 @@ nodes:
     params: {device: 0, camera: configs/cameras/kinect_v1.yaml}
 set:
   results.path: out/live.jsonl
-  cloud.max_range: 1.0
