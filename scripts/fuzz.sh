@@ -24,7 +24,8 @@ targets=("$@")
 build=${FUZZ_BUILD_DIR:-build-fuzz}
 GRASPFLOW_EXTRA_PACKAGES="clang-14 libfuzzer-14-dev" \
   bash scripts/setup.sh "$build" -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
-  -DGRASPFLOW_FUZZ=ON -DGRASPFLOW_WERROR=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
+  -DGRASPFLOW_FUZZ=ON -DGRASPFLOW_WERROR=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
 
 work=$(mktemp -d -t graspflow_fuzz.XXXXXX)
 root=$(pwd)

@@ -16,8 +16,10 @@ bash scripts/setup.sh build
 ctest --test-dir build --output-on-failure --parallel "$jobs"
 
 if [ "${SKIP_SANITIZERS:-0}" != "1" ]; then
+  # -g1 (line tables): sanitizer reports keep file:line, and the build is a
+  # third faster than with full debug info (ransac.cc under ASan: 119 -> 79 s).
   bash scripts/setup.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRASPFLOW_SANITIZE=ON \
-    -DGRASPFLOW_BUILD_BENCH=OFF
+    -DGRASPFLOW_BUILD_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --test-dir build-asan --output-on-failure --parallel "$jobs"
 fi

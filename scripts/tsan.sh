@@ -68,8 +68,9 @@ tbb_dir=$(dirname "$(ls "$prefix"/lib*/cmake/TBB/TBBConfig.cmake)")
 
 # The test discovery at build time runs the binaries too.
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:history_size=4:suppressions=$root/tests/tsan.supp"
+# -g1 (line tables): reports keep file:line; the build is a third faster.
 bash scripts/setup.sh "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRASPFLOW_TSAN=ON \
-  -DGRASPFLOW_BUILD_BENCH=OFF -DTBB_DIR="$tbb_dir"
+  -DGRASPFLOW_BUILD_BENCH=OFF -DTBB_DIR="$tbb_dir" "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
 
 # The binaries must run on the instrumented libtbb, not Debian's.
 linked=$(ldd "$build/tests/graspflow_tests" "$build/apps/graspflow" | grep libtbb || true)
