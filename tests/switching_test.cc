@@ -21,12 +21,11 @@ std::string list(const std::vector<double>& values) {
   return out + "]";
 }
 
-// Frames at 10 Hz (stamp = frame / 10) carrying `values`; a gate with
-// `gate_params` and the modes `high` (value >= 0.5, a branch that doubles it)
-// and `low` (value < -0.5).
-std::string band_graph(const std::vector<double>& values, const std::string& gate_params,
-                       const std::string& high_extra = "", const std::string& execution =
-                                                               "{max_in_flight: 4, threads: 2}") {
+// Frames at 10 Hz (stamp = frame / 10) carrying `values` into a gate with
+// `gate_params` and the `modes` entries given (YAML, indented 6).
+std::string gate_graph(const std::vector<double>& values, const std::string& gate_params,
+                       const std::string& modes,
+                       const std::string& execution = "{max_in_flight: 4, threads: 2}") {
   return "execution: " + execution + R"(
 nodes:
   - {id: source, type: scalar_source, params: {frame_hz: 10, values: )" +
@@ -36,28 +35,27 @@ nodes:
     inputs: {value: source/value}
     params: )" + gate_params + R"(
     modes:
-      high: {rule: scalar_band, params: {min: 0.5}, subgraph: modules/double.yaml,
+)" + modes;
+}
+
+// The modes `high` (value >= 0.5, a branch that doubles it) and `low`
+// (value < -0.5).
+std::string band_graph(const std::vector<double>& values, const std::string& gate_params,
+                       const std::string& high_extra = "", const std::string& execution =
+                                                               "{max_in_flight: 4, threads: 2}") {
+  return gate_graph(values, gate_params, R"(      high: {rule: scalar_band, params: {min: 0.5}, subgraph: modules/double.yaml,
              inputs: {value: source/value})" + high_extra + R"(}
       low:  {rule: scalar_band, params: {max: -0.5}}
-)";
+)", execution);
 }
 
 // Two overlapping bands on one value: a = [0, 10), b = [5, 20), softness 1,
 // so in the overlap both apply and the confidences cross near 7.5
 // (v = 6: a 0.982, b 0.632; v = 8: a 0.865, b 0.950; v = 9: a 0.632, b 0.982).
 std::string overlap_graph(const std::vector<double>& values, const std::string& gate_params) {
-  return R"(execution: {max_in_flight: 4, threads: 2}
-nodes:
-  - {id: source, type: scalar_source, params: {frame_hz: 10, values: )" +
-         list(values) + R"(}}
-  - id: gate
-    type: mode_gate
-    inputs: {value: source/value}
-    params: )" + gate_params + R"(
-    modes:
-      a: {rule: scalar_band, params: {min: 0, max: 10, softness: 1}}
+  return gate_graph(values, gate_params, R"(      a: {rule: scalar_band, params: {min: 0, max: 10, softness: 1}}
       b: {rule: scalar_band, params: {min: 5, max: 20, softness: 1}}
-)";
+)");
 }
 
 V raw_modes(const RunResult& r) {
@@ -93,19 +91,10 @@ TEST(Switching, HoldBridgesADropoutThenFallsToNone) {
 // band_graph's modes as blind_band rules (tests/support/test_nodes.h): a
 // value of 1000 is a frame the sensor saw nothing in, which no rule judges.
 std::string blind_graph(const std::vector<double>& values, const std::string& gate_params) {
-  return R"(execution: {max_in_flight: 4, threads: 2}
-nodes:
-  - {id: source, type: scalar_source, params: {frame_hz: 10, values: )" +
-         list(values) + R"(}}
-  - id: gate
-    type: mode_gate
-    inputs: {value: source/value}
-    params: )" + gate_params + R"(
-    modes:
-      high: {rule: blind_band, params: {min: 0.5, blind_from: 100}, subgraph: modules/double.yaml,
+  return gate_graph(values, gate_params, R"(      high: {rule: blind_band, params: {min: 0.5, blind_from: 100}, subgraph: modules/double.yaml,
              inputs: {value: source/value}}
       low:  {rule: blind_band, params: {max: -0.5, blind_from: 100}}
-)";
+)");
 }
 
 TEST(Switching, BlindFramesKeepTheModeForBlindHold) {

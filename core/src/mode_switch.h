@@ -5,8 +5,8 @@
 // current mode still applies (switch_margin, stay_confidence: hysteresis on
 // confidence), and lets no other mode take over before a minimum time in the
 // current one (dwell), and keeps it longer through frames that hold no
-// evidence either way (blind_hold: no valid depth). Times are in seconds of the frames' stamps, so a policy
-// means the same at 15 and at 60 fps. Every setting at its default gives the
+// evidence either way (blind_hold: no valid depth). Times are in seconds of
+// the frames' stamps, so a policy means the same at 15 and at 60 fps. Every setting at its default gives the
 // raw decision unchanged.
 #pragma once
 
@@ -30,8 +30,8 @@ struct SwitchParams {
   void visit(ParamVisitor& v);
   /// Whether any setting differs from the raw decision's.
   bool active() const {
-    return hold_s > 0 || blind_hold_s > 0 || dwell_s > 0 || switch_margin > 0 || stay_confidence >= 0 ||
-           confirm_frames > 1;
+    return hold_s > 0 || blind_hold_s > 0 || dwell_s > 0 || switch_margin > 0 ||
+           stay_confidence >= 0 || confirm_frames > 1;
   }
 };
 

@@ -76,8 +76,8 @@ class FreenectSourceNode final : public SourceNode, public WithPorts<SourcePorts
   std::uint64_t ticks_ = 0;
 };
 
-/// The connected devices libfreenect sees ("" and a count when it cannot
-/// tell serials), for `graspflow devices`; throws with what to check when
+/// One line per device libfreenect sees (by index: fakenect cannot list
+/// serials), for `graspflow devices`; throws with what to check when
 /// libfreenect cannot start.
 std::vector<std::string> freenect_devices();
 

@@ -83,9 +83,9 @@ void FakenectWriter::finish() {
 }
 
 std::string fakenect_dump_problem(const std::string& dir) {
+  if (!fs::is_directory(dir)) return dir + ": not a folder (a fakenect dump is a folder with INDEX.txt)";
   const fs::path index = fs::path(dir) / "INDEX.txt";
   std::ifstream in(index, std::ios::binary);
-  if (!fs::is_directory(dir)) return dir + ": not a folder (a fakenect dump is a folder with INDEX.txt)";
   if (!in) return index.string() + ": missing (a fakenect dump lists its files there)";
   std::string line;
   int n = 0, depth_frames = 0;

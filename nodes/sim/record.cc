@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -19,15 +20,14 @@ namespace {
 
 /// The simulated IMU's specific force in the Kinect accelerometer's counts.
 std::vector<std::int16_t> kinect_counts(const Vec3& accel, const Mat3& imu_to_camera) {
-  std::array<double, 3> cam{0, 0, 0};
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) cam[r] += imu_to_camera[3 * r + c] * accel[c];
+  using RowMajor3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
+  // IMU frame -> camera frame -> the Kinect's axes (kKinectImuToCamera^T).
+  const Eigen::Vector3d f = Eigen::Map<const RowMajor3>(kKinectImuToCamera.data()).transpose() *
+                            Eigen::Map<const RowMajor3>(imu_to_camera.data()) *
+                            Eigen::Map<const Eigen::Vector3d>(accel.data());
   std::vector<std::int16_t> out(3);
-  for (int k = 0; k < 3; ++k) {
-    double f = 0;  // freenect frame = kKinectImuToCamera^T camera frame
-    for (int r = 0; r < 3; ++r) f += kKinectImuToCamera[3 * r + k] * cam[r];
-    out[k] = static_cast<std::int16_t>(std::clamp(std::round(f / kGravity * kCountsPerG), -32768.0, 32767.0));
-  }
+  for (int k = 0; k < 3; ++k)
+    out[k] = static_cast<std::int16_t>(std::clamp(std::round(f[k] / kGravity * kCountsPerG), -32768.0, 32767.0));
   return out;
 }
 
