@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include <nlohmann/json.hpp>
@@ -117,7 +118,7 @@ TEST(RunningSumNode, KeepsState) {
 // apart (camera moved between them) must not be averaged into a tilted
 // gravity, while frames 1/30 s apart are smoothed.
 TEST(GravityNode, RestartsItsFilterAfterAGapInTime) {
-  NodeHarness dut("gravity", "{smoothing: 0.5}");
+  NodeHarness dut("gravity", "{smoothing: 0.5, snap_deg: 0}");  // snap: the next test
   auto imu = [](Vec3 accel) {
     ImuSample s;
     s.accel = accel;  // camera frame = IMU frame; at rest: points up
@@ -139,13 +140,51 @@ TEST(GravityNode, RestartsItsFilterAfterAGapInTime) {
   ASSERT_TRUE(dut.run());
   EXPECT_NEAR(down()[0], 1.0, 1e-12);
   // restart_gap: 0 keeps filtering across any gap.
-  NodeHarness keep("gravity", "{smoothing: 0.5, restart_gap: 0}");
+  NodeHarness keep("gravity", "{smoothing: 0.5, restart_gap: 0, snap_deg: 0}");
   keep.set_frame(0, 100.0).set("imu", imu({0, -9.81, 0}));
   ASSERT_TRUE(keep.run());
   keep.clear();
   keep.set_frame(1, 200.0).set("imu", imu({0, 0, -9.81}));
   ASSERT_TRUE(keep.run());
   EXPECT_NEAR(keep.output<Gravity>("gravity")->down[2], std::sqrt(0.5), 1e-9);
+}
+
+// A new pose with no gap in time (recordings spliced together, a turn faster
+// than the filter follows): a sample beyond snap_deg from the filtered
+// gravity restarts the filter from it, while a sample within it is smoothed.
+TEST(GravityNode, SnapsToANewPoseBeyondSnapDeg) {
+  auto imu = [](Vec3 accel) {
+    ImuSample s;
+    s.accel = accel;
+    return s;
+  };
+  auto feed = [&](NodeHarness& dut, std::uint64_t frame, Vec3 accel) {
+    dut.clear();
+    dut.set_frame(frame, static_cast<double>(frame) / 30.0).set("imu", imu(accel));
+    EXPECT_TRUE(dut.run());
+    return dut.output<Gravity>("gravity")->down;
+  };
+  const double t20 = std::tan(20 * std::numbers::pi / 180);
+  NodeHarness dut("gravity", "{smoothing: 0.5, snap_deg: 30}");
+  feed(dut, 0, {0, -9.81, 0});
+  // 20 deg off (a reach's acceleration): filtered, about half-way.
+  Vec3 d = feed(dut, 1, {0, -9.81, -9.81 * t20});
+  EXPECT_NEAR(std::atan2(d[2], d[1]) * 180 / std::numbers::pi, 10.0, 0.5);
+  // 90 deg off: the new pose at once.
+  d = feed(dut, 2, {-9.81, 0, 0});
+  EXPECT_NEAR(d[0], 1.0, 1e-12);
+  // Two frames in a row with snap_frames 2: the first is smoothed.
+  NodeHarness two("gravity", "{smoothing: 0.5, snap_deg: 30, snap_frames: 2}");
+  feed(two, 0, {0, -9.81, 0});
+  d = feed(two, 1, {0, 0, -9.81});
+  EXPECT_NEAR(d[1], std::sqrt(0.5), 1e-9);
+  d = feed(two, 2, {0, 0, -9.81});
+  EXPECT_NEAR(d[2], 1.0, 1e-12);
+  // snap_deg 0: never.
+  NodeHarness never("gravity", "{smoothing: 0.5, snap_deg: 0}");
+  feed(never, 0, {0, -9.81, 0});
+  d = feed(never, 1, {0, 0, -9.81});
+  EXPECT_NEAR(d[2], std::sqrt(0.5), 1e-9);
 }
 
 // An accelerometer of zeros is no gravity, and the run says so once.

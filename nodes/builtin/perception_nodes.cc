@@ -1,6 +1,8 @@
 #include "builtin/perception_nodes.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <spdlog/spdlog.h>
 
@@ -48,6 +50,13 @@ void GravityNode::Params::visit(ParamVisitor& v) {
           "pose before it (independent shots, a paused stream); 0 = never. 0.5 s: a hand turns a "
           "wrist-mounted camera fully in less",
           Limits::range(0.0, 1e6));
+  v.field("snap_deg", snap_deg,
+          "the newest specific force this far (deg) from the filtered one on snap_frames frames in a "
+          "row restarts the filter from it: a new pose that no motion explains (a reach's up to "
+          "~0.5 g tilts it by at most 27 deg); 0 = never",
+          Limits::range(0.0, 180.0));
+  v.field("snap_frames", snap_frames, "frames in a row beyond snap_deg that restart the filter",
+          Limits::range(1, 1000));
 }
 NodeSpec GravityNode::spec() {
   return NodeSpec("gravity",
@@ -67,6 +76,21 @@ void GravityNode::process(Context& ctx) {
   if (const ImuSample* s = ctx.get_if(kPorts.imu)) {
     const Vec3 f = imu_to_camera(*s, s->accel);  // specific force in the camera frame
     if (std::isfinite(f[0]) && std::isfinite(f[1]) && std::isfinite(f[2])) {
+      if (!have_) off_frames_ = 0;
+      if (have_ && p_.snap_deg > 0) {
+        const double dot = f[0] * filtered_[0] + f[1] * filtered_[1] + f[2] * filtered_[2];
+        const double nf = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+        const double nl = std::sqrt(filtered_[0] * filtered_[0] + filtered_[1] * filtered_[1] +
+                                    filtered_[2] * filtered_[2]);
+        const bool off = nf > 0 && nl > 0 && dot < std::cos(p_.snap_deg * std::numbers::pi / 180) * nf * nl;
+        off_frames_ = off ? off_frames_ + 1 : 0;
+        if (off_frames_ >= p_.snap_frames) {
+          have_ = false;  // a new pose: start from this sample
+          off_frames_ = 0;
+          spdlog::debug("gravity: frame {} restarts the filter (specific force {:.0f} deg off it)",
+                        ctx.frame(), std::acos(std::clamp(dot / (nf * nl), -1.0, 1.0)) * 180 / std::numbers::pi);
+        }
+      }
       for (int k = 0; k < 3; ++k)
         filtered_[k] = have_ ? (1 - p_.smoothing) * filtered_[k] + p_.smoothing * f[k] : f[k];
       have_ = true;

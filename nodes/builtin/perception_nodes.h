@@ -56,6 +56,12 @@ class GravityNode final : public Node, public WithPorts<GravityPorts> {
     /// filtered force describes the pose before the gap, not after it
     /// (independent shots, a paused recording, a stalled stream). 0 = never.
     double restart_gap = 0.5;
+    /// The newest specific force this far (deg) from the filtered one on
+    /// `snap_frames` frames in a row restarts the filter from it: a pose
+    /// change no motion explains (0 = never). A hand's reach accelerates at up
+    /// to about half a g, which tilts the specific force by atan(0.5) = 27 deg.
+    double snap_deg = 30.0;
+    std::int64_t snap_frames = 1;
     void visit(ParamVisitor& v);
   };
   static NodeSpec spec();
@@ -67,6 +73,7 @@ class GravityNode final : public Node, public WithPorts<GravityPorts> {
   bool have_ = false;
   Vec3 filtered_{0, 0, 0};
   double last_stamp_ = 0;
+  std::int64_t off_frames_ = 0;  ///< frames in a row beyond snap_deg
   bool warned_ = false;  ///< about an accelerometer that reads no gravity
 };
 
