@@ -10,6 +10,25 @@
 
 namespace graspflow::perception {
 
+namespace {
+
+// sqrt of the variance along the object's major axis over that along its
+// middle one.
+double spread_ratio(const PointCloud& c, const std::vector<int>& pixels, const DetectedObject& o) {
+  const Eigen::Vector3d mean(o.centroid[0], o.centroid[1], o.centroid[2]);
+  const Eigen::Vector3d major(o.axes[0][0], o.axes[0][1], o.axes[0][2]);
+  const Eigen::Vector3d middle(o.axes[1][0], o.axes[1][1], o.axes[1][2]);
+  double s0 = 0, s1 = 0;
+  for (int i : pixels) {
+    const Eigen::Vector3d q = Eigen::Vector3d(c.points[i][0], c.points[i][1], c.points[i][2]) - mean;
+    s0 += q.dot(major) * q.dot(major);
+    s1 += q.dot(middle) * q.dot(middle);
+  }
+  return std::sqrt(s0 / std::max(s1, 1e-12));
+}
+
+}  // namespace
+
 using Eigen::Vector3d;
 
 std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstimate& plane,
@@ -138,7 +157,13 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
   for (auto& comp : grid_components(c, mask, o.max_gap, min_points)) {
     const DetectedObject obj = object_by_pca(c, comp, up);
     const double middle = std::max(obj.extent[1], 1e-3);
-    if (obj.extent[0] / middle < o.min_elongation || middle > o.max_width) continue;
+    // Elongation from the spread along the axes: for a bar (points spread
+    // evenly along its length and across it) the ratio of the standard
+    // deviations is the ratio of its sides, as the end points' is; but a
+    // stray pixel at an end or a side moves it little, where it moves the end
+    // points fully (and the handle's flicker between frames with them).
+    const double elongation = spread_ratio(c, comp, obj);
+    if (elongation < o.min_elongation || middle > o.max_width) continue;
     if (body_contact(comp) > 0.25) continue;
     // A handle stands clear of the height cut. A surface that lies at the cut
     // (an eraser's top on a book, 5 cm up) is cut into speckle by the noise,
@@ -216,7 +241,9 @@ void HandleOptions::visit(ParamVisitor& v) {
   v.field("max_width", max_width, "handle's middle extent at most (m)", Limits::at_least(0));
   v.field("thin", thin, "parts thinner than this in the image (m) are handle candidates",
           Limits::at_least(0.001));
-  v.field("min_elongation", min_elongation, "major / middle extent at least", Limits::at_least(1));
+  v.field("min_elongation", min_elongation,
+          "length / width at least, from the spread (std) along the major and middle axes",
+          Limits::at_least(1));
   v.field("min_fraction", min_fraction,
           "handle's share of valid points at least (0: off; a share of the image depends on the field of view)",
           Limits::range(0, 1));

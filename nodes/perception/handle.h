@@ -38,7 +38,7 @@ struct HandleOptions {
   double min_height = 0.05;       ///< above the support (m), when one is known
   double max_gap = 0.015;         ///< grid neighbours farther apart split candidates (m)
   std::int64_t min_points = 40;
-  double min_elongation = 2.5;    ///< major / middle extent
+  double min_elongation = 2.5;    ///< length / width, from the std along the major and middle axes
   double max_width = 0.06;        ///< middle extent (m): "a small minor axis"
   double thin = 0.035;            ///< parts thinner than this (m) in the image are candidates
   double min_fraction = 0.0;      ///< of the valid points (0: off; min_points and min_share measure size)
