@@ -585,6 +585,42 @@ TEST(GroundTruth, UngradedThingsAreBoxesInTheCameraFrame) {
       ThrowsMessage<ConfigError>(HasSubstr("gt.jsonl:4: 'half' of an entry of 'others' must be >= 0")));
 }
 
+// A bending reach: the path runs from `from` through each via point to `to`,
+// smoothly (its direction at a via point is its neighbours' chord), so a scene
+// can have the hand head for one object and veer to another.
+TEST(Trajectory, ThroughViaPointsSmoothly) {
+  Scene s = load_scene(kConfigs + "/scenes/veer_and_take.yaml");
+  ASSERT_EQ(s.trajectory.via.size(), 1u);
+  s.trajectory.tremor_mm = 0;
+  const Simulator sim(s, load_camera(s.camera), 1);
+  const double t_end = sim.duration();
+  auto at = [&](double t) { return sim.pose_at(t).position; };
+  EXPECT_LT((at(0) - s.trajectory.from).norm(), 1e-9);
+  EXPECT_LT((at(t_end) - s.trajectory.to).norm(), 1e-9);
+  // Equal parameter per segment and a symmetric speed profile: half-way in time is the via point.
+  EXPECT_LT((at(t_end / 2) - s.trajectory.via[0]).norm(), 1e-9);
+  const Eigen::Vector3d v = (at(t_end / 2 + 1e-4) - at(t_end / 2 - 1e-4)).normalized();
+  EXPECT_GT(v.dot((s.trajectory.to - s.trajectory.from).normalized()), 0.9999);
+  // No corner: the path turns by about 50 deg in all (a straight line through
+  // the via point would turn all of that between two frames), spread over
+  // many frames, at most 5 deg from one frame to the next.
+  const double dt = 1.0 / sim.camera().rate_hz;
+  const double total = std::acos((s.trajectory.via[0] - s.trajectory.from).normalized().dot(
+                           (s.trajectory.to - s.trajectory.via[0]).normalized())) * 180 / std::numbers::pi;
+  EXPECT_GT(total, 40.0);
+  double sharpest = 0;
+  for (double t = dt; t + 2 * dt < t_end; t += dt) {
+    const Eigen::Vector3d a = at(t + dt) - at(t), b = at(t + 2 * dt) - at(t + dt);
+    sharpest = std::max(sharpest, std::acos(std::min(1.0, a.normalized().dot(b.normalized()))));
+  }
+  EXPECT_LT(sharpest * 180 / std::numbers::pi, 5.0);
+  // The via list is x y z of each point in turn.
+  const auto bad = fresh_dir("bad_via") / "s.yaml";
+  std::ofstream(bad) << "mode: tabletop\ntrajectory: {via: [0, 0.1]}\nobjects:\n  - {type: table, size: [1, 1]}\n";
+  EXPECT_THAT([&] { load_scene(bad.string()); },
+              ThrowsMessage<ConfigError>(HasSubstr("s.yaml:2:19: 2 numbers: x y z of each point in turn")));
+}
+
 // ---------------------------------------------------------------- record / read
 
 TEST(Record, RoundTripThroughTheTumReaderIsEqualWithinQuantisation) {

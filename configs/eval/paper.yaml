@@ -22,6 +22,8 @@ sequences:
   # another, the camera looking between them; `target` should be the taken one
   # on the last 30 cm (intent).
   - {name: pass and take, scene: ../scenes/pass_and_take.yaml, expect: {accuracy: 0.99, intent: 0.95}}
+  # ... and heads for one object, then veers to the other (a bending path).
+  - {name: veer and take, scene: ../scenes/veer_and_take.yaml, expect: {accuracy: 0.99, intent: 0.95}}
   - {name: pot handle, scene: ../scenes/pot_handle.yaml, expect: {accuracy: 0.9}, paper: "pot handle 85 %"}
   # Beyond the paper: the counter in view is the prominent plane, and the hand
   # goes for the handle (the gate's `policy: confidence`).

@@ -1,12 +1,13 @@
 #include "sim/scene.h"
 
+#include <fmt/format.h>
+
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <numbers>
-
-#include <algorithm>
 
 #include "graspflow/diagnostics.h"
 #include "io/data_path.h"
@@ -57,12 +58,16 @@ struct SceneFields {
   }
 };
 
-void visit_trajectory(Trajectory& t, ParamVisitor& v) {
+// `via` stays flat (x y z of each point in turn); the reader checks and converts it.
+void visit_trajectory(Trajectory& t, ParamVisitor& v, std::vector<double>& via) {
   std::array<double, 3> from{t.from.x(), t.from.y(), t.from.z()}, to{t.to.x(), t.to.y(), t.to.z()},
       look{t.look_at.x(), t.look_at.y(), t.look_at.z()};
   v.field("from", from, "camera position at the first frame (m, world z up)");
   v.field("to", to, "... at the last frame");
   v.field("look_at", look, "the point the camera looks at");
+  v.field("via", via,
+          "points the path passes through between from and to, x y z of each in turn (m): a smooth "
+          "curve through them all; empty: a straight line");
   v.field("roll_deg", t.roll_deg, "roll oscillation amplitude about the optical axis (deg)", Limits::range(-180, 180));
   v.field("roll_period_s", t.roll_period_s, "its period (s)", Limits::at_least(1e-3));
   v.field("pitch_deg", t.pitch_deg, "constant pitch offset (deg)", Limits::range(-90, 90));
@@ -173,8 +178,14 @@ class SceneReader {
                                           .lexically_normal()
                                           .string();
     }
-    if (auto t = root_.section("trajectory"))
-      t->read_fields([&](ParamVisitor& v) { visit_trajectory(s_.trajectory, v); });
+    if (auto t = root_.section("trajectory")) {
+      std::vector<double> via;
+      t->read_fields([&](ParamVisitor& v) { visit_trajectory(s_.trajectory, v, via); });
+      if (via.size() % 3 != 0)
+        t->error("via", fmt::format("{} numbers: x y z of each point in turn (a multiple of 3)", via.size()));
+      for (std::size_t k = 0; k + 2 < via.size(); k += 3)
+        s_.trajectory.via.emplace_back(via[k], via[k + 1], via[k + 2]);
+    }
     if (!root_.has("objects")) root_.error("", "a scene needs an 'objects:' list");
     for (const ConfigSection& o : root_.list("objects")) read_object(o);
     if (!f.support.empty()) {

@@ -44,6 +44,10 @@ struct Trajectory {
   Eigen::Vector3d from{0, -0.6, 0.6};
   Eigen::Vector3d to{0, -0.25, 0.3};
   Eigen::Vector3d look_at{0, 0, 0};
+  /// Points the path passes through between `from` and `to`, in order (a
+  /// smooth curve through all of them: a hand that heads for one object and
+  /// veers to another). Empty: a straight line.
+  std::vector<Eigen::Vector3d> via;
   double roll_deg = 0.0;        ///< roll oscillation amplitude about the optical axis
   double roll_period_s = 3.0;
   double pitch_deg = 0.0;       ///< constant pitch offset (looking above/below the target)

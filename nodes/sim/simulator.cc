@@ -1,9 +1,11 @@
 #include "sim/simulator.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <vector>
 
 namespace graspflow::sources {
 
@@ -202,10 +204,37 @@ Simulator::Simulator(Scene scene, CameraModel camera, std::uint64_t seed)
   gyro_bias_ = {gb(rng), gb(rng), gb(rng)};
 }
 
+namespace {
+
+// The hand's path at s in [0, 1]: a straight line, or a Catmull-Rom curve
+// through from, the via points and to (equal parameter per segment; the
+// tangent at each inner point is parallel to the chord of its neighbours,
+// so speed and direction change smoothly).
+Vector3d path_point(const Trajectory& tr, double s) {
+  if (tr.via.empty()) return tr.from + (tr.to - tr.from) * s;
+  std::vector<Vector3d> k{tr.from};
+  k.insert(k.end(), tr.via.begin(), tr.via.end());
+  k.push_back(tr.to);
+  const std::size_t segments = k.size() - 1;
+  const double u = std::clamp(s, 0.0, 1.0) * static_cast<double>(segments);
+  const std::size_t i = std::min(static_cast<std::size_t>(u), segments - 1);
+  const double x = u - static_cast<double>(i);
+  const Vector3d& p1 = k[i];
+  const Vector3d& p2 = k[i + 1];
+  const Vector3d& p0 = i == 0 ? p1 : k[i - 1];
+  const Vector3d& p3 = i + 2 < k.size() ? k[i + 2] : p2;
+  const Vector3d m1 = (p2 - p0) / (i == 0 ? 1.0 : 2.0);
+  const Vector3d m2 = (p3 - p1) / (i + 2 < k.size() ? 2.0 : 1.0);
+  const double x2 = x * x, x3 = x2 * x;
+  return (2 * x3 - 3 * x2 + 1) * p1 + (x3 - 2 * x2 + x) * m1 + (-2 * x3 + 3 * x2) * p2 + (x3 - x2) * m2;
+}
+
+}  // namespace
+
 Vector3d Simulator::position_at(double t) const {
   const Trajectory& tr = scene_.trajectory;
   const double s = smoothstep(t / std::max(duration(), 1e-9));
-  Vector3d p = tr.from + (tr.to - tr.from) * s;
+  Vector3d p = path_point(tr, s);
   // Hand tremor: three incommensurate sinusoids, seeded phases.
   const double w = 2 * std::numbers::pi * tr.tremor_hz;
   const double a = tr.tremor_mm * 1e-3;
