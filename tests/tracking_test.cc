@@ -180,6 +180,70 @@ TEST(Tracking, MeasurementNoiseFollowsTheCamerasModel) {
   EXPECT_LT(filtered_step(noisy), 0.5 * filtered_step({}));
 }
 
+// A reach that speeds up: an object on a table, the camera coming down on it
+// from 0.6 m at 1.5 m/s^2 (the object moves towards the camera along the
+// table's normal), its points measured with 3 mm noise at 60 Hz. The
+// constant-velocity filter trails it; the constant-acceleration model, and
+// the plane's change of distance (the table, measured each frame), follow it.
+struct Reach {
+  double bias = 0, raw_jitter = 0, jitter = 0;  ///< m, over the last 40 frames
+};
+Reach accelerating_reach(TrackerOptions o, bool give_plane) {
+  o.measurement_std = 0.003;
+  ObjectTracker tracker(o);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0, 0.003);
+  Reach r;
+  Vec3 prev_raw{}, prev{};
+  double bias = 0;
+  int counted = 0;
+  const int frames = 60;
+  for (int i = 0; i < frames; ++i) {
+    const double t = i / 60.0;
+    const double d = 0.6 - 0.75 * t * t;  // the camera's distance from the table
+    const Vec3 c{0.02, 0.0, d - 0.05};    // the object's centre, 5 cm up; table normal (0, 0, -1)
+    const DetectedObject truth = object_at(c, 0.02);
+    DetectedObject m = truth;
+    m.centroid = jitter(truth.centroid, n, rng);
+    m.grasp = {jitter(truth.grasp[0], n, rng), jitter(truth.grasp[1], n, rng)};
+    Objects in;
+    in.objects = {m};
+    std::optional<perception::SupportPlane> plane;
+    if (give_plane) plane = perception::SupportPlane{{0, 0, -1}, d, 0.012};
+    const Objects out = tracker.update(in, t, std::nullopt, {}, plane);
+    const double raw_err = m.grasp[0][2] - truth.grasp[0][2];
+    const double err = out.objects[0].grasp[0][2] - truth.grasp[0][2];
+    if (i >= frames - 40) {
+      bias += err;
+      r.raw_jitter += std::pow(raw_err - prev_raw[2], 2);
+      r.jitter += std::pow(err - prev[2], 2);
+      ++counted;
+    }
+    prev_raw[2] = raw_err;
+    prev[2] = err;
+  }
+  r.bias = std::abs(bias / counted);
+  r.raw_jitter = std::sqrt(r.raw_jitter / counted);
+  r.jitter = std::sqrt(r.jitter / counted);
+  return r;
+}
+
+TEST(Tracking, AnAcceleratingReachIsFollowedByTheAccelerationModelAndThePlane) {
+  const Reach velocity = accelerating_reach({}, false);
+  TrackerOptions ca;
+  ca.motion = "acceleration";
+  const Reach acceleration = accelerating_reach(ca, false);
+  TrackerOptions pm;
+  pm.plane_motion = true;
+  const Reach plane = accelerating_reach(pm, true);
+  const Reach plane_off = accelerating_reach({}, true);  // plane given, plane_motion off
+  EXPECT_GT(velocity.bias, 0.003) << "the constant-velocity filter trails an accelerating reach";
+  EXPECT_LT(acceleration.bias, velocity.bias / 3);
+  EXPECT_LT(plane.bias, 0.001);
+  EXPECT_LT(plane.jitter * 3, plane.raw_jitter) << plane.jitter << " vs " << plane.raw_jitter;
+  EXPECT_DOUBLE_EQ(plane_off.bias, velocity.bias);
+}
+
 // Intent: the hand moves at 0.3 m/s in a straight line for one of two
 // objects while the camera turns to keep looking between them (no gyro).
 // The target is the object whose distance shrinks fastest, not the one

@@ -5,6 +5,7 @@ inputs:
   cloud: PointCloud
   imu: ImuSample?               # optional: the gyroscope, for the tracker (source/imu)
   handle: HandleCandidate       # the pot_handle rule's evidence
+  plane: PlaneEstimate?         # optional: the counter, for the tracker (the camera's motion)
 outputs:
   objects: track/objects       # Objects
 nodes:
@@ -16,4 +17,4 @@ nodes:
     # smooth: true filters the grasp points (3x less jitter on the paper suite,
     # but 0.5-3 mm more error on the precise sequences: README, "Tracking")
     params: {smooth: false}
-    inputs: {objects: handle/objects, cloud: $cloud, imu: $imu}
+    inputs: {objects: handle/objects, cloud: $cloud, imu: $imu, plane: $plane}

@@ -16,4 +16,4 @@ nodes:
     # smooth: true filters the grasp points (3x less jitter on the paper suite,
     # but 0.5-3 mm more error on the precise sequences: README, "Tracking")
     params: {smooth: false}
-    inputs: {objects: segment/objects, cloud: $cloud, imu: $imu}
+    inputs: {objects: segment/objects, cloud: $cloud, imu: $imu, plane: $plane}

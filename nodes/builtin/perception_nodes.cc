@@ -187,7 +187,7 @@ NodeSpec TrackObjectsNode::spec() {
       .state("the tracks: filtered centroid and grasp points, velocities, last seen")
       .example(R"(- id: track
   type: track_objects
-  inputs: {objects: segment/objects, cloud: cloud/cloud, imu: source/imu}
+  inputs: {objects: segment/objects, cloud: cloud/cloud, imu: source/imu, plane: plane/plane}
   params: {accel_std: 0.5, match_radius: 0.05})");
 }
 void TrackObjectsNode::process(Context& ctx) {
@@ -197,8 +197,11 @@ void TrackObjectsNode::process(Context& ctx) {
     if (std::isfinite(w[0]) && std::isfinite(w[1]) && std::isfinite(w[2])) gyro = w;
   }
   const PointCloud* cloud = ctx.get_if(kPorts.cloud);
+  std::optional<SupportPlane> support;
+  if (const PlaneEstimate* p = ctx.get_if(kPorts.plane); p != nullptr && p->found)
+    support = SupportPlane{p->normal, p->d, p->band};
   ctx.put(kPorts.objects_out, tracker_.update(ctx.get(kPorts.objects), ctx.stamp(), gyro,
-                                              cloud != nullptr ? cloud->camera.noise : DepthNoise{}));
+                                              cloud != nullptr ? cloud->camera.noise : DepthNoise{}, support));
 }
 GRASPFLOW_REGISTER_NODE(TrackObjectsNode);
 

@@ -120,6 +120,7 @@ struct TrackObjectsPorts {
   Input<Objects> objects{"objects", "this frame's detections"};
   OptionalInput<PointCloud> cloud{"cloud", "the frame's cloud: its camera's depth noise model"};
   OptionalInput<ImuSample> imu{"imu", "the gyroscope: the camera's rotation between frames"};
+  OptionalInput<PlaneEstimate> plane{"plane", "the support the objects are fixed to: the camera's motion along its normal"};
   Output<Objects> objects_out{"objects", "the detections with track ids and filtered centroid and grasp points"};
 };
 /// Object tracking across frames (perception/tracking.h).

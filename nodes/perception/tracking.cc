@@ -14,6 +14,9 @@ double dist(const Vec3& a, const Vec3& b) {
 
 /// Velocity uncertainty of a new track: a hand reaches at up to ~1 m/s.
 constexpr double kNewTrackVelocityVar = 1.0;
+/// Acceleration uncertainty of a new track (motion "acceleration"): a reach
+/// speeds up at up to ~2 m/s^2.
+constexpr double kNewTrackAccelVar = 4.0;
 
 }  // namespace
 
@@ -22,6 +25,13 @@ void TrackerOptions::visit(ParamVisitor& v) {
           "largest distance (m) between a track's predicted centroid and a detection of the same "
           "object",
           Limits::range(0.001, 1.0));
+  v.field("motion", motion,
+          "motion model of a tracked point: velocity (constant, white acceleration accel_std) or "
+          "acceleration (constant, white jerk jerk_std: follows a reach that speeds up and slows "
+          "down)",
+          Limits::one_of({"velocity", "acceleration"}));
+  v.field("jerk_std", jerk_std, "motion acceleration: how quickly the acceleration changes (m/s^3, std)",
+          Limits::range(0.001, 1000.0));
   v.field("accel_std", accel_std,
           "relative acceleration of hand and object (m/s^2, std): larger follows faster, smooths "
           "less",
@@ -42,40 +52,45 @@ void TrackerOptions::visit(ParamVisitor& v) {
           "intent: another object takes over only when it closes this much faster (share of the "
           "current target's closing speed)",
           Limits::range(0.0, 10.0));
+  v.field("plane_motion", plane_motion,
+          "the support plane's change of distance between frames moves every track before the "
+          "filter predicts (what the branch grasps is fixed to the plane): an approach that speeds up "
+          "is followed, not trailed");
   v.field("min_updates", min_updates, "intent: tracks matched this many frames give velocities and may be targets",
           Limits::range(1, 1000));
 }
 
-void AxisFilter::reset(double z, double r, double velocity_var) {
-  x = z;
-  v = 0;
-  pxx = r;
-  pxv = 0;
-  pvv = velocity_var;
+void AxisFilter::reset(double z, double r, double velocity_var, double accel_var) {
+  accelerates = accel_var > 0;
+  s = {z, 0, 0};
+  p = Eigen::Vector3d(r, velocity_var, accel_var).asDiagonal();
 }
 
 void AxisFilter::predict(double dt, double q) {
-  x += v * dt;
-  const double dt2 = dt * dt;
-  pxx += 2 * dt * pxv + dt2 * pvv + q * dt2 * dt2 / 4;
-  pxv += dt * pvv + q * dt2 * dt / 2;
-  pvv += q * dt2;
+  // x' = x + v dt + a dt^2/2, v' = v + a dt; the white noise (acceleration,
+  // or jerk) enters through g.
+  Eigen::Matrix3d f = Eigen::Matrix3d::Identity();
+  f(0, 1) = dt;
+  Eigen::Vector3d g(dt * dt / 2, dt, 0);
+  if (accelerates) {
+    f(0, 2) = dt * dt / 2;
+    f(1, 2) = dt;
+    g = {dt * dt * dt / 6, dt * dt / 2, dt};
+  }
+  s = f * s;
+  p = f * p * f.transpose() + q * g * g.transpose();
 }
 
 void AxisFilter::update(double z, double r) {
-  const double s = pxx + r;
-  const double kx = pxx / s, kv = pxv / s;
-  const double y = z - x;
-  x += kx * y;
-  v += kv * y;
-  const double pxx0 = pxx, pxv0 = pxv;
-  pxx = (1 - kx) * pxx0;
-  pxv = (1 - kx) * pxv0;
-  pvv -= kv * pxv0;
+  const double innovation_var = p(0, 0) + r;
+  const Eigen::Vector3d k = p.col(0) / innovation_var;
+  s += k * (z - s[0]);
+  p -= k * p.row(0);
+  p = (p + p.transpose()) / 2;  // keep it symmetric against rounding
 }
 
-void PointFilter::reset(const Vec3& z, double r, double velocity_var) {
-  for (int k = 0; k < 3; ++k) axis[k].reset(z[k], r, velocity_var);
+void PointFilter::reset(const Vec3& z, double r, double velocity_var, double accel_var) {
+  for (int k = 0; k < 3; ++k) axis[k].reset(z[k], r, velocity_var, accel_var);
 }
 
 void PointFilter::predict(double dt, double q) {
@@ -86,14 +101,19 @@ void PointFilter::update(const Vec3& z, double r) {
   for (int k = 0; k < 3; ++k) axis[k].update(z[k], r);
 }
 
+void PointFilter::move(const Vec3& by) {
+  for (int k = 0; k < 3; ++k) axis[k].s[0] += by[k];
+}
+
 void PointFilter::rotate(const Vec3& w) {
   auto turn = [&](const Vec3& p) {
     return Vec3{p[0] - (w[1] * p[2] - w[2] * p[1]), p[1] - (w[2] * p[0] - w[0] * p[2]),
                 p[2] - (w[0] * p[1] - w[1] * p[0])};
   };
-  const Vec3 x = turn({axis[0].x, axis[1].x, axis[2].x});
-  const Vec3 v = turn({axis[0].v, axis[1].v, axis[2].v});
-  for (int k = 0; k < 3; ++k) axis[k].x = x[k], axis[k].v = v[k];
+  for (int d = 0; d < 3; ++d) {
+    const Vec3 turned = turn({axis[0].s[d], axis[1].s[d], axis[2].s[d]});
+    for (int k = 0; k < 3; ++k) axis[k].s[d] = turned[k];
+  }
 }
 
 double ObjectTracker::measurement_var(const DetectedObject& o, const DepthNoise& noise) const {
@@ -102,28 +122,84 @@ double ObjectTracker::measurement_var(const DetectedObject& o, const DepthNoise&
   return std::max(s * s, 1e-12);
 }
 
-Objects ObjectTracker::update(const Objects& detections, double stamp,
-                              const std::optional<Vec3>& gyro, const DepthNoise& noise) {
+bool ObjectTracker::same_plane(const std::optional<SupportPlane>& plane, double dt) const {
+  if (!o_.plane_motion || !plane || !last_plane_ || dt <= 0) return false;
+  const Vec3& n = plane->normal;
+  const Vec3& m = last_plane_->normal;
+  // The same plane: its normal turned by less than a wrist turns in a frame
+  // (10 deg), and its distance went on changing at the rate it did (within
+  // half its inlier band: another plane parallel to it lies at least a band
+  // away, or RANSAC would have taken both as one), or, with no rate yet, by
+  // less than a hand moves at 2 m/s. Otherwise another plane was found (the
+  // floor, a tray, a book) and its distance says nothing about the motion.
+  constexpr double kMaxTurnCos = 0.98481;  // cos 10 deg
+  constexpr double kMaxHandSpeed = 2.0;    // m/s
+  const double cos_turn = n[0] * m[0] + n[1] * m[1] + n[2] * m[2];
+  const double dd = plane->d - last_plane_->d;
+  if (cos_turn < kMaxTurnCos) return false;
+  if (plane_rate_) return std::abs(dd - *plane_rate_ * dt) <= std::max(plane->band, last_plane_->band) / 2;
+  return std::abs(dd) <= kMaxHandSpeed * dt;
+}
+
+Objects ObjectTracker::update(const Objects& detections, double stamp, const std::optional<Vec3>& gyro,
+                              const DepthNoise& noise, const std::optional<SupportPlane>& plane) {
   // Time since the last frame; a gap, or time going back, restarts tracking.
   double dt = have_stamp_ ? stamp - last_stamp_ : 0.0;
   if (have_stamp_ && (dt < 0 || dt > o_.drop_after_s)) {
     tracks_.clear();
+    last_plane_.reset();
     dt = 0;
   }
+  const bool plane_moved = same_plane(plane, dt);
+  if (plane_moved) plane_rate_ = (plane->d - last_plane_->d) / dt;
+  else if (!plane || !last_plane_ || dt > 0) plane_rate_.reset();
+  // A point fixed to the plane keeps its height above it: measured in the
+  // last frame (before the turn), restored along the plane's normal now.
+  // Taken at each point, where the two fits agree best (near the objects,
+  // the inliers), rather than from the distance at the camera, which a
+  // small tilt of a fit moves by its lever arm.
+  auto height_before = [&](const PointFilter& f) {
+    const Vec3 q = f.position();
+    const Vec3& m = last_plane_->normal;
+    return m[0] * q[0] + m[1] * q[1] + m[2] * q[2] + last_plane_->d;
+  };
+  auto restore_height = [&](PointFilter& f, double h) {
+    const Vec3 q = f.position();
+    const Vec3& n = plane->normal;
+    const double u = h - (n[0] * q[0] + n[1] * q[1] + n[2] * q[2] + plane->d);
+    const Vec3 by{u * n[0], u * n[1], u * n[2]};
+    f.move(by);
+    return by;
+  };
   have_stamp_ = true;
   last_stamp_ = stamp;
-  const double q = o_.accel_std * o_.accel_std;
+  const bool accelerates = o_.motion == "acceleration";
+  const double q = accelerates ? o_.jerk_std * o_.jerk_std : o_.accel_std * o_.accel_std;
+  const double accel_var = accelerates ? kNewTrackAccelVar : 0.0;
   if (dt > 0) {
     for (Track& t : tracks_) {
+      double hc = 0;
+      std::array<double, 2> hg{};
+      if (plane_moved) {
+        hc = height_before(t.centroid);
+        for (int k = 0; k < 2; ++k) hg[k] = height_before(t.grasp[k]);
+      }
       if (gyro) {
         const Vec3 w{(*gyro)[0] * dt, (*gyro)[1] * dt, (*gyro)[2] * dt};
         t.centroid.rotate(w);
         for (auto& g : t.grasp) g.rotate(w);
       }
+      t.plane_rate = {0, 0, 0};
+      if (plane_moved) {
+        const Vec3 by = restore_height(t.centroid, hc);
+        for (int k = 0; k < 2; ++k) restore_height(t.grasp[k], hg[k]);
+        t.plane_rate = {by[0] / dt, by[1] / dt, by[2] / dt};
+      }
       t.centroid.predict(dt, q);
       for (auto& g : t.grasp) g.predict(dt, q);
     }
   }
+  last_plane_ = plane;
   // Nearest pairs first, one to one, within the gate.
   struct Pair {
     double d;
@@ -151,8 +227,8 @@ Objects ObjectTracker::update(const Objects& detections, double stamp,
     if (track_of[e] < 0) {
       Track t;
       t.id = next_id_++;
-      t.centroid.reset(m.centroid, r, kNewTrackVelocityVar);
-      for (int k = 0; k < 2; ++k) t.grasp[k].reset(m.grasp[k], r, kNewTrackVelocityVar);
+      t.centroid.reset(m.centroid, r, kNewTrackVelocityVar, accel_var);
+      for (int k = 0; k < 2; ++k) t.grasp[k].reset(m.grasp[k], r, kNewTrackVelocityVar, accel_var);
       t.last_seen = stamp;
       o.track = t.id;
       tracks_.push_back(std::move(t));
@@ -200,7 +276,9 @@ void ObjectTracker::approach_target(Objects& out, const std::vector<int>& track_
     const double r = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
     if (r <= 0) continue;
     double dot = 0;
-    for (int a = 0; a < 3; ++a) dot += p[a] * t.centroid.axis[a].v;
+    // Its velocity relative to the camera: the filter's (what the plane did
+    // not explain) and the plane's.
+    for (int a = 0; a < 3; ++a) dot += p[a] * (t.centroid.axis[a].v() + t.plane_rate[a]);
     closing[e] = -dot / r;
     if (out.objects[e].track == target_id_) current = e;
     if (!best || closing[e] > closing[*best]) best = e;
