@@ -7,6 +7,7 @@
 #include <string>
 
 #include "perception/perception.h"
+#include "perception/tracking.h"
 #include "builtin/paper_modes.h"
 #include "bench_frames.h"
 
@@ -84,6 +85,38 @@ void BM_TabletopObjects(benchmark::State& state) {
   state.SetLabel(kCameras[state.range(1)]);
 }
 BENCHMARK(BM_TabletopObjects)->ArgsProduct({{1, 4, 9, 16}, {0, 3}})->Unit(benchmark::kMicrosecond);
+
+// Tracking and intent per frame (track_objects: association, the filters,
+// the closing speeds), for a tabletop frame's 1-16 boxes at 160x120, with
+// smoothing, the plane's motion and the gyro on (its most work): compare with
+// BM_TabletopFrame/0, the frame it follows.
+void BM_TrackObjects(benchmark::State& state) {
+  const DepthFrame f = graspflow::bench::table_with_boxes(static_cast<int>(state.range(0)), 0);
+  const PointCloud c = cloud_from_depth(f, {0.05, 1.0, 1});
+  const PlaneEstimate p = ransac_plane(c, {});
+  const Objects detected = objects_on_plane(c, p, {});
+  TrackerOptions o;
+  o.plane_motion = true;
+  ObjectTracker tracker(o);
+  const SupportPlane support{p.normal, p.d, p.band};
+  const Vec3 gyro{0.01, -0.02, 0.005};
+  int frame = 0;
+  for (auto _ : state) {
+    // The camera comes 2 mm nearer each frame: every object moves towards it.
+    Objects in = detected;
+    const double shift = 0.002 * (frame % 100);
+    for (auto& obj : in.objects) {
+      obj.centroid[2] -= shift;
+      for (auto& g : obj.grasp) g[2] -= shift;
+    }
+    SupportPlane now = support;
+    now.d -= shift;
+    benchmark::DoNotOptimize(tracker.update(in, frame / 60.0, gyro, c.camera.noise, now).target);
+    ++frame;
+  }
+  state.counters["objects"] = static_cast<double>(detected.objects.size());
+}
+BENCHMARK(BM_TrackObjects)->Arg(1)->Arg(4)->Arg(9)->Arg(16)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
