@@ -6,7 +6,10 @@
 
 #include <atomic>
 #include <cmath>
+#include <map>
 #include <set>
+
+#include <nlohmann/json.hpp>
 
 #include "graspflow/registry.h"
 #include "support/graph_harness.h"
@@ -432,6 +435,32 @@ TEST(Executor, TraceHasATrackPerNode) {
   EXPECT_THAT(json, HasSubstr("\"traceEvents\""));
   EXPECT_THAT(json, HasSubstr("\"thread_name\""));
   EXPECT_THAT(json, HasSubstr("high/double"));
+  // Frames are async begin/end pairs keyed by frame (they overlap in flight)
+  // with a flow arrow from the source's step to the last step; nodes are
+  // complete events.
+  const auto doc = nlohmann::json::parse(json);
+  std::map<std::uint64_t, int> begins, ends, flow_starts, flow_ends;
+  for (const auto& e : doc["traceEvents"]) {
+    const std::string ph = e["ph"];
+    if (ph == "M") continue;
+    if (e["tid"] == 0) {
+      EXPECT_EQ(e["cat"], "frame");
+      EXPECT_TRUE(ph == "b" || ph == "e") << e.dump();
+      (ph == "b" ? begins : ends)[e["id"].get<std::uint64_t>()]++;
+    } else if (ph == "s" || ph == "f") {
+      EXPECT_EQ(e["cat"], "flow");
+      if (ph == "s") {
+        EXPECT_EQ(e["tid"], 1) << "the source is node 0, track 1";
+      }
+      (ph == "s" ? flow_starts : flow_ends)[e["id"].get<std::uint64_t>()]++;
+    } else {
+      EXPECT_EQ(ph, "X") << e.dump();
+    }
+  }
+  EXPECT_EQ(begins.size(), 9u);
+  EXPECT_EQ(begins, ends);
+  EXPECT_EQ(flow_starts.size(), 9u);
+  EXPECT_EQ(flow_starts, flow_ends);
 }
 
 TEST(Executor, AStreamedTraceGetsEverySpanAndKeepsNone) {

@@ -173,10 +173,28 @@ std::vector<std::string> RunReport::trace_tracks(std::vector<std::string> node_i
 }
 
 std::string RunReport::trace_event(const TraceSpan& s) {
-  const nlohmann::json e = {{"name", s.name}, {"cat", s.track == 0 ? "frame" : "node"},
-                            {"ph", "X"}, {"pid", 1}, {"tid", s.track}, {"ts", s.start_us},
-                            {"dur", s.dur_us}, {"args", {{"frame", s.frame}}}};
-  return e.dump();
+  if (s.track != 0) {
+    const nlohmann::json e = {{"name", s.name}, {"cat", "node"}, {"ph", "X"}, {"pid", 1}, {"tid", s.track},
+                              {"ts", s.start_us}, {"dur", s.dur_us}, {"args", {{"frame", s.frame}}}};
+    return e.dump();
+  }
+  // Frames overlap in time (several in flight), which complete events on one
+  // track cannot show: an async begin/end pair per frame, keyed by its
+  // number, which a viewer lays out on rows of their own. And a flow arrow
+  // from the frame's source step to its last step.
+  const nlohmann::json b = {{"name", s.name}, {"cat", "frame"}, {"ph", "b"}, {"id", s.frame}, {"pid", 1},
+                            {"tid", 0}, {"ts", s.start_us}, {"args", {{"frame", s.frame}}}};
+  const nlohmann::json e = {{"name", s.name}, {"cat", "frame"}, {"ph", "e"}, {"id", s.frame},
+                            {"pid", 1}, {"tid", 0}, {"ts", s.start_us + s.dur_us}};
+  std::string out = b.dump() + "," + e.dump();
+  if (s.flow_from_track >= 0 && s.flow_to_track >= 0) {
+    const nlohmann::json fs = {{"name", "frame"}, {"cat", "flow"}, {"ph", "s"}, {"id", s.frame}, {"pid", 1},
+                               {"tid", s.flow_from_track}, {"ts", s.flow_from_us}};
+    const nlohmann::json ff = {{"name", "frame"}, {"cat", "flow"}, {"ph", "f"}, {"bp", "e"}, {"id", s.frame},
+                               {"pid", 1}, {"tid", s.flow_to_track}, {"ts", s.flow_to_us}};
+    out += "," + fs.dump() + "," + ff.dump();
+  }
+  return out;
 }
 
 std::string RunReport::trace_epilogue() { return "]}\n"; }

@@ -96,10 +96,22 @@ class RunStats {
         span({static_cast<int>(n) + 1, t->seq, static_cast<double>(tm.start_ns - t0_) * 1e-3,
               static_cast<double>(tm.end_ns - tm.start_ns) * 1e-3, node.id});
     }
-    if (trace_)
-      span({0, t->seq, static_cast<double>(t->created_ns - t0_) * 1e-3,
-            static_cast<double>(t->done_ns - t->created_ns) * 1e-3,
-            "frame " + std::to_string(t->seq) + " " + r.mode});
+    if (trace_) {
+      TraceSpan f{0, t->seq, static_cast<double>(t->created_ns - t0_) * 1e-3,
+                  static_cast<double>(t->done_ns - t->created_ns) * 1e-3,
+                  "frame " + std::to_string(t->seq) + " " + r.mode};
+      // The frame's flow: from its source step to the step that ended last.
+      std::int64_t last_end = -1;
+      for (std::size_t n = 0; n < g_.nodes.size(); ++n) {
+        const detail::NodeTiming& tm = t->timings[n];
+        if (tm.state != RunState::kRan && tm.state != RunState::kFailed) continue;
+        const double start = static_cast<double>(tm.start_ns - t0_) * 1e-3;
+        if (static_cast<int>(n) == g_.source) f.flow_from_track = static_cast<int>(n) + 1, f.flow_from_us = start;
+        if (tm.end_ns > last_end) last_end = tm.end_ns, f.flow_to_track = static_cast<int>(n) + 1, f.flow_to_us = start;
+      }
+      if (f.flow_from_track < 0 || f.flow_to_track == f.flow_from_track) f.flow_from_track = f.flow_to_track = -1;
+      span(std::move(f));
+    }
     if (g_.gate >= 0) {
       ModeProfile& m = samples_.modes[c];
       ++m.frames;

@@ -63,6 +63,10 @@ struct TraceSpan {
   double start_us = 0;
   double dur_us = 0;
   std::string name;
+  /// The frame track's span only: where its flow arrow starts (the source's
+  /// step: track and start) and ends (the step that finished last); track -1: none.
+  int flow_from_track = -1, flow_to_track = -1;
+  double flow_from_us = 0, flow_to_us = 0;
 };
 
 struct RunReport {
@@ -92,6 +96,10 @@ struct RunReport {
   static std::string trace_prologue(const std::vector<std::string>& tracks);
   /// The tracks of a graph's trace: "frames", then one per node id.
   static std::vector<std::string> trace_tracks(std::vector<std::string> node_ids);
+  /// A node's span: one complete event. The frame track's: an async
+  /// begin/end pair keyed by the frame number (frames in flight overlap) and
+  /// a flow arrow from its source step to its last step (several events,
+  /// comma-separated).
   static std::string trace_event(const TraceSpan& span);
   static std::string trace_epilogue();
 };
