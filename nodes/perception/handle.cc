@@ -164,7 +164,10 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
     // points fully (and the handle's flicker between frames with them).
     const double elongation = spread_ratio(c, comp, obj);
     if (elongation < o.min_elongation || middle > o.max_width) continue;
-    if (body_contact(comp) > 0.25) continue;
+    // It touches a body (at its root), and not along a long side. A box's
+    // top above the height cut touches nothing: its body is below the cut.
+    const double contact = body_contact(comp);
+    if (contact <= 0.0 || contact > 0.25) continue;
     // A handle stands clear of the height cut. A surface that lies at the cut
     // (an eraser's top on a book, 5 cm up) is cut into speckle by the noise,
     // and speckle is thin: a part whose median height is within the noise
