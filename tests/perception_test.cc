@@ -721,20 +721,58 @@ TEST(Overlay, DrawsPlaneObjectsBoxesAndGraspPoints) {
   obj.axes = {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}};
   obj.extent = {0.1, 0.1, 0.1};
   obj.grasp = {Vec3{-0.05, 0, 0.5}, Vec3{0.05, 0, 0.5}};
-  obj.pixels = {60 * 160 + 80};
+  obj.pixels = {50 * 160 + 80};  // off the line between the grasp points
   o.objects.push_back(obj);
   const auto img = sinks::draw_overlay(c, &p, &o, 2);
   ASSERT_EQ(img.width, 320);
-  auto px = [&](int u, int v) {
-    const std::size_t i = (static_cast<std::size_t>(v) * img.width + u) * 3;
-    return std::array<int, 3>{img.rgb[i], img.rgb[i + 1], img.rgb[i + 2]};
+  ASSERT_EQ(img.height, 240);  // no caption
+  auto px = [&](const sinks::RgbImage& im, int u, int v) {
+    const std::size_t i = (static_cast<std::size_t>(v) * im.width + u) * 3;
+    return std::array<int, 3>{im.rgb[i], im.rgb[i + 1], im.rgb[i + 2]};
   };
-  const auto plane_px = px(10, 10);
+  const auto plane_px = px(img, 10, 10);
   EXPECT_GT(plane_px[0], plane_px[2]);  // red
-  const auto obj_px = px(2 * 80, 2 * 60);
+  const auto obj_px = px(img, 2 * 80, 2 * 50);
   EXPECT_GT(obj_px[2], obj_px[0]);  // blue
-  const auto grasp_px = px(static_cast<int>((80.0 * -0.1 + 79.5 + 0.5) * 2), static_cast<int>((59.5 + 0.5) * 2));
-  EXPECT_EQ(grasp_px, (std::array<int, 3>{255, 105, 180}));  // pink
+  // Grasp point 1 (u = 71.5 in the cloud): a pink square; point 2 (u = 87.5):
+  // a yellow ring around it; a pink line between them.
+  const int row = static_cast<int>((59.5 + 0.5) * 2);
+  const int u1 = static_cast<int>((80.0 * -0.1 + 79.5 + 0.5) * 2), u2 = static_cast<int>((80.0 * 0.1 + 79.5 + 0.5) * 2);
+  EXPECT_EQ(px(img, u1, row), (std::array<int, 3>{255, 105, 180}));
+  EXPECT_EQ(px(img, u2 + 4, row), (std::array<int, 3>{255, 220, 0}));
+  EXPECT_EQ(px(img, (u1 + u2) / 2, row), (std::array<int, 3>{255, 105, 180}));
+  // With a caption: a band below the image with the frame and mode in white.
+  o.target = 0;
+  const sinks::OverlayCaption cap{12, "tabletop", 0.97};
+  const auto captioned = sinks::draw_overlay(c, &p, &o, 2, &cap);
+  ASSERT_EQ(captioned.height, 240 + 32);
+  int white = 0;
+  for (int v = 240; v < 240 + 16; ++v)
+    for (int u = 0; u < 320; ++u) white += px(captioned, u, v) == std::array<int, 3>{255, 255, 255};
+  EXPECT_GT(white, 100) << "the caption's first line";
+  // The image above the band is the same drawing but for the target's box.
+  int differ = 0;
+  for (int v = 0; v < 240; ++v)
+    for (int u = 0; u < 320; ++u) differ += px(captioned, u, v) != px(img, u, v);
+  EXPECT_GT(differ, 0);
+  EXPECT_LT(differ, 2000);
+}
+
+TEST(Overlay, TextIsDrawnGlyphByGlyph) {
+  sinks::RgbImage img;
+  img.width = 40;
+  img.height = 10;
+  img.rgb.assign(40 * 10 * 3, 0);
+  const int end = sinks::draw_text(img, 0, 0, "10", 1, {255, 255, 255});
+  EXPECT_EQ(end, 8);  // 4 pixels a character
+  auto on = [&](int u, int v) { return img.rgb[(static_cast<std::size_t>(v) * 40 + u) * 3] == 255; };
+  // '1': .#. / ##. / .#. / .#. / ###; '0': a ring.
+  EXPECT_FALSE(on(0, 0));
+  EXPECT_TRUE(on(1, 0));
+  EXPECT_TRUE(on(0, 4) && on(1, 4) && on(2, 4));
+  EXPECT_TRUE(on(4, 0) && on(6, 0) && on(4, 2) && on(6, 2));
+  EXPECT_FALSE(on(5, 2));
+  EXPECT_FALSE(on(3, 2));  // the gap between characters
 }
 
 // ---------------------------------------------------------------- graphs

@@ -29,23 +29,102 @@ bool project(const CameraIntrinsics& k, const Vec3& p, double& u, double& v) {
   return std::isfinite(u) && std::isfinite(v);
 }
 
-void line(RgbImage& img, double u0, double v0, double u1, double v1, int scale) {
+using Rgb = std::array<std::uint8_t, 3>;
+constexpr Rgb kWhite{255, 255, 255}, kPink{255, 105, 180}, kYellow{255, 220, 0}, kRed{200, 30, 30},
+    kBlue{30, 30, 200}, kGrey{170, 170, 170};
+
+void line(RgbImage& img, double u0, double v0, double u1, double v1, int scale, Rgb c = kWhite) {
   const int steps = static_cast<int>(std::max(std::abs(u1 - u0), std::abs(v1 - v0)) * scale) + 1;
   if (steps > 20000) return;  // a corner projected far away: not worth drawing
   for (int s = 0; s <= steps; ++s) {
     const double t = static_cast<double>(s) / steps;
     img.set(static_cast<int>(std::lround(((u0 + (u1 - u0) * t) + 0.5) * scale)),
-            static_cast<int>(std::lround(((v0 + (v1 - v0) * t) + 0.5) * scale)), 255, 255, 255);
+            static_cast<int>(std::lround(((v0 + (v1 - v0) * t) + 0.5) * scale)), c[0], c[1], c[2]);
   }
+}
+
+void square(RgbImage& img, int cu, int cv, int r, Rgb c, bool filled) {
+  for (int dv = -r; dv <= r; ++dv)
+    for (int du = -r; du <= r; ++du)
+      if (filled || std::abs(du) == r || std::abs(dv) == r) img.set(cu + du, cv + dv, c[0], c[1], c[2]);
+}
+
+// A 3x5 font, rows top to bottom, '#' set.
+struct Glyph {
+  char c;
+  const char* rows;  // 15 characters
+};
+constexpr Glyph kFont[] = {
+    {'0', "####.##.##.####"}, {'1', ".#.##..#..#.###"}, {'2', "###..#####..###"},
+    {'3', "###..#.##..####"}, {'4', "#.##.####..#..#"}, {'5', "####..###..####"},
+    {'6', "####..####.####"}, {'7', "###..#..#.#..#."}, {'8', "####.#####.####"},
+    {'9', "####.####..####"}, {'a', ".#.#.#####.##.#"}, {'b', "##.#.###.#.###."},
+    {'c', ".###..#..#...##"}, {'d', "##.#.##.##.###."}, {'e', "####..##.#..###"},
+    {'f', "####..##.#..#.."}, {'g', ".###..#.##.#.##"}, {'h', "#.##.#####.##.#"},
+    {'i', "###.#..#..#.###"}, {'j', "..#..#..##.#.#."}, {'k', "#.##.###.#.##.#"},
+    {'l', "#..#..#..#..###"}, {'m', "#.########.##.#"}, {'n', "##.#.##.##.##.#"},
+    {'o', ".#.#.##.##.#.#."}, {'p', "##.#.###.#..#.."}, {'q', ".#.#.##.####.##"},
+    {'r', "##.#.###.#.##.#"}, {'s', ".###...#...###."}, {'t', "###.#..#..#..#."},
+    {'u', "#.##.##.##.####"}, {'v', "#.##.##.##.#.#."}, {'w', "#.##.########.#"},
+    {'x', "#.##.#.#.#.##.#"}, {'y', "#.##.#.#..#..#."}, {'z', "###..#.#.#..###"},
+    {'.', ".............#."}, {':', "....#.....#...."}, {'-', "......###......"},
+    {'_', "............###"}, {'/', "..#..#.#.#..#.."}, {'%', "#.#..#.#.#..#.#"},
+    {' ', "..............."}, {'?', "###..#.##....#."},
+};
+
+const char* glyph_rows(char c) {
+  if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  for (const Glyph& g : kFont)
+    if (g.c == c) return g.rows;
+  return glyph_rows('?');
+}
+
+void draw_caption(RgbImage& img, int top, int px, const OverlayCaption& cap, const Objects* objects) {
+  const std::size_t n = objects ? objects->objects.size() : 0;
+  std::string text = fmt::format("frame {}  {}", cap.frame, cap.mode);
+  if (cap.mode != "none") text += fmt::format(" {:.2f}", cap.confidence);
+  text += fmt::format("  objects {}", n);
+  draw_text(img, 2 * px, top + 2 * px, text, px, kWhite);
+  // Legend: a swatch and its name.
+  int u = 2 * px;
+  const int v = top + 9 * px;
+  auto entry = [&](Rgb colour, std::string_view name, bool ring = false) {
+    square(img, u + px, v + 2 * px, px + 1, colour, !ring);
+    u = draw_text(img, u + 4 * px, v, name, px, kGrey) + 2 * px;
+  };
+  entry(kRed, "plane");
+  entry(kBlue, "object");
+  entry(kWhite, "box", true);
+  entry(kYellow, "target", true);
+  entry(kPink, "grasp 1");
+  entry(kYellow, "2", true);
 }
 
 }  // namespace
 
+int draw_text(RgbImage& img, int u, int v, std::string_view text, int px, std::array<std::uint8_t, 3> colour) {
+  for (char ch : text) {
+    const char* rows = glyph_rows(ch);
+    for (int r = 0; r < 5; ++r)
+      for (int k = 0; k < 3; ++k)
+        if (rows[r * 3 + k] == '#')
+          for (int dv = 0; dv < px; ++dv)
+            for (int du = 0; du < px; ++du)
+              img.set(u + k * px + du, v + r * px + dv, colour[0], colour[1], colour[2]);
+    u += 4 * px;
+  }
+  return u;
+}
+
 RgbImage draw_overlay(const PointCloud& c, const PlaneEstimate* plane, const Objects* objects,
-                      int scale) {
+                      int scale, const OverlayCaption* caption) {
   RgbImage img;
   img.width = c.width * scale;
-  img.height = c.height * scale;
+  // The caption band: two lines of 5-pixel text, `scale` image pixels per
+  // font pixel, and a margin of 2 font pixels around and between them.
+  const int text_px = std::max(1, scale);
+  const int band = caption ? 16 * text_px : 0;
+  img.height = c.height * scale + band;
   img.rgb.assign(static_cast<std::size_t>(img.width) * img.height * 3, 0);
   float lo = 1e30f, hi = -1e30f;
   for (int i : c.valid) {
@@ -70,8 +149,11 @@ RgbImage draw_overlay(const PointCloud& c, const PlaneEstimate* plane, const Obj
     for (int dv = 0; dv < scale; ++dv)
       for (int du = 0; du < scale; ++du) img.set(u * scale + du, v * scale + dv, r, gg, b);
   }
+  if (caption) draw_caption(img, c.height * scale, text_px, *caption, objects);
   if (!objects) return img;
-  for (const auto& o : objects->objects) {
+  for (std::size_t n = 0; n < objects->objects.size(); ++n) {
+    const DetectedObject& o = objects->objects[n];
+    const Rgb edge = static_cast<int>(n) == objects->target ? kYellow : kWhite;
     // The 12 edges of the box.
     std::array<Vec3, 8> corner{};
     for (int k = 0; k < 8; ++k)
@@ -87,14 +169,20 @@ RgbImage draw_overlay(const PointCloud& c, const PlaneEstimate* plane, const Obj
         if (j < k) continue;
         double u0, v0, u1, v1;
         if (project(c.camera, corner[k], u0, v0) && project(c.camera, corner[j], u1, v1))
-          line(img, u0, v0, u1, v1, scale);
+          line(img, u0, v0, u1, v1, scale, edge);
       }
-    for (const auto& g : o.grasp) {
-      double u, v;
-      if (!project(c.camera, g, u, v)) continue;
-      const int cu = static_cast<int>((u + 0.5) * scale), cv = static_cast<int>((v + 0.5) * scale);
-      for (int dv = -scale; dv <= scale; ++dv)
-        for (int du = -scale; du <= scale; ++du) img.set(cu + du, cv + dv, 255, 105, 180);
+    // The two grasp points joined, the first a pink square and the second a
+    // yellow ring drawn over it: two points one behind the other along the
+    // view (a pot's handle seen end-on) still read as two.
+    double gu[2], gv[2];
+    bool seen[2];
+    for (int k = 0; k < 2; ++k) seen[k] = project(c.camera, o.grasp[k], gu[k], gv[k]);
+    if (seen[0] && seen[1]) line(img, gu[0], gv[0], gu[1], gv[1], scale, kPink);
+    for (int k = 0; k < 2; ++k) {
+      if (!seen[k]) continue;
+      const int cu = static_cast<int>((gu[k] + 0.5) * scale), cv = static_cast<int>((gv[k] + 0.5) * scale);
+      if (k == 0) square(img, cu, cv, scale, kPink, true);
+      else square(img, cu, cv, scale + 2, kYellow, false);
     }
   }
   return img;
@@ -104,12 +192,14 @@ void OverlayPngNode::Params::visit(ParamVisitor& v) {
   v.field("dir", dir, "output folder (created)");
   v.field("every", every, "write every n-th frame", Limits::at_least(1));
   v.field("scale", scale, "output pixels per cloud pixel", Limits::range(1, 8));
+  v.field("caption", caption, "a band below the image: frame, mode, confidence, objects, and the legend");
 }
 
 NodeSpec OverlayPngNode::spec() {
   return NodeSpec("overlay_png",
-                  "Writes Fig. 1-style PNGs: plane red, objects blue, boxes white, grasp points "
-                  "pink; frame_NNNNNN_MODE.png.")
+                  "Writes Fig. 1-style PNGs: plane red, objects blue, boxes white (the target's "
+                  "yellow), grasp points pink and yellow; a caption (frame, mode, confidence) and a "
+                  "legend below; frame_NNNNNN_MODE.png.")
       .writes_files()
       .example(R"(- id: overlay
   type: overlay_png
@@ -127,7 +217,9 @@ void OverlayPngNode::consume(const FrameRecord& r, Context& ctx) {
   if (r.frame % static_cast<std::uint64_t>(p_.every) != 0) return;
   const PointCloud* cloud = ctx.get_if(kPorts.cloud);
   if (cloud == nullptr || cloud->width == 0) return;  // dropped or failed before the cloud
-  const RgbImage img = draw_overlay(*cloud, ctx.get_if(kPorts.plane), ctx.get_if(kPorts.objects), p_.scale);
+  const OverlayCaption caption{r.frame, r.mode, r.confidence};
+  const RgbImage img = draw_overlay(*cloud, ctx.get_if(kPorts.plane), ctx.get_if(kPorts.objects), p_.scale,
+                                    p_.caption ? &caption : nullptr);
   sources::write_png_rgb(
       (std::filesystem::path(p_.dir) / fmt::format("frame_{:06d}_{}.png", r.frame, r.mode)).string(),
       img.width, img.height, img.rgb);

@@ -1,6 +1,9 @@
 // overlay_png: writes the paper's Fig. 1 (right) style image per frame: depth
-// in grey, the plane's inliers red, object points blue, object boxes white,
-// grasp points pink.
+// in grey, the plane's inliers red, object points blue, object boxes white
+// (the target's yellow), each object's grasp points joined by a line, the
+// first a pink square and the second a yellow ring (so two points one behind
+// the other are still two); below, a caption (frame, mode, confidence,
+// objects) and a legend.
 //
 // Example config:
 //   - id: overlay
@@ -9,8 +12,10 @@
 //     params: {dir: out/overlay, every: 10, scale: 3}
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "graspflow/node.h"
@@ -24,9 +29,22 @@ struct RgbImage {
   void set(int u, int v, std::uint8_t r, std::uint8_t g, std::uint8_t b);
 };
 
-/// Draws the overlay at `scale` pixels per cloud pixel.
+/// What the caption under an overlay says.
+struct OverlayCaption {
+  std::uint64_t frame = 0;
+  std::string mode = "none";
+  double confidence = 0.0;
+};
+
+/// Draws the overlay at `scale` pixels per cloud pixel; with a caption, a band
+/// below the image holds it and the legend.
 RgbImage draw_overlay(const PointCloud& cloud, const PlaneEstimate* plane, const Objects* objects,
-                      int scale);
+                      int scale, const OverlayCaption* caption = nullptr);
+
+/// Writes `text` with its top-left corner at (u, v), `px` image pixels per
+/// font pixel (a 3x5 font: digits, a-z, space and . : - _ / %); returns the u
+/// after it.
+int draw_text(RgbImage& img, int u, int v, std::string_view text, int px, std::array<std::uint8_t, 3> colour);
 
 /// Ports of OverlayPngNode.
 struct OverlayPngPorts {
@@ -40,6 +58,7 @@ class OverlayPngNode final : public SinkNode, public WithPorts<OverlayPngPorts> 
     std::string dir = "out/overlay";
     std::int64_t every = 1;
     int scale = 3;
+    bool caption = true;
     void visit(ParamVisitor& v);
   };
   static NodeSpec spec();
