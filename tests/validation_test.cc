@@ -473,6 +473,53 @@ TEST(Validation, BadOverrides) {
   EXPECT_THROW(Override::parse("scale.factor"), std::invalid_argument);
 }
 
+// `enabled: false` leaves a node out (a sink a run should not write, in the
+// file or with --set ID.enabled=false); what reads a disabled node is an
+// error naming both, and gates and mode-subgraph nodes cannot be disabled.
+TEST(Validation, ADisabledNodeIsLeftOut) {
+  const std::string graph = R"(nodes:
+  - {id: source, type: scalar_source, params: {count: 3}}
+  - {id: scale, type: scale, inputs: {in: source/value}}
+  - {id: console, type: console_sink, enabled: false}
+)";
+  const auto ids = [&](const LoadOptions& load) { return Graph::from_string(graph, load, GRASPFLOW_TEST_DATA_DIR).node_ids(); };
+  EXPECT_EQ(ids({}), (std::vector<std::string>{"source", "scale"}));
+  LoadOptions on;
+  on.overrides = {Override::parse("console.enabled=true")};
+  EXPECT_EQ(ids(on).size(), 3u);
+  LoadOptions off;
+  off.overrides = {Override::parse("scale.enabled=false"), Override::parse("console.enabled=true")};
+  EXPECT_EQ(ids(off), (std::vector<std::string>{"source", "console"}));
+  // Something reads it: one error, at the reader, naming where it was disabled.
+  LoadOptions read;
+  read.overrides = {Override::parse("source.enabled=false")};
+  auto d = diagnostics_of(graph, read);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].node, "scale");
+  EXPECT_THAT(d[0].message, HasSubstr("input 'in' reads 'source/value', but node 'source' is disabled "
+                                      "(enabled: false, at --set source.enabled=false)"));
+  LoadOptions bad;
+  bad.overrides = {Override::parse("console.enabled=maybe")};
+  d = diagnostics_of(graph, bad);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_THAT(d[0].message, HasSubstr("'enabled' must be true or false"));
+  d = diagnostics_of(R"(nodes:
+  - {id: source, type: scalar_source}
+  - id: gate
+    type: mode_gate
+    enabled: false
+    inputs: {value: source/value}
+    modes:
+      high: {rule: scalar_band, params: {min: 0.5}, subgraph: modules/double.yaml, inputs: {value: source/value}}
+  - {id: inner, module: modules/double.yaml, inputs: {value: source/value}, enabled: false}
+)");
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_THAT(d[0].message, HasSubstr("'enabled' applies to node entries, not to a subgraph instance"));
+  EXPECT_EQ(d[0].where.line, 9);
+  EXPECT_THAT(d[1].message, HasSubstr("a mode_gate cannot be disabled"));
+  EXPECT_EQ(d[1].where.line, 5);
+}
+
 // A variant graph: `base:` names a graph; its `nodes:` replace the base's
 // node of the same id where it stands, or are added; its `set:` sets
 // parameters like --set; the command line applies after it.

@@ -221,6 +221,10 @@ struct NodeDecl {
   std::vector<std::pair<std::string, Ref>> inputs;  ///< input port -> producer
   std::string branch;  ///< mode whose subgraph holds the node, "" if none
   std::vector<ModeDecl> modes;  ///< gate only
+  /// `enabled: false` (or `--set ID.enabled=false`): the node is left out of
+  /// the graph; where that was said.
+  bool enabled = true;
+  SourceLocation enabled_where;
 };
 
 /// A module input bound by the includer, checked against its declared type.

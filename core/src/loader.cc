@@ -26,7 +26,7 @@ const std::vector<std::string> kVariantKeys = {"name", "description", "base", "p
 const std::vector<std::string> kModuleKeys = {"name", "description", "plugins", "inputs",
                                               "outputs", "nodes"};
 const std::vector<std::string> kNodeKeys = {"id", "type", "module", "params", "inputs",
-                                            "modes", "description"};
+                                            "modes", "description", "enabled"};
 const std::vector<std::string> kModeKeys = {"rule", "params", "switching", "subgraph",
                                             "inputs", "description"};
 
@@ -184,6 +184,7 @@ class Reader {
     for (const auto& o : options_.overrides) apply_override(o);
     if (options_.without_file_sinks) drop_file_sinks();
     resolve_aliases();
+    drop_disabled();
   }
 
  private:
@@ -359,6 +360,9 @@ class Reader {
     }
     if (entry["module"]) {
       if (entry["type"]) error(where, id, "a node entry has either 'type' or 'module', not both");
+      if (entry["enabled"])
+        error(location_of(entry["enabled"], file), id,
+              "'enabled' applies to node entries, not to a subgraph instance");
       include_module(entry["module"], file, prefix, bindings, branch, id, entry["inputs"]);
       return;
     }
@@ -381,6 +385,7 @@ class Reader {
       }
     }
     decl.inputs = read_inputs(entry["inputs"], file, prefix, bindings, id);
+    if (const YAML::Node enabled = entry["enabled"]) set_enabled(decl, enabled, location_of(enabled, file));
     const bool is_gate = decl.type == gate_type_name();
     if (!count_element(decl.where, id)) return;
     // The gate is declared before the nodes of its mode subgraphs.
@@ -608,8 +613,24 @@ class Reader {
     return nullptr;
   }
 
-  // One parameter of a node (`mode.param` of a gate's mode rule).
+  // `enabled:` of a node entry, a variant's `set:` or --set: true or false.
+  void set_enabled(NodeDecl& decl, const YAML::Node& value, const SourceLocation& where) {
+    bool on = true;
+    if (!value.IsScalar() || !YAML::convert<bool>::decode(value, on)) {
+      error(where, decl.id, "'enabled' must be true or false");
+      return;
+    }
+    decl.enabled = on;
+    decl.enabled_where = where;
+  }
+
+  // One parameter of a node (`mode.param` of a gate's mode rule); `enabled`
+  // is the node's own switch, not a parameter.
   void set_param(NodeDecl& decl, const std::string& param, const YAML::Node& value, const SourceLocation& where) {
+    if (param == "enabled") {
+      set_enabled(decl, value, where);
+      return;
+    }
     const auto dot = param.find('.');
     if (decl.type == gate_type_name() && dot != std::string::npos) {
       const std::string mode = param.substr(0, dot);
@@ -664,6 +685,36 @@ class Reader {
 
   // After the overrides, so that a --set on such a sink is still checked
   // against the graph. Sinks have no outputs: nothing else depends on them.
+  // Nodes with `enabled: false` leave the graph; what reads one of their
+  // outputs is an error naming both. A gate and the nodes of its mode
+  // subgraphs stay: the branches are the gate's.
+  void drop_disabled() {
+    std::map<std::string, SourceLocation> off;
+    for (const NodeDecl& n : out_.nodes) {
+      if (n.enabled) continue;
+      if (n.type == gate_type_name() || !n.branch.empty()) {
+        error(n.enabled_where, n.id,
+              n.branch.empty() ? "a mode_gate cannot be disabled" : "a node of a mode subgraph cannot be disabled");
+        continue;
+      }
+      off.emplace(n.id, n.enabled_where);
+    }
+    if (off.empty()) return;
+    bool read = false;
+    for (const NodeDecl& n : out_.nodes) {
+      if (off.count(n.id)) continue;
+      for (const auto& [port, ref] : n.inputs)
+        if (const auto it = off.find(ref.node); it != off.end()) {
+          error(n.where, n.id,
+                fmt::format("input '{}' reads '{}/{}', but node '{}' is disabled (enabled: false, at {})", port,
+                            ref.node, ref.port, ref.node, it->second.str()));
+          read = true;
+        }
+    }
+    // Left in when something reads it: the errors above say why, once.
+    if (!read) std::erase_if(out_.nodes, [&](const NodeDecl& n) { return off.count(n.id) > 0; });
+  }
+
   void drop_file_sinks() {
     std::erase_if(out_.nodes, [&](const NodeDecl& n) {
       const NodeType* t = Registry::instance().node(n.type);
