@@ -393,7 +393,10 @@ int main(int argc, char** argv) {
   auto* record = app.add_subcommand(
       "record", "write a simulated sequence (TUM layout + groundtruth.jsonl)");
   record->add_option("scene", rec.scene, "scene YAML file (configs/scenes/)")->required();
-  record->add_option("--out", rec.out_dir, "output folder")->required();
+  record->add_option("--out", rec.out_dir, "output folder (new or empty; see --overwrite)")->required();
+  record->add_flag("--overwrite", rec.overwrite,
+                   "replace an existing recording in --out (the new one is written beside it and moved in "
+                   "when whole)");
   record->add_option("--frames", rec_frames, "frames (default: the scene's)")
       ->check(whole_number(1));
   record->add_option("--seed", rec_seed, "noise / tremor / IMU seed")->check(whole_number(0));
@@ -497,6 +500,9 @@ int main(int argc, char** argv) {
     try {
       const int n = graspflow::sources::record_sequence(rec);
       std::cout << "wrote " << n << " frames to " << rec.out_dir << "\n";
+    } catch (const graspflow::ConfigError& e) {  // a bad scene or camera file, an occupied --out
+      std::cerr << "error: " << e.what() << "\n";
+      return kUsage;
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
       return kRuntimeFailure;

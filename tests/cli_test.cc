@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -155,6 +156,24 @@ TEST(Cli, OutputThatWouldGoWrongIsRefused) {
   EXPECT_EQ(into.code, 2);
   EXPECT_THAT(into.out, HasSubstr("is inside the --input recording"));
   EXPECT_EQ(fs::file_size(dir / "rec" / "depth.txt"), before);
+  // Recording over a recording: refused (exit 2, nothing touched) unless
+  // --overwrite, which replaces it whole; no partial folder is left behind.
+  std::ifstream first_index(dir / "rec" / "depth.txt");
+  const std::string first((std::istreambuf_iterator<char>(first_index)), std::istreambuf_iterator<char>());
+  const std::string again = "record " GRASPFLOW_SOURCE_DIR "/configs/scenes/table_objects.yaml --out " +
+                            (dir / "rec").string() + " --frames 3";
+  const auto occupied = cli(again);
+  EXPECT_EQ(occupied.code, 2) << occupied.out;
+  EXPECT_THAT(occupied.out, HasSubstr("exists and is not empty; record into a new folder, or --overwrite"));
+  std::ifstream kept(dir / "rec" / "depth.txt");
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(kept)), std::istreambuf_iterator<char>()), first);
+  const auto replaced = cli(again + " --overwrite");
+  EXPECT_EQ(replaced.code, 0) << replaced.out;
+  int pngs = 0;
+  for (const auto& e : fs::directory_iterator(dir / "rec" / "depth")) pngs += e.path().extension() == ".png";
+  EXPECT_EQ(pngs, 3);
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
   // Two result sinks and one --output: their lines would interleave in one file.
   std::ofstream(dir / "two.yaml") << "nodes:\n  - {id: source, type: scalar_source, params: {count: 3}}\n"
                                      "  - {id: a, type: jsonl_sink, inputs: {value: source/value}, params: {path: "

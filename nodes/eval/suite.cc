@@ -352,6 +352,7 @@ int record(const SuiteSequence& q, const std::string& out_dir) {
   rec.camera = q.camera;
   rec.then = q.then;
   rec.out_dir = out_dir;
+  rec.overwrite = true;  // the suite's own work folder: a rerun records it anew
   if (q.frames > 0) rec.frames = q.frames;
   rec.seed = q.seed;
   rec.every = q.every;

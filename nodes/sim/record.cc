@@ -1,5 +1,8 @@
 #include "sim/record.h"
 
+#include <unistd.h>
+
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 
@@ -10,6 +13,7 @@
 #include <cmath>
 #include <optional>
 
+#include "graspflow/diagnostics.h"
 #include "io/fakenect_dump.h"
 #include "sim/simulator.h"
 #include "io/tum_sequence.h"
@@ -31,38 +35,22 @@ std::vector<std::int16_t> kinect_counts(const Vec3& accel, const Mat3& imu_to_ca
   return out;
 }
 
-}  // namespace
-
-int record_sequence(const RecordOptions& o) {
+// Writes the sequence into `dir` (created).
+int write_sequence(const RecordOptions& o, const std::string& dir, std::vector<Scene> scenes,
+                   const CameraModel& camera) {
   namespace fs = std::filesystem;
-  if (o.format != "tum" && o.format != "fakenect")
-    throw std::invalid_argument("record format '" + o.format + "': tum or fakenect");
-  Scene first = load_scene(o.scene);
-  const std::string cam_path = o.camera.empty() ? first.camera : o.camera;
-  CameraModel camera = cam_path.empty() ? CameraModel{} : load_camera(cam_path);
-  camera.noise.enabled = camera.noise.enabled && o.noise;
-  std::vector<Scene> scenes;
-  scenes.push_back(std::move(first));
-  for (const auto& path : o.then) scenes.push_back(load_scene(path));
-  if (o.frames)
-    for (auto& s : scenes) s.frames = *o.frames;
   const bool fakenect = o.format == "fakenect";
-  if (fakenect && (camera.intrinsics.width != kKinectWidth || camera.intrinsics.height != kKinectHeight))
-    throw std::invalid_argument(fmt::format(
-        "a fakenect dump holds {}x{} Kinect v1 frames; camera '{}' is {}x{} (--camera "
-        "configs/cameras/kinect_v1.yaml)",
-        kKinectWidth, kKinectHeight, camera.name, camera.intrinsics.width, camera.intrinsics.height));
   std::optional<FakenectWriter> dump;
-  if (fakenect) dump.emplace(o.out_dir, kKinectClockHz);
-  else fs::create_directories(fs::path(o.out_dir) / "depth");
+  if (fakenect) dump.emplace(dir, kKinectClockHz);
+  else fs::create_directories(fs::path(dir) / "depth");
   std::ofstream depth, accel, gyro;
   if (!fakenect) {
-    depth.open(fs::path(o.out_dir) / "depth.txt");
-    accel.open(fs::path(o.out_dir) / "accelerometer.txt");
-    gyro.open(fs::path(o.out_dir) / "gyroscope.txt");
+    depth.open(fs::path(dir) / "depth.txt");
+    accel.open(fs::path(dir) / "accelerometer.txt");
+    gyro.open(fs::path(dir) / "gyroscope.txt");
   }
-  std::ofstream truth(fs::path(o.out_dir) / "groundtruth.jsonl");
-  std::ofstream cam(fs::path(o.out_dir) / "camera.yaml");
+  std::ofstream truth(fs::path(dir) / "groundtruth.jsonl");
+  std::ofstream cam(fs::path(dir) / "camera.yaml");
   if ((!fakenect && (!depth || !accel || !gyro)) || !truth || !cam)
     throw std::runtime_error(o.out_dir + ": cannot create the sequence files");
   std::string names = o.scene;
@@ -92,7 +80,7 @@ int record_sequence(const RecordOptions& o) {
         dump->add(stamp, f.depth.depth, kinect_counts(f.imu.accel, camera.imu.imu_to_camera));
         continue;
       }
-      depth << write_tum_depth(o.out_dir, static_cast<std::uint64_t>(written), stamp, f.depth,
+      depth << write_tum_depth(dir, static_cast<std::uint64_t>(written), stamp, f.depth,
                                camera.depth_scale)
             << "\n";
       accel << fmt::format("{:.6f} {:.6f} {:.6f} {:.6f}\n", stamp, f.imu.accel[0], f.imu.accel[1],
@@ -107,6 +95,59 @@ int record_sequence(const RecordOptions& o) {
     if (!s->is_open()) continue;
     s->flush();
     if (!*s) throw std::runtime_error(o.out_dir + ": write failed");
+  }
+  return written;
+}
+
+}  // namespace
+
+int record_sequence(const RecordOptions& o) {
+  namespace fs = std::filesystem;
+  if (o.format != "tum" && o.format != "fakenect")
+    throw std::invalid_argument("record format '" + o.format + "': tum or fakenect");
+  Scene first = load_scene(o.scene);
+  const std::string cam_path = o.camera.empty() ? first.camera : o.camera;
+  CameraModel camera = cam_path.empty() ? CameraModel{} : load_camera(cam_path);
+  camera.noise.enabled = camera.noise.enabled && o.noise;
+  std::vector<Scene> scenes;
+  scenes.push_back(std::move(first));
+  for (const auto& path : o.then) scenes.push_back(load_scene(path));
+  if (o.frames)
+    for (auto& s : scenes) s.frames = *o.frames;
+  const bool fakenect = o.format == "fakenect";
+  if (fakenect && (camera.intrinsics.width != kKinectWidth || camera.intrinsics.height != kKinectHeight))
+    throw std::invalid_argument(fmt::format(
+        "a fakenect dump holds {}x{} Kinect v1 frames; camera '{}' is {}x{} (--camera "
+        "configs/cameras/kinect_v1.yaml)",
+        kKinectWidth, kKinectHeight, camera.name, camera.intrinsics.width, camera.intrinsics.height));
+  // Written into a folder beside the destination and moved into place when
+  // complete: a failed or interrupted record leaves no half recording, and an
+  // existing one is replaced only when asked (overwrite) and only by a whole one.
+  const fs::path final_dir = fs::path(o.out_dir);
+  if (fs::exists(final_dir) && !fs::is_directory(final_dir))
+    throw ConfigError(o.out_dir + ": exists and is not a folder");
+  if (fs::exists(final_dir) && !fs::is_empty(final_dir) && !o.overwrite)
+    throw ConfigError(o.out_dir + ": exists and is not empty; record into a new folder, or --overwrite to "
+                                  "replace it");
+  const fs::path parent = final_dir.has_parent_path() ? final_dir.parent_path() : fs::path(".");
+  fs::create_directories(parent);
+  const std::string tag = fmt::format(".{}.{}", ::getpid(), std::chrono::steady_clock::now().time_since_epoch().count());
+  const fs::path partial = parent / (final_dir.filename().string() + ".partial" + tag);
+  int written = 0;
+  try {
+    written = write_sequence(o, partial.string(), std::move(scenes), camera);
+    if (fs::exists(final_dir)) {
+      const fs::path old = parent / (final_dir.filename().string() + ".old" + tag);
+      fs::rename(final_dir, old);
+      fs::rename(partial, final_dir);
+      fs::remove_all(old);
+    } else {
+      fs::rename(partial, final_dir);
+    }
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(partial, ec);
+    throw;
   }
   return written;
 }

@@ -26,6 +26,9 @@ struct RecordOptions {
   /// replay dump (io/fakenect_dump.h) for the freenect_source, with
   /// groundtruth.jsonl and camera.yaml beside it; the camera must be 640x480.
   std::string format = "tum";
+  /// Replace an existing, non-empty out_dir (false: that is an error). Either
+  /// way the sequence is written beside it and moved into place when whole.
+  bool overwrite = false;
 };
 
 /// Returns the number of frames written; throws on any error.
