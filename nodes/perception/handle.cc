@@ -13,18 +13,25 @@ namespace graspflow::perception {
 namespace {
 
 // sqrt of the variance along the object's major axis over that along its
-// middle one.
+// middle one, of the surface the points cover: each pixel is weighted by the
+// area it sees (z^2), so that a bar going away from the camera, whose near end
+// holds more pixels than its far end, is not read shorter than it is.
 double spread_ratio(const PointCloud& c, const std::vector<int>& pixels, const DetectedObject& o) {
-  const Eigen::Vector3d mean(o.centroid[0], o.centroid[1], o.centroid[2]);
   const Eigen::Vector3d major(o.axes[0][0], o.axes[0][1], o.axes[0][2]);
   const Eigen::Vector3d middle(o.axes[1][0], o.axes[1][1], o.axes[1][2]);
-  double s0 = 0, s1 = 0;
+  double w = 0, m0 = 0, m1 = 0, s0 = 0, s1 = 0;
   for (int i : pixels) {
-    const Eigen::Vector3d q = Eigen::Vector3d(c.points[i][0], c.points[i][1], c.points[i][2]) - mean;
-    s0 += q.dot(major) * q.dot(major);
-    s1 += q.dot(middle) * q.dot(middle);
+    const Eigen::Vector3d q(c.points[i][0], c.points[i][1], c.points[i][2]);
+    const double a = q.z() * q.z(), x0 = q.dot(major), x1 = q.dot(middle);
+    w += a;
+    m0 += a * x0;
+    m1 += a * x1;
+    s0 += a * x0 * x0;
+    s1 += a * x1 * x1;
   }
-  return std::sqrt(s0 / std::max(s1, 1e-12));
+  if (w <= 0) return 0.0;
+  const double v0 = s0 / w - (m0 / w) * (m0 / w), v1 = s1 / w - (m1 / w) * (m1 / w);
+  return std::sqrt(std::max(v0, 0.0) / std::max(v1, 1e-12));
 }
 
 }  // namespace
