@@ -711,6 +711,74 @@ TEST(ObjectsOnPlane, NoPlaneNoObjects) {
   EXPECT_TRUE(objects_on_plane(c, PlaneEstimate{}, {}).objects.empty());
 }
 
+// A handle, ray-cast: a floor 25 cm below a level camera (160x120, f 120 px),
+// a body standing on it (a pot's side: 12 cm wide, 20 cm tall) and a bar 12 cm
+// long, 3 cm wide and 1.5 cm thick sticking out of it 11.5-13 cm up.
+struct Box {
+  Vector3d lo, hi;
+};
+PointCloud handle_scene(const std::vector<Box>& boxes) {
+  PointCloud c;
+  c.width = 160;
+  c.height = 120;
+  c.camera.width = 160;
+  c.camera.height = 120;
+  c.camera.fx = c.camera.fy = 120;
+  c.camera.cx = 79.5;
+  c.camera.cy = 59.5;
+  c.points.assign(160 * 120, {NAN, NAN, NAN});
+  for (int v = 0; v < 120; ++v)
+    for (int u = 0; u < 160; ++u) {
+      const Vector3d d((u - 79.5) / 120, (v - 59.5) / 120, 1);
+      double best = d.y() > 0 ? 0.25 / d.y() : 1e30;  // the floor, y = 0.25
+      if (best > 2.0) best = 1e30;
+      for (const Box& b : boxes) {  // slabs
+        double t0 = 0, t1 = 1e30;
+        for (int k = 0; k < 3; ++k) {
+          const double a = (b.lo[k] - 0) / d[k], e = (b.hi[k] - 0) / d[k];
+          t0 = std::max(t0, std::min(a, e));
+          t1 = std::min(t1, std::max(a, e));
+        }
+        if (t0 <= t1 && t0 < best) best = t0;
+      }
+      if (best >= 1e30) continue;
+      const Vector3d p = d * best;
+      c.points[v * 160 + u] = {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())};
+      c.valid.push_back(v * 160 + u);
+    }
+  return c;
+}
+
+std::optional<HandleCandidate> handle_in(const std::vector<Box>& boxes) {
+  const PointCloud c = handle_scene(boxes);
+  PlaneEstimate floor;
+  floor.found = true;
+  floor.normal = {0, -1, 0};
+  floor.d = 0.25;
+  floor.orientation = Orientation::kHorizontal;
+  floor.band = 0.012;
+  floor.inlier_mask.assign(c.points.size(), 0);
+  for (int i : c.valid) floor.inlier_mask[i] = std::abs(c.points[i][1] - 0.25f) < 0.012f;
+  Gravity g;
+  g.known = true;
+  g.down = {0, 1, 0};
+  return find_handle(c, floor, g, {});
+}
+
+TEST(Handle, ABarStickingOutOfABodyIsAHandleButNotWhenFreeOrCutByTheImageBorder) {
+  const Box body{{-0.16, 0.05, 0.40}, {-0.04, 0.25, 0.52}};
+  auto bar = [](double from_x, double to_x) { return Box{{from_x, 0.12, 0.40}, {to_x, 0.135, 0.43}}; };
+  const auto found = handle_in({body, bar(-0.04, 0.08)});
+  ASSERT_TRUE(found.has_value());
+  EXPECT_NEAR(found->centre[0], 0.02, 0.015);
+  EXPECT_NEAR(found->centre[1], 0.127, 0.01);
+  // Free of the body by 2 cm: it touches nothing (as a box's top above the
+  // height cut does), so it is not a handle.
+  EXPECT_FALSE(handle_in({body, bar(-0.02, 0.10)}).has_value());
+  // Running on out of the view (to u = 169): its length and root are unknown.
+  EXPECT_FALSE(handle_in({body, bar(-0.04, 0.30)}).has_value());
+}
+
 TEST(Overlay, DrawsPlaneObjectsBoxesAndGraspPoints) {
   const DepthFrame f = plane_frame(Vector3d(0, -0.5, -1).normalized(), 0.5, 0.0, 1);
   const PointCloud c = cloud_from_depth(f, kNoCrop);

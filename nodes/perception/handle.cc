@@ -162,6 +162,14 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
     return outline == 0 ? 0.0 : static_cast<double>(touching) / static_cast<double>(outline);
   };
   for (auto& comp : grid_components(c, mask, o.max_gap, min_points)) {
+    // A thin part that reaches the image border goes on out of view: its
+    // length and its root are unknown, so it is not judged a handle (a sliver
+    // of the pot's rim at the edge of a close view won over the handle).
+    if (std::any_of(comp.begin(), comp.end(), [&](int i) {
+          const int u = i % w, v = i / w;
+          return u == 0 || v == 0 || u == w - 1 || v == h - 1;
+        }))
+      continue;
     const DetectedObject obj = object_by_pca(c, comp, up);
     const double middle = std::max(obj.extent[1], 1e-3);
     // Elongation from the spread along the axes: for a bar (points spread
