@@ -1124,6 +1124,9 @@ TEST(PcdReader, BadFilesFailWithAReasonAndOnlyTheirFrame) {
       {write("float_size_1.pcd", "VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 1\nTYPE F F F F\nCOUNT 1 1 1 1\n"
                                  "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n0 0 0 0\n"),
        "field 'rgb': TYPE F with SIZE 1 (a float is 4 or 8 bytes)"},
+      // PCL stops reading the header at a bare CR line (tests/data/fuzz/fuzz_pcd/bare_cr_line.pcd).
+      {write("bare_cr.pcd", "\r\n" + head + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n0 0 1\n0 0 1\n"),
+       "a header line is a bare carriage return"},
   };
   for (const auto& [path, reason] : cases) {
     try {

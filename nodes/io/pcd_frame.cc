@@ -79,6 +79,12 @@ PcdHeader check_pcd_file(const std::string& path) {
     if (h.header_bytes > kMaxHeaderBytes) throw fail("no DATA line in the first 64 KiB: not a PCD file");
     if (!std::getline(in, line)) throw fail("the header ends before its DATA line (truncated, or not a PCD file)");
     h.header_bytes += line.size() + 1;
+    // PCL 1.13 stops reading the header at a line that is a bare carriage
+    // return (an empty line of a CRLF file) and then reads the cloud with no
+    // size: a segfault on ascii data (found by fuzz_pcd, a 10-minute run).
+    if (line == "\r")
+      throw fail("a header line is a bare carriage return (an empty CRLF line); PCL's reader would stop "
+                 "reading the header there");
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     std::istringstream words(line);
