@@ -26,6 +26,14 @@ Vec3 jitter(const Vec3& p, std::normal_distribution<double>& n, std::mt19937& rn
   return {p[0] + n(rng), p[1] + n(rng), p[2] + n(rng)};
 }
 
+// `truth` as a detector sees it: centroid and grasp points each with noise `n`.
+DetectedObject measured(const DetectedObject& truth, std::normal_distribution<double>& n, std::mt19937& rng) {
+  DetectedObject m = truth;
+  m.centroid = jitter(truth.centroid, n, rng);
+  m.grasp = {jitter(truth.grasp[0], n, rng), jitter(truth.grasp[1], n, rng)};
+  return m;
+}
+
 double dist(const Vec3& a, const Vec3& b) {
   return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
                    (a[2] - b[2]) * (a[2] - b[2]));
@@ -52,9 +60,7 @@ Figures run(const Vec3& start, const Vec3& velocity, double sigma, int frames,
     const double t = i / 30.0;
     const Vec3 c{start[0] + velocity[0] * t, start[1] + velocity[1] * t, start[2] + velocity[2] * t};
     const DetectedObject truth = object_at(c, 0.02);
-    DetectedObject m = truth;
-    m.centroid = jitter(truth.centroid, n, rng);
-    m.grasp = {jitter(truth.grasp[0], n, rng), jitter(truth.grasp[1], n, rng)};
+    const DetectedObject m = measured(truth, n, rng);
     Objects in;
     in.objects = {m};
     const Objects out = tracker.update(in, t, std::nullopt, {});
@@ -203,9 +209,7 @@ Reach accelerating_reach(TrackerOptions o, bool give_plane) {
     const double d = 0.6 - 0.75 * t * t;  // the camera's distance from the table
     const Vec3 c{0.02, 0.0, d - 0.05};    // the object's centre, 5 cm up; table normal (0, 0, -1)
     const DetectedObject truth = object_at(c, 0.02);
-    DetectedObject m = truth;
-    m.centroid = jitter(truth.centroid, n, rng);
-    m.grasp = {jitter(truth.grasp[0], n, rng), jitter(truth.grasp[1], n, rng)};
+    const DetectedObject m = measured(truth, n, rng);
     Objects in;
     in.objects = {m};
     std::optional<perception::SupportPlane> plane;

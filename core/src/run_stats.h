@@ -66,6 +66,10 @@ class RunStats {
     if (r.outcome == Outcome::kDropped) return;
     samples_.frame_latency.add(r.latency_ms);
     const int c = t->choice < 0 ? g_.num_modes() : t->choice;
+    // The frame's flow arrow: from its source step to the step that ended last.
+    int flow_from = -1, flow_to = -1;
+    double flow_from_us = 0, flow_to_us = 0;
+    std::int64_t last_end = -1;
     for (std::size_t n = 0; n < g_.nodes.size(); ++n) {
       const detail::NodeTiming& tm = t->timings[n];
       NodeProfile& p = samples_.nodes[n];
@@ -80,6 +84,9 @@ class RunStats {
       }
       ++p.calls;
       if (tm.state == RunState::kFailed) ++p.failures;
+      const double start_us = static_cast<double>(tm.start_ns - t0_) * 1e-3;
+      if (static_cast<int>(n) == g_.source) flow_from = static_cast<int>(n) + 1, flow_from_us = start_us;
+      if (tm.end_ns > last_end) last_end = tm.end_ns, flow_to = static_cast<int>(n) + 1, flow_to_us = start_us;
       samples_.latency[n].add(static_cast<double>(tm.end_ns - tm.start_ns) * 1e-6);
       // Waiting is reported apart from the body: for the source, its frame
       // waiting to be let in (backpressure); for the others, inputs ready to
@@ -93,23 +100,17 @@ class RunStats {
         if (ready > 0) samples_.wait[n].add(static_cast<double>(tm.start_ns - ready) * 1e-6);
       }
       if (trace_)
-        span({static_cast<int>(n) + 1, t->seq, static_cast<double>(tm.start_ns - t0_) * 1e-3,
-              static_cast<double>(tm.end_ns - tm.start_ns) * 1e-3, node.id});
+        span({static_cast<int>(n) + 1, t->seq, start_us, static_cast<double>(tm.end_ns - tm.start_ns) * 1e-3,
+              node.id});
     }
     if (trace_) {
       TraceSpan f{0, t->seq, static_cast<double>(t->created_ns - t0_) * 1e-3,
                   static_cast<double>(t->done_ns - t->created_ns) * 1e-3,
                   "frame " + std::to_string(t->seq) + " " + r.mode};
-      // The frame's flow: from its source step to the step that ended last.
-      std::int64_t last_end = -1;
-      for (std::size_t n = 0; n < g_.nodes.size(); ++n) {
-        const detail::NodeTiming& tm = t->timings[n];
-        if (tm.state != RunState::kRan && tm.state != RunState::kFailed) continue;
-        const double start = static_cast<double>(tm.start_ns - t0_) * 1e-3;
-        if (static_cast<int>(n) == g_.source) f.flow_from_track = static_cast<int>(n) + 1, f.flow_from_us = start;
-        if (tm.end_ns > last_end) last_end = tm.end_ns, f.flow_to_track = static_cast<int>(n) + 1, f.flow_to_us = start;
+      if (flow_from >= 0 && flow_to != flow_from) {
+        f.flow_from_track = flow_from, f.flow_from_us = flow_from_us;
+        f.flow_to_track = flow_to, f.flow_to_us = flow_to_us;
       }
-      if (f.flow_from_track < 0 || f.flow_to_track == f.flow_from_track) f.flow_from_track = f.flow_to_track = -1;
       span(std::move(f));
     }
     if (g_.gate >= 0) {
