@@ -145,6 +145,41 @@ TEST(RansacPlane, SeededAndDeterministic) {
   EXPECT_EQ(a.inliers, b.inliers);
 }
 
+// Threshold 0 with a camera that gives no noise model: the band comes from
+// the plane's own residuals (2.5 robust sigmas), within the fallback band's
+// first pass, and only narrows it. The outliers (30 %, spread over 20-70 cm)
+// and a box's base 4 mm above the plane do not widen it.
+TEST(RansacPlane, UnknownNoiseIsMeasuredFromThePlanesResiduals) {
+  const Vector3d n = Vector3d(0, -0.7, -0.7).normalized();
+  auto band_for = [&](double sigma, bool estimate) {
+    DepthFrame f = plane_frame(n, 0.5, sigma, 7, 0.3);
+    for (int v = 80; v < 100; ++v)  // a strip 4 mm nearer along the ray: an object's base
+      for (int u = 20; u < 140; ++u) f.depth[v * 160 + u] -= 0.004f;
+    const PointCloud c = cloud_from_depth(f, kNoCrop);
+    RansacOptions o;
+    o.threshold = 0;
+    o.estimate_noise = estimate;
+    o.seed = 5;
+    const PlaneEstimate p = ransac_plane(c, o);
+    EXPECT_TRUE(p.found) << sigma;
+    EXPECT_LT(angle_deg(p.normal, n), 1.0) << sigma;
+    return p.band;
+  };
+  // Depth noise sigma along the ray is sigma |n.ray| off the plane: 0.18-1.24
+  // sigma over the rows, 0.7 sigma at the median row.
+  EXPECT_NEAR(band_for(0.001, true), 2.5 * 0.001 * 0.7, 0.0005);
+  EXPECT_NEAR(band_for(0.003, true), 2.5 * 0.003 * 0.7, 0.001);
+  EXPECT_DOUBLE_EQ(band_for(0.012, true), 0.012);   // noisier than the fallback: it stays
+  EXPECT_DOUBLE_EQ(band_for(0.001, false), 0.012);  // estimate_noise off: the fallback
+  EXPECT_DOUBLE_EQ(band_for(0.0, true), 0.002);     // noiseless: min_threshold
+  // A camera with a noise model: its model, not the estimate.
+  DepthFrame f = plane_frame(n, 0.5, 0.001, 7, 0.3);
+  f.camera.noise.sigma0 = 0.004;
+  RansacOptions o;
+  o.threshold = 0;
+  EXPECT_DOUBLE_EQ(ransac_plane(cloud_from_depth(f, kNoCrop), o).band, 0.01);
+}
+
 TEST(RansacPlane, DegenerateClouds) {
   PointCloud empty;
   EXPECT_FALSE(ransac_plane(empty, {}).found);

@@ -142,7 +142,7 @@ struct PlaneEstimate {
   double angle_to_gravity_deg = -1;        ///< between the normal and "up"; -1 unknown
   std::array<double, 2> span{0, 0};        ///< in-plane extent of the inliers (m): major, minor
   double curvature = 0.0;                  ///< largest principal curvature of the inliers (1/m)
-  double band = 0.0;                       ///< the inlier distance used (m): fixed or from the noise model
+  double band = 0.0;                       ///< the inlier distance used (m): fixed, from the noise model, or from the plane's residuals
   bool aimed = false;                      ///< a nearer plane where the hand is heading replaced the largest (ransac_plane aim_deg)
   /// The cloud held at least min_inliers valid points: a plane could have
   /// been found. False on a frame without depth (the plane modes cannot judge it).

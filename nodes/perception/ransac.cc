@@ -227,6 +227,37 @@ PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o, const Pl
   return ransac_plane(c, c.valid, o, hint);
 }
 
+double residual_scale(const PointCloud& c, const std::vector<int>& points, const Vector3d& n, double d,
+                      double window, std::size_t max_points) {
+  const std::size_t stride = std::max<std::size_t>(1, points.size() / std::max<std::size_t>(1, max_points));
+  std::vector<double> r;
+  r.reserve(points.size() / stride + 1);
+  for (std::size_t k = 0; k < points.size(); k += stride) {
+    const double h = n.dot(at(c, points[k])) + d;
+    if (std::abs(h) < window) r.push_back(h);
+  }
+  if (r.size() < 16) return 0.0;
+  auto median = [](std::vector<double>& v) {
+    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    return *mid;
+  };
+  std::vector<double> kept = r, dev;
+  double scale = 0.0;
+  for (int round = 0; round < 4; ++round) {
+    const double m = median(kept);
+    dev.clear();
+    for (double h : kept) dev.push_back(std::abs(h - m));
+    scale = 1.4826 * median(dev);
+    if (round == 3 || !(scale > 0)) break;
+    kept.clear();
+    for (double h : r)
+      if (std::abs(h - m) < 3.0 * scale) kept.push_back(h);
+    if (kept.size() < 16) break;
+  }
+  return scale;
+}
+
 double inlier_band(const PointCloud& c, const std::vector<int>& points, const RansacOptions& o) {
   if (o.threshold > 0) return o.threshold;
   const DepthNoise& noise = c.camera.noise;
@@ -307,6 +338,28 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
     }
   }
   finish_plane(c, points, o, best_n, best_d, out);
+  // No noise model: the band from the plane's own residuals within the first
+  // pass's band, and the plane refitted with it. It only narrows: a
+  // narrower camera than the fallback assumes (active stereo at 30 cm, ~1 mm)
+  // shows its spread inside the band; a noisier one would need a wider
+  // window, where the bases of objects and a bent support pull the refit
+  // (measured on the TUM desk: the plane tilted by a centimetre): give such a
+  // camera its `depth_noise:`.
+  // Twice: the first refit, over the wide band, is pulled by what lies in it
+  // (an object's base); the second measures the residuals of the plane fitted
+  // to the narrower band, within 4 of its sigmas (no truncation to speak of).
+  if (o.threshold <= 0 && o.estimate_noise && !c.camera.noise.known() && out.found) {
+    double window = band;
+    for (int round = 0; round < 2 && out.found; ++round) {
+      const Vector3d fn(out.normal[0], out.normal[1], out.normal[2]);
+      const double sigma = residual_scale(c, points, fn, out.d, window);
+      const double narrower = std::max(o.min_threshold, o.threshold_sigmas * sigma);
+      if (!(sigma > 0) || narrower >= band) break;
+      out.band = narrower;
+      finish_plane(c, points, o, fn, out.d, out);
+      window = std::min(band, 4.0 / o.threshold_sigmas * narrower);
+    }
+  }
   return out;
 }
 
@@ -379,7 +432,14 @@ void RansacOptions::visit(ParamVisitor& v) {
           "surface's points under Gaussian noise)",
           Limits::range(0.5, 10));
   v.field("fallback_threshold", fallback_threshold,
-          "threshold 0 and no noise model: this (m; the paper's sensor at 30-60 cm)", Limits::range(1e-4, 0.5));
+          "threshold 0 and no noise model: this (m; the paper's sensor at 30-60 cm); with "
+          "estimate_noise, the first pass's band", Limits::range(1e-4, 0.5));
+  v.field("estimate_noise", estimate_noise,
+          "threshold 0 and no noise model: the band is threshold_sigmas x the plane's own residual "
+          "scale (1.4826 x median absolute deviation), measured after a first pass with "
+          "fallback_threshold; false: fallback_threshold");
+  v.field("min_threshold", min_threshold, "... the estimated band is at least this (m)",
+          Limits::range(1e-4, 0.5));
   v.field("iterations", iterations, "at most this many hypotheses", Limits::range(1, 100000));
   v.field("confidence", confidence, "adaptive stop: probability of having drawn an all-inlier sample",
           Limits::range(0.0, 1.0));

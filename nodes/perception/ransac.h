@@ -16,7 +16,13 @@ namespace graspflow::perception {
 struct RansacOptions {
   double threshold = 0.012;   ///< inlier distance (m); 0 = from the camera's depth noise
   double threshold_sigmas = 2.5;       ///< threshold 0: this many sigma(z) at the median depth
-  double fallback_threshold = 0.012;   ///< threshold 0 without a noise model
+  double fallback_threshold = 0.012;   ///< threshold 0 without a noise model: the first pass's band
+  /// Threshold 0 without a noise model: after a first pass with
+  /// fallback_threshold, the band is threshold_sigmas x the found plane's own
+  /// residual scale (robust: 1.4826 x their median absolute deviation), at
+  /// least min_threshold, and the plane is refitted with it.
+  bool estimate_noise = true;
+  double min_threshold = 0.002;        ///< ... at least this (m)
   int iterations = 150;       ///< at most this many hypotheses
   double confidence = 0.999;  ///< stop once a better plane is this unlikely (adaptive RANSAC)
   int sample_stride = 3;      ///< hypotheses drawn from every n-th valid point
@@ -61,7 +67,8 @@ PlaneEstimate ransac_plane(const PointCloud& cloud, const std::vector<int>& poin
 
 /// The inlier distance ransac_plane uses: options.threshold, or with 0
 /// threshold_sigmas x the cloud's camera noise sigma(z) at the points' median
-/// depth, or fallback_threshold when the camera has no noise model.
+/// depth, or fallback_threshold when the camera has no noise model (the
+/// first pass of estimate_noise).
 double inlier_band(const PointCloud& cloud, const std::vector<int>& points, const RansacOptions& options);
 
 /// The support the hand is heading for: the wrist camera's optical axis is the
@@ -87,6 +94,16 @@ PlaneEstimate aimed_plane(const PointCloud& cloud, PlaneEstimate found, const Ra
 /// curvature.
 void finish_plane(const PointCloud& cloud, const std::vector<int>& points, const RansacOptions& options,
                   const Eigen::Vector3d& normal, double d, PlaneEstimate& out);
+
+/// Robust scale of the residuals n.p + d of `points` (those within `window`
+/// of the plane, up to ~max_points of them spread evenly): 1.4826 x their
+/// median absolute deviation from their median, re-estimated three times over
+/// the residuals within 3 scales of the median (so that object bases inside
+/// the window weigh little). The depth noise of a plane seen by an unknown
+/// camera, as the RANSAC band needs it. 0 when fewer than 16 points are in
+/// the window.
+double residual_scale(const PointCloud& cloud, const std::vector<int>& points, const Eigen::Vector3d& normal,
+                      double d, double window, std::size_t max_points = 8192);
 
 /// Fills orientation and angle_to_gravity_deg: horizontal when the normal is
 /// within tolerance of "up", vertical when within tolerance of 90 degrees.
