@@ -146,38 +146,54 @@ TEST(RansacPlane, SeededAndDeterministic) {
 }
 
 // Threshold 0 with a camera that gives no noise model: the band comes from
-// the plane's own residuals (2.5 robust sigmas), within the fallback band's
-// first pass, and only narrows it. The outliers (30 %, spread over 20-70 cm)
-// and a box's base 4 mm above the plane do not widen it.
+// the plane's own residuals (2.5 robust sigmas), narrower than the
+// fallback's first pass, or wider when max_widening allows. The outliers (30 %, spread over 20-70 cm)
+// and an object's flat base 8 mm in front of the plane do not move it.
 TEST(RansacPlane, UnknownNoiseIsMeasuredFromThePlanesResiduals) {
-  const Vector3d n = Vector3d(0, -0.7, -0.7).normalized();
-  auto band_for = [&](double sigma, bool estimate) {
+  const Vector3d n(0, 0, -1);  // facing the camera: the depth noise is the distance noise
+  double widening = 1.0;
+  auto plane = [&](double sigma, const char* noise) {
     DepthFrame f = plane_frame(n, 0.5, sigma, 7, 0.3);
-    for (int v = 80; v < 100; ++v)  // a strip 4 mm nearer along the ray: an object's base
-      for (int u = 20; u < 140; ++u) f.depth[v * 160 + u] -= 0.004f;
+    for (int v = 80; v < 100; ++v)
+      for (int u = 20; u < 140; ++u) f.depth[v * 160 + u] -= 0.008f;
     const PointCloud c = cloud_from_depth(f, kNoCrop);
     RansacOptions o;
     o.threshold = 0;
-    o.estimate_noise = estimate;
+    o.noise = noise;
+    o.max_widening = widening;
     o.seed = 5;
     const PlaneEstimate p = ransac_plane(c, o);
     EXPECT_TRUE(p.found) << sigma;
     EXPECT_LT(angle_deg(p.normal, n), 1.0) << sigma;
-    return p.band;
+    // The first pass's least-squares refit over 12 mm leans on the object
+    // (an eighth of the plane 8 mm up pulls it ~1-2 mm); the band does not add to it.
+    EXPECT_NEAR(p.d, 0.5, 0.003) << sigma;
+    return p;
   };
-  // Depth noise sigma along the ray is sigma |n.ray| off the plane: 0.18-1.24
-  // sigma over the rows, 0.7 sigma at the median row.
-  EXPECT_NEAR(band_for(0.001, true), 2.5 * 0.001 * 0.7, 0.0005);
-  EXPECT_NEAR(band_for(0.003, true), 2.5 * 0.003 * 0.7, 0.001);
-  EXPECT_DOUBLE_EQ(band_for(0.012, true), 0.012);   // noisier than the fallback: it stays
-  EXPECT_DOUBLE_EQ(band_for(0.001, false), 0.012);  // estimate_noise off: the fallback
-  EXPECT_DOUBLE_EQ(band_for(0.0, true), 0.002);     // noiseless: min_threshold
-  // A camera with a noise model: its model, not the estimate.
+  // Within 35 % of 2.5 sigma, so that a camera 3 x noisier gets a band about
+  // 3 x wider. Measured: +0.5 % at 1 mm; +28 % at 3 mm and +23 % at 8 mm,
+  // where the object's base, 2.7 and 1 sigma up, is inside the residuals'
+  // spread and counts as noise.
+  EXPECT_NEAR(plane(0.001, "auto").band, 2.5 * 0.001, 0.35 * 2.5 * 0.001);
+  EXPECT_NEAR(plane(0.003, "auto").band, 2.5 * 0.003, 0.35 * 2.5 * 0.003);
+  // Noisier than the fallback (12 mm) assumes: the fallback, unless widening
+  // is allowed; then wider, the plane recounted.
+  EXPECT_DOUBLE_EQ(plane(0.008, "auto").band, 0.012);
+  widening = 3.0;
+  const PlaneEstimate wide = plane(0.008, "auto");
+  EXPECT_NEAR(wide.band, 2.5 * 0.008, 0.35 * 2.5 * 0.008);
+  EXPECT_GT(wide.inliers, plane(0.008, "model").inliers);
+  widening = 1.0;
+  EXPECT_DOUBLE_EQ(plane(0.001, "model").band, 0.012);  // not measured: the fallback
+  EXPECT_DOUBLE_EQ(plane(0.0, "auto").band, 0.002);     // noiseless: min_threshold
+  // A camera with a noise model: its model, unless told to measure.
   DepthFrame f = plane_frame(n, 0.5, 0.001, 7, 0.3);
   f.camera.noise.sigma0 = 0.004;
   RansacOptions o;
   o.threshold = 0;
   EXPECT_DOUBLE_EQ(ransac_plane(cloud_from_depth(f, kNoCrop), o).band, 0.01);
+  o.noise = "estimate";
+  EXPECT_NEAR(ransac_plane(cloud_from_depth(f, kNoCrop), o).band, 2.5 * 0.001, 0.35 * 2.5 * 0.001);
 }
 
 TEST(RansacPlane, DegenerateClouds) {

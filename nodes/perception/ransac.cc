@@ -134,7 +134,7 @@ double plane_curvature(const PointCloud& c, const std::vector<int>& points, cons
 // Refines the plane (n, d) over `points` and fills `out`: least squares over
 // the inliers within out.band, the inlier mask and counts, span, curvature.
 void finish_plane(const PointCloud& c, const std::vector<int>& points, const RansacOptions& o,
-                  const Vector3d& best_n, double best_d, PlaneEstimate& out) {
+                  const Vector3d& best_n, double best_d, PlaneEstimate& out, bool refine) {
   const double band = out.band;
   const std::size_t n = points.size();
   const auto min_inliers = static_cast<std::size_t>(std::max<std::int64_t>(0, o.min_inliers));
@@ -173,7 +173,7 @@ void finish_plane(const PointCloud& c, const std::vector<int>& points, const Ran
   double dd = best_d;
   Vector3d refined_n;
   double refined_d = 0;
-  const std::size_t before = refit(best_n, best_d, refined_n, refined_d);
+  const std::size_t before = refine ? refit(best_n, best_d, refined_n, refined_d) : 0;
   // Keep the refinement only when it does not lose support.
   if (before > 0 && support(refined_n, refined_d) >= before) {
     nn = refined_n;
@@ -227,41 +227,65 @@ PlaneEstimate ransac_plane(const PointCloud& c, const RansacOptions& o, const Pl
   return ransac_plane(c, c.valid, o, hint);
 }
 
+namespace {
+// sigma / w of a zero-mean normal whose residuals within +-w have a median
+// absolute value of m w (a truncated normal's, 0 <= m < 0.5; the untruncated
+// relation is m = 0.6745 sigma / w). Bisection on sigma / w, each step solving
+// erf(t / (sigma sqrt 2)) = erf(w / (sigma sqrt 2)) / 2 for t by bisection.
+double sigma_of_truncated_mad(double m) {
+  auto mad_over_w = [](double s) {  // s = sigma / w
+    const double half = 0.5 * std::erf(1.0 / (s * std::numbers::sqrt2));
+    double lo = 0.0, hi = 1.0;  // t / w
+    for (int k = 0; k < 50; ++k) {
+      const double t = 0.5 * (lo + hi);
+      (std::erf(t / (s * std::numbers::sqrt2)) < half ? lo : hi) = t;
+    }
+    return 0.5 * (lo + hi);
+  };
+  double lo = 1e-4, hi = 10.0;
+  for (int k = 0; k < 50; ++k) {
+    const double s = std::sqrt(lo * hi);
+    (mad_over_w(s) < m ? lo : hi) = s;
+  }
+  return std::sqrt(lo * hi);
+}
+}  // namespace
+
 double residual_scale(const PointCloud& c, const std::vector<int>& points, const Vector3d& n, double d,
                       double window, std::size_t max_points) {
   const std::size_t stride = std::max<std::size_t>(1, points.size() / std::max<std::size_t>(1, max_points));
-  std::vector<double> r;
-  r.reserve(points.size() / stride + 1);
+  std::vector<double> all, dev;
   for (std::size_t k = 0; k < points.size(); k += stride) {
     const double h = n.dot(at(c, points[k])) + d;
-    if (std::abs(h) < window) r.push_back(h);
+    if (std::abs(h) < window) all.push_back(h);
   }
-  if (r.size() < 16) return 0.0;
   auto median = [](std::vector<double>& v) {
     const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
     std::nth_element(v.begin(), mid, v.end());
     return *mid;
   };
-  std::vector<double> kept = r, dev;
-  double scale = 0.0;
-  for (int round = 0; round < 4; ++round) {
-    const double m = median(kept);
-    dev.clear();
-    for (double h : kept) dev.push_back(std::abs(h - m));
-    scale = 1.4826 * median(dev);
-    if (round == 3 || !(scale > 0)) break;
-    kept.clear();
-    for (double h : r)
-      if (std::abs(h - m) < 3.0 * scale) kept.push_back(h);
-    if (kept.size() < 16) break;
-  }
-  return scale;
+  if (all.size() < 64) return 0.0;
+  std::vector<double> r = all;
+  const double centre = median(r);
+  for (double h : all) dev.push_back(std::abs(h - centre));
+  const double mad = median(dev);
+  // Within the window the residuals are a truncated normal (plus what lies
+  // in it): undo the truncation, which matters once sigma nears the window.
+  const double w = window - std::abs(centre);
+  if (!(w > 0) || mad >= 0.499 * w) return 10.0 * window;
+  return w * sigma_of_truncated_mad(mad / w);
 }
+
+namespace {
+bool measures_noise(const PointCloud& c, const RansacOptions& o) {
+  return o.noise == "estimate" || (o.noise == "auto" && !c.camera.noise.known());
+}
+}  // namespace
 
 double inlier_band(const PointCloud& c, const std::vector<int>& points, const RansacOptions& o) {
   if (o.threshold > 0) return o.threshold;
   const DepthNoise& noise = c.camera.noise;
-  if (!noise.known() || points.empty()) return o.fallback_threshold;
+  if (!noise.known() || points.empty() || o.noise == "estimate") return o.fallback_threshold;
   // The median depth of (up to ~1000 of) the points.
   const std::size_t stride = std::max<std::size_t>(1, points.size() / 1024);
   std::vector<float> z;
@@ -338,26 +362,26 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
     }
   }
   finish_plane(c, points, o, best_n, best_d, out);
-  // No noise model: the band from the plane's own residuals within the first
-  // pass's band, and the plane refitted with it. It only narrows: a
-  // narrower camera than the fallback assumes (active stereo at 30 cm, ~1 mm)
-  // shows its spread inside the band; a noisier one would need a wider
-  // window, where the bases of objects and a bent support pull the refit
-  // (measured on the TUM desk: the plane tilted by a centimetre): give such a
-  // camera its `depth_noise:`.
-  // Twice: the first refit, over the wide band, is pulled by what lies in it
-  // (an object's base); the second measures the residuals of the plane fitted
-  // to the narrower band, within 4 of its sigmas (no truncation to speak of).
-  if (o.threshold <= 0 && o.estimate_noise && !c.camera.noise.known() && out.found) {
-    double window = band;
+  // No noise model: the band from the plane's own residuals (residual_scale).
+  // Narrower: refitted (twice: the first refit, over the wide band, is
+  // pulled by what lies in it, an object's base). Wider (max_widening > 1: a
+  // noisier camera than the fallback assumes, a phone's LiDAR): the same
+  // plane, recounted, since a least-squares refit over a wider band would
+  // lean on the objects. Not by default: on real depth (the TUM desk, a
+  // Kinect at 0.6-0.9 m) the residuals within the first band are nearly flat
+  // (papers, cables, the Kinect's depth distortion) and the wider band jumped
+  // between 8 and 36 mm from frame to frame.
+  if (o.threshold <= 0 && out.found && measures_noise(c, o)) {
     for (int round = 0; round < 2 && out.found; ++round) {
       const Vector3d fn(out.normal[0], out.normal[1], out.normal[2]);
-      const double sigma = residual_scale(c, points, fn, out.d, window);
-      const double narrower = std::max(o.min_threshold, o.threshold_sigmas * sigma);
-      if (!(sigma > 0) || narrower >= band) break;
-      out.band = narrower;
-      finish_plane(c, points, o, fn, out.d, out);
-      window = std::min(band, 4.0 / o.threshold_sigmas * narrower);
+      const double sigma = residual_scale(c, points, fn, out.d, out.band);
+      if (!(sigma > 0)) break;
+      const double measured = std::clamp(o.threshold_sigmas * sigma, o.min_threshold, std::max(1.0, o.max_widening) * band);
+      if (std::abs(measured - out.band) < 0.05 * out.band) break;
+      const bool narrower = measured < out.band;
+      out.band = measured;
+      finish_plane(c, points, o, fn, out.d, out, narrower);
+      if (!narrower) break;
     }
   }
   return out;
@@ -432,14 +456,22 @@ void RansacOptions::visit(ParamVisitor& v) {
           "surface's points under Gaussian noise)",
           Limits::range(0.5, 10));
   v.field("fallback_threshold", fallback_threshold,
-          "threshold 0 and no noise model: this (m; the paper's sensor at 30-60 cm); with "
-          "estimate_noise, the first pass's band", Limits::range(1e-4, 0.5));
-  v.field("estimate_noise", estimate_noise,
-          "threshold 0 and no noise model: the band is threshold_sigmas x the plane's own residual "
-          "scale (1.4826 x median absolute deviation), measured after a first pass with "
-          "fallback_threshold; false: fallback_threshold");
-  v.field("min_threshold", min_threshold, "... the estimated band is at least this (m)",
+          "threshold 0 and no noise model: this (m; the paper's sensor at 30-60 cm); when the "
+          "noise is measured, the first pass's band", Limits::range(1e-4, 0.5));
+  v.field("noise", noise,
+          "threshold 0: the depth noise from the camera's model, else measured (auto); from the "
+          "model, else fallback_threshold (model); measured even with a model (estimate). "
+          "Measured: threshold_sigmas x the plane's own residual scale (1.4826 x median absolute "
+          "deviation, corrected for the truncation at the band) after a first pass with "
+          "fallback_threshold (see max_widening)",
+          Limits::one_of({"auto", "model", "estimate"}));
+  v.field("min_threshold", min_threshold, "... the measured band is at least this (m)",
           Limits::range(1e-4, 0.5));
+  v.field("max_widening", max_widening,
+          "... and at most this many first-pass bands (1: it only narrows; a wider one recounts "
+          "the plane without a refit; up to 3: beyond, the residuals are nearly uniform within "
+          "the first band and say little)",
+          Limits::range(1.0, 3.0));
   v.field("iterations", iterations, "at most this many hypotheses", Limits::range(1, 100000));
   v.field("confidence", confidence, "adaptive stop: probability of having drawn an all-inlier sample",
           Limits::range(0.0, 1.0));

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "graspflow/params.h"
@@ -17,12 +18,16 @@ struct RansacOptions {
   double threshold = 0.012;   ///< inlier distance (m); 0 = from the camera's depth noise
   double threshold_sigmas = 2.5;       ///< threshold 0: this many sigma(z) at the median depth
   double fallback_threshold = 0.012;   ///< threshold 0 without a noise model: the first pass's band
-  /// Threshold 0 without a noise model: after a first pass with
-  /// fallback_threshold, the band is threshold_sigmas x the found plane's own
-  /// residual scale (robust: 1.4826 x their median absolute deviation), at
-  /// least min_threshold, and the plane is refitted with it.
-  bool estimate_noise = true;
+  /// Where threshold 0 takes the depth noise from: "auto" the camera's model,
+  /// else measured; "model" the camera's model, else fallback_threshold;
+  /// "estimate" measured even when the camera gives a model. Measured: after
+  /// a first pass with fallback_threshold, the band is threshold_sigmas x the
+  /// found plane's own residual scale (residual_scale), between
+  /// min_threshold and max_widening first-pass bands; a narrower band
+  /// refits the plane, a wider one recounts it.
+  std::string noise = "auto";
   double min_threshold = 0.002;        ///< ... at least this (m)
+  double max_widening = 1.0;           ///< ... at most this many first-pass bands (1: only narrower)
   int iterations = 150;       ///< at most this many hypotheses
   double confidence = 0.999;  ///< stop once a better plane is this unlikely (adaptive RANSAC)
   int sample_stride = 3;      ///< hypotheses drawn from every n-th valid point
@@ -68,7 +73,7 @@ PlaneEstimate ransac_plane(const PointCloud& cloud, const std::vector<int>& poin
 /// The inlier distance ransac_plane uses: options.threshold, or with 0
 /// threshold_sigmas x the cloud's camera noise sigma(z) at the points' median
 /// depth, or fallback_threshold when the camera has no noise model (the
-/// first pass of estimate_noise).
+/// first pass when the noise is measured).
 double inlier_band(const PointCloud& cloud, const std::vector<int>& points, const RansacOptions& options);
 
 /// The support the hand is heading for: the wrist camera's optical axis is the
@@ -92,16 +97,17 @@ PlaneEstimate aimed_plane(const PointCloud& cloud, PlaneEstimate found, const Ra
 /// Refines the plane (normal, d) over `points` and fills `out` (band given in
 /// out.band): least squares over its inliers, inlier mask and counts, span,
 /// curvature.
+/// refine false: the plane as given, only recounted.
 void finish_plane(const PointCloud& cloud, const std::vector<int>& points, const RansacOptions& options,
-                  const Eigen::Vector3d& normal, double d, PlaneEstimate& out);
+                  const Eigen::Vector3d& normal, double d, PlaneEstimate& out, bool refine = true);
 
-/// Robust scale of the residuals n.p + d of `points` (those within `window`
-/// of the plane, up to ~max_points of them spread evenly): 1.4826 x their
-/// median absolute deviation from their median, re-estimated three times over
-/// the residuals within 3 scales of the median (so that object bases inside
-/// the window weigh little). The depth noise of a plane seen by an unknown
-/// camera, as the RANSAC band needs it. 0 when fewer than 16 points are in
-/// the window.
+/// Depth noise of a plane seen by an unknown camera, as the RANSAC band needs
+/// it: the robust scale of the residuals n.p + d within +-window of the
+/// plane (up to ~max_points of them, spread evenly), from their median
+/// absolute deviation about their median, corrected for the truncation at
+/// the window (a normal truncated at 1.3 sigma has a MAD of 0.54 sigma, not
+/// 0.67): robust to what stands on the plane, and measurable up to about the
+/// window. 0 when too few points, 10 x window when they are uniform in it.
 double residual_scale(const PointCloud& cloud, const std::vector<int>& points, const Eigen::Vector3d& normal,
                       double d, double window, std::size_t max_points = 8192);
 
