@@ -1127,6 +1127,11 @@ TEST(PcdReader, BadFilesFailWithAReasonAndOnlyTheirFrame) {
       // PCL stops reading the header at a bare CR line (tests/data/fuzz/fuzz_pcd/bare_cr_line.pcd).
       {write("bare_cr.pcd", "\r\n" + head + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n0 0 1\n0 0 1\n"),
        "a header line is a bare carriage return"},
+      // ... and in ascii data it returns the points before that line, with success.
+      {write("bare_cr_data.pcd", head + "WIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n0 0 1\n\r\n0 0 1\n0 0 1\n"),
+       "ascii data line 2 (of 3 points) is empty (a bare carriage return)"},
+      {write("short_ascii.pcd", head + "WIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA ascii\n0 0 1\n"),
+       "truncated: the ascii data holds 1 of the 3 points the header promises"},
   };
   for (const auto& [path, reason] : cases) {
     try {

@@ -184,6 +184,25 @@ PcdHeader check_pcd_file(const std::string& path) {
   if (h.data == "binary" && after < data_bytes)
     throw fail("truncated: the header promises " + std::to_string(data_bytes) + " bytes of points, the file holds " +
                std::to_string(after));
+  if (h.data == "ascii") {
+    // PCL 1.13 stops reading ascii data at a line that is empty or a bare
+    // carriage return, and returns success with the rest of the cloud zeros
+    // (found by fuzz_pcd): each of the first POINTS data lines must hold a point.
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(h.header_bytes));
+    std::size_t read = 0;
+    for (std::string next; read < h.points && std::getline(in, next); ++read) {
+      const bool cr = !next.empty() && next.back() == '\r';
+      if (cr) next.pop_back();
+      if (next.find_first_not_of(" \t") == std::string::npos)
+        throw fail("ascii data line " + std::to_string(read + 1) + " (of " + std::to_string(h.points) +
+                   " points) is empty" + (cr && next.empty() ? " (a bare carriage return)" : "") +
+                   "; PCL's reader would stop there and leave the rest of the cloud zeros");
+    }
+    if (read < h.points)
+      throw fail("truncated: the ascii data holds " + std::to_string(read) + " of the " +
+                 std::to_string(h.points) + " points the header promises");
+  }
   if (h.data == "binary_compressed") {
     std::uint32_t sizes2[2] = {0, 0};
     in.seekg(static_cast<std::streamoff>(h.header_bytes));
