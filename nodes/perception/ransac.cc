@@ -459,8 +459,8 @@ void RansacOptions::visit(ParamVisitor& v) {
           "threshold 0 and no noise model: this (m; the paper's sensor at 30-60 cm); when the "
           "noise is measured, the first pass's band", Limits::range(1e-4, 0.5));
   v.field("noise", noise,
-          "threshold 0: the depth noise from the camera's model, else measured (auto); from the "
-          "model, else fallback_threshold (model); measured even with a model (estimate). "
+          "threshold 0: the depth noise from the camera's model, else fallback_threshold (model); "
+          "from the model, else measured (auto); measured even with a model (estimate). "
           "Measured: threshold_sigmas x the plane's own residual scale (1.4826 x median absolute "
           "deviation, corrected for the truncation at the band) after a first pass with "
           "fallback_threshold (see max_widening)",

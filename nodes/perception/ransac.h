@@ -18,14 +18,15 @@ struct RansacOptions {
   double threshold = 0.012;   ///< inlier distance (m); 0 = from the camera's depth noise
   double threshold_sigmas = 2.5;       ///< threshold 0: this many sigma(z) at the median depth
   double fallback_threshold = 0.012;   ///< threshold 0 without a noise model: the first pass's band
-  /// Where threshold 0 takes the depth noise from: "auto" the camera's model,
-  /// else measured; "model" the camera's model, else fallback_threshold;
-  /// "estimate" measured even when the camera gives a model. Measured: after
+  /// Where threshold 0 takes the depth noise from: "model" the camera's
+  /// model, else fallback_threshold (the default: see docs/sensors.md,
+  /// "Without a model", for what measuring gave); "auto" the camera's model,
+  /// else measured; "estimate" measured even when the camera gives a model. Measured: after
   /// a first pass with fallback_threshold, the band is threshold_sigmas x the
   /// found plane's own residual scale (residual_scale), between
   /// min_threshold and max_widening first-pass bands; a narrower band
   /// refits the plane, a wider one recounts it.
-  std::string noise = "auto";
+  std::string noise = "model";
   double min_threshold = 0.002;        ///< ... at least this (m)
   double max_widening = 1.0;           ///< ... at most this many first-pass bands (1: only narrower)
   int iterations = 150;       ///< at most this many hypotheses
