@@ -316,14 +316,17 @@ int cmd_bench(const BenchArgs& a) {
   return kOk;
 }
 
-int cmd_validate(const std::string& path, const std::vector<std::string>& plugins) {
+int cmd_validate(const std::string& path, const std::vector<std::string>& plugins,
+                 const std::vector<std::string>& sets) {
+  graspflow::LoadOptions options;
   try {
     for (const auto& p : plugins) graspflow::load_plugin(p);
+    for (const auto& s : sets) options.overrides.push_back(graspflow::Override::parse(s));
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kUsage;
   }
-  const auto diags = graspflow::Graph::validate(path);
+  const auto diags = graspflow::Graph::validate(path, options);
   if (!diags.empty()) {
     print_diagnostics(diags);
     return kUsage;
@@ -374,6 +377,8 @@ int main(int argc, char** argv) {
   auto* validate = app.add_subcommand("validate", "check a graph file; report every error");
   validate->add_option("graph", validate_path, "graph YAML file")->required();
   validate->add_option("--plugin", validate_plugins, "load a plug-in library first");
+  std::vector<std::string> validate_sets;
+  validate->add_option("--set", validate_sets, "check with a parameter overridden: NODE.PARAM=VALUE");
 
   std::string node_type;
   std::vector<std::string> nodes_plugins;
@@ -465,7 +470,7 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);
 
   if (*run) return cmd_run(run_args);
-  if (*validate) return cmd_validate(validate_path, validate_plugins);
+  if (*validate) return cmd_validate(validate_path, validate_plugins, validate_sets);
   if (*eval) return graspflow::apps::cmd_eval(eval_args);
   if (*bench) return cmd_bench(bench_args);
   if (*devices) {

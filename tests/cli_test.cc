@@ -50,6 +50,7 @@ fs::path temp_dir(const std::string& name) {
 }
 
 const std::string kDemo = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/demo.yaml";
+const std::string kPaperGraph = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/paper.yaml";
 
 TEST(Cli, RunWritesResultsProfileAndTrace) {
   const auto dir = temp_dir("run");
@@ -224,6 +225,16 @@ TEST(Cli, ValidateReportsEveryErrorAndExits2) {
   EXPECT_THAT(r.out, HasSubstr("2 errors"));
   const auto ok = cli("validate " + kDemo);
   EXPECT_EQ(ok.code, 0) << ok.out;
+  // --set is checked as run would apply it.
+  EXPECT_EQ(cli("validate " + kPaperGraph + " --set plane.threshold=0.01").code, 0);
+  const auto typo = cli("validate " + kPaperGraph + " --set plane.treshold=0.01");
+  EXPECT_EQ(typo.code, 2);
+  EXPECT_THAT(typo.out, HasSubstr("treshold"));
+  const auto type = cli("validate " + kPaperGraph + " --set plane.threshold=abc");
+  EXPECT_EQ(type.code, 2);
+  EXPECT_THAT(type.out, HasSubstr("threshold"));
+  EXPECT_EQ(cli("validate " + kPaperGraph + " --set nosuch.x=1").code, 2);
+  EXPECT_EQ(cli("validate " + kPaperGraph + " --set malformed").code, 2);
 }
 
 TEST(Cli, RunOfAnInvalidGraphExits2) {
