@@ -110,21 +110,28 @@ TEST(Cli, ExitCodesTellLostOutputAndRunsWhereEveryFrameFailed) {
   // and the run as a whole is a failure.
   const auto dir = temp_dir("all_failed");
   ASSERT_EQ(cli("record " GRASPFLOW_SOURCE_DIR "/configs/scenes/table_objects.yaml --out " + (dir / "rec").string() +
-                " --frames 3")
+                " --frames 7")
                 .code,
             0);
   for (const auto& e : fs::directory_iterator(dir / "rec" / "depth")) std::ofstream(e.path()) << "not a png";
   const auto failed = cli("run " GRASPFLOW_SOURCE_DIR "/graphs/paper.yaml --input " + (dir / "rec").string() +
                           " --output " + (dir / "r.jsonl").string() + " --set overlay.every=1000 --log-level warn");
   EXPECT_EQ(failed.code, 1) << failed.out;
-  EXPECT_THAT(failed.out, HasSubstr("every frame failed (3 of 3)"));
+  EXPECT_THAT(failed.out, HasSubstr("every frame failed (7 of 7)"));
+  // ... and the errors it points to are above it: the first five frames',
+  // each with its node and reason, then a word that the rest are counted.
+  EXPECT_THAT(failed.out, HasSubstr("frame 0: node 'source' failed:"));
+  EXPECT_THAT(failed.out, HasSubstr("frame 4: node 'source' failed:"));
+  EXPECT_THAT(failed.out, Not(HasSubstr("frame 5: node 'source' failed:")));
+  EXPECT_THAT(failed.out, HasSubstr("further frame failures are counted, not logged"));
+  EXPECT_LT(failed.out.find("frame 4: node 'source' failed:"), failed.out.find("every frame failed"));
   std::ifstream lines(dir / "r.jsonl");
   int n = 0;
   for (std::string line; std::getline(lines, line);) {
     EXPECT_THAT(line, HasSubstr("\"outcome\":\"failed\""));
     ++n;
   }
-  EXPECT_EQ(n, 3);  // the results of the failed frames are still written
+  EXPECT_EQ(n, 7);  // the results of the failed frames are still written
   // A source that fails 1000 times in a row is given up on, with 30 good
   // frames behind the failures never read: exit 1, though some frames were good.
   std::string fails = "[";

@@ -338,6 +338,13 @@ class Executor {
       r.outcome = Outcome::kFailed;
       r.failed_node = t->failed_node;
       r.error = t->error;
+      // The first failures say why on the log (the JSONL's `error` keeps
+      // every one); a recording of garbage must not flood it.
+      if (failures_logged_ < kLoggedFailures) {
+        spdlog::error("frame {}: node '{}' failed: {}", r.frame, r.failed_node, r.error);
+        if (++failures_logged_ == kLoggedFailures)
+          spdlog::error("further frame failures are counted, not logged (each is in the results' error field)");
+      }
     } else if (g_.gate >= 0 && t->choice < 0) {
       r.outcome = Outcome::kGated;
     } else {
@@ -387,6 +394,8 @@ class Executor {
   std::optional<Admission> admission_;
   std::uint64_t next_seq_ = 0;
   int source_failures_ = 0;
+  static constexpr int kLoggedFailures = 5;  ///< frame failures logged (finish_frame, serial)
+  int failures_logged_ = 0;
   bool gave_up_ = false;  // stopped after kMaxConsecutiveSourceFailures
   std::int64_t t0_ = 0;
   std::optional<detail::RunStats> stats_;
