@@ -75,6 +75,7 @@ double visible_area(const PointCloud& c, const std::vector<int>& pixels) {
 // support hides its footprint and a shadow behind it: a hole much smaller
 // than the support.
 constexpr double kMinFootprintCos = 0.2;
+constexpr double kAnyGap = 1e9;  // grid neighbours join whatever their 3D distance
 constexpr double kMaxCoverageCells = 250000;
 double face_coverage(const PointCloud& c, const std::vector<int>& comp, const PlaneEstimate& face) {
   if (!(c.camera.fx > 0 && c.camera.fy > 0)) return 1.0;
@@ -174,10 +175,22 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
   const std::size_t hull_stride =
       std::max<std::size_t>(static_cast<std::size_t>(std::max(1, o.hull_stride)),
                             plane.inliers / static_cast<std::size_t>(std::max<std::int64_t>(1, o.hull_points)));
+  // The support's own pieces: image-connected inlier components (8-neighbours,
+  // any 3D gap: a table at a grazing angle stays one piece) holding at least
+  // hull_min_share of the inliers.
+  const std::vector<std::uint8_t>* hull_mask = &plane.inlier_mask;
+  std::vector<std::uint8_t> pieces;
+  if (o.hull_min_share > 0 && c.height > 1) {
+    pieces.assign(c.points.size(), 0);
+    const auto min_size = static_cast<std::size_t>(o.hull_min_share * static_cast<double>(plane.inliers));
+    for (const auto& comp : grid_components(c, plane.inlier_mask, kAnyGap, std::max<std::size_t>(1, min_size)))
+      for (int i : comp) pieces[static_cast<std::size_t>(i)] = 1;
+    hull_mask = &pieces;
+  }
   std::vector<Vector2d> in2;
   std::size_t seen = 0;
   for (int i : c.valid) {
-    if (!plane.inlier_mask[i]) continue;
+    if (!(*hull_mask)[i]) continue;
     if (seen++ % hull_stride != 0) continue;
     const Vector3d p = at(c, i);
     in2.emplace_back(e1.dot(p), e2.dot(p));
@@ -279,6 +292,11 @@ void PlaneObjectsOptions::visit(ParamVisitor& v) {
           Limits::range(0.5, 1.0));
   v.field("hull_stride", hull_stride, "the plane's hull from every n-th inlier", Limits::range(1, 1000));
   v.field("hull_points", hull_points, "... and from at most about this many", Limits::at_least(16));
+  v.field("hull_min_share", hull_min_share,
+          "... of the inliers' image-connected pieces holding at least this share of them (0 = all): "
+          "a coplanar scrap far off (the floor a tote stands on, seen past its wall) does not stretch "
+          "the hull over what lies between",
+          Limits::range(0.0, 0.5));
   v.field("isotropy", isotropy, "footprint minor/major above this: round, grasped across the view",
           Limits::range(0.0, 1.0));
   v.field("outer", outer, "grasp the outer end of protruding objects (knobs), not their middle");

@@ -27,6 +27,10 @@ struct PlaneObjectsOptions {
   double top_quantile = 0.95;  ///< of heights, taken as the object top (robust to noise)
   int hull_stride = 7;         ///< hull from every n-th inlier ...
   std::int64_t hull_points = 4000;  ///< ... and from at most about this many
+  /// ... of the inliers' image-connected pieces holding at least this share
+  /// of them (0 = all): a coplanar scrap far off (the floor a tote stands
+  /// on, seen past its wall) does not stretch the hull over what lies between.
+  double hull_min_share = 0.01;
   double isotropy = 0.75;      ///< footprint minor/major above this: a round object
   bool outer = false;          ///< grasp the outer part (protruding objects)
   // Stacked planes: a cluster topped by a horizontal plane (within
