@@ -596,6 +596,31 @@ TEST(ObjectsOnPlane, MinimumObjectSizeIsAnAreaWhateverTheResolution) {
   }
 }
 
+// The plane's hull is the support's own pieces: a coplanar scrap far off
+// (the floor a tote stands on, seen past its wall) would stretch it over a
+// raised surface between them, which then read as an object.
+TEST(ObjectsOnPlane, ACoplanarScrapDoesNotStretchTheHull) {
+  DepthFrame d;
+  d.camera = {160, 120, 80.0, 80.0, 79.5, 59.5, 0.05, 5.0, {}};
+  d.depth.assign(160 * 120, 0.0f);
+  d.flags.assign(d.depth.size(), kPixelValid);
+  for (int v = 0; v < 120; ++v)
+    for (int u = 0; u < 140; ++u)
+      if (u < 95 || u >= 100) d.depth[v * 160 + u] = u < 95 ? 0.6f : 0.55f;  // support, a raised surface
+  for (int v = 50; v < 60; ++v)
+    for (int u = 150; u < 160; ++u) d.depth[v * 160 + u] = 0.6f;  // 100 px in line with the support: 0.9 %
+  const PointCloud c = cloud_from_depth(d, kNoCrop);
+  const PlaneEstimate plane = ransac_plane(c, {});
+  ASSERT_TRUE(plane.found);
+  ASSERT_EQ(plane.inliers, 95u * 120u + 100u);
+  PlaneObjectsOptions o;
+  EXPECT_TRUE(objects_on_plane(c, plane, o).objects.empty());
+  o.hull_min_share = 0.005;  // the scrap counts: the raised surface is inside the hull
+  EXPECT_EQ(objects_on_plane(c, plane, o).objects.size(), 1u);
+  o.hull_min_share = 0;
+  EXPECT_EQ(objects_on_plane(c, plane, o).objects.size(), 1u);
+}
+
 TEST(ObjectsOnPlane, BoxOnATableGraspPointsWithinAPixel) {
   using namespace graspflow::sources;
   Scene s;
