@@ -69,6 +69,7 @@ target_link_libraries(graspflow_sim PUBLIC graspflow_io graspflow_messages Eigen
 graspflow_library(graspflow_nodes
   builtin/builtin.cc
   builtin/depth_stats.cc
+  builtin/external_source.cc
   builtin/overlay_sink.cc
   builtin/paper_modes.cc
   builtin/perception_nodes.cc

@@ -11,10 +11,12 @@
 #include <numbers>
 #include <set>
 #include <sstream>
+#include <thread>
 #include <nlohmann/json.hpp>
 #include <spdlog/sinks/ringbuffer_sink.h>
 #include <spdlog/spdlog.h>
 
+#include "builtin/external_source.h"
 #include "support/temp_path.h"
 #include "builtin/scalar_band_mode.h"
 #include "builtin/scalar_nodes.h"
@@ -412,6 +414,44 @@ const std::vector<SnippetProducer>& snippet_producers() {
 
 // Every node type documents itself with a YAML example, and every example
 // loads and runs (with the producers it reads added around it).
+// external_source: frames pushed from another thread while the graph runs,
+// through a channel smaller than the run, reach the graph in push order with
+// their stamps; the stream ends when the channel is closed.
+TEST(ExternalSource, FramesPushedWhileRunningArriveInOrderThenTheStreamEnds) {
+  auto channel = sources::FrameChannel::open("ext_test");
+  channel->capacity = 2;
+  Graph g = Graph::from_string(
+      "execution: {threads: 2, max_in_flight: 3}\n"
+      "nodes:\n"
+      "  - {id: source, type: external_source, params: {channel: ext_test}}\n"
+      "  - {id: stats, type: depth_stats, inputs: {depth: source/depth}}\n");
+  sources::FrameChannel::release("ext_test");
+  constexpr int kFrames = 40;
+  std::thread producer([&] {
+    for (int i = 0; i < kFrames; ++i) {
+      DepthFrame f;
+      f.camera = {8, 6, 8.0, 8.0, 3.5, 2.5, 0.05, 5.0, {}};
+      f.depth.assign(48, 0.1f + 0.01f * static_cast<float>(i));
+      ImuSample imu;
+      imu.accel = {0, -9.81, 0};
+      channel->push(std::move(f), imu, 0.5 * i);
+    }
+    channel->close();
+  });
+  std::vector<double> stamps;
+  RunOptions run;
+  run.on_frame = [&](const FrameRecord& r) {
+    EXPECT_EQ(r.outcome, Outcome::kProcessed) << r.frame << ": " << r.error;
+    stamps.push_back(r.stamp);
+  };
+  const RunReport report = g.run(run);
+  producer.join();
+  EXPECT_EQ(report.frames, static_cast<std::uint64_t>(kFrames));
+  ASSERT_EQ(stamps.size(), static_cast<std::size_t>(kFrames));
+  for (int i = 0; i < kFrames; ++i) EXPECT_DOUBLE_EQ(stamps[static_cast<std::size_t>(i)], 0.5 * i);
+  EXPECT_THROW(channel->push({}, std::nullopt, 0.0), std::logic_error);  // closed
+}
+
 TEST(NodeSpecs, EveryNodeTypeHasAUsageSnippetThatLoads) {
   const auto dir = temp_path("graspflow_snippets");
   std::filesystem::create_directories(dir);
@@ -459,6 +499,17 @@ TEST(NodeSpecs, EveryNodeTypeHasAUsageSnippetThatLoads) {
       Graph g = Graph::from_string(yaml, load, dir.string());
       // A live camera's snippet loads; it runs without hardware only through
       // a replay library (live_test.cc: freenect_source under fakenect).
+      // The program's frames: pushed before the run, then the channel closed.
+      if (name == "external_source") {
+        auto channel = sources::FrameChannel::open("cam");
+        DepthFrame f;
+        f.camera = {8, 6, 8.0, 8.0, 3.5, 2.5, 0.05, 5.0, {}};
+        f.depth.assign(48, 0.5f);
+        channel->push(f, std::nullopt, 0.0);
+        channel->push(f, std::nullopt, 0.1);
+        channel->close();
+        sources::FrameChannel::release("cam");
+      }
       if (name != "freenect_source") {
         EXPECT_GT(g.run().frames, 0u) << name;
       }
