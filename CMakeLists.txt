@@ -61,6 +61,14 @@ else()
   add_subdirectory(apps)
 endif()
 
+# Python bindings (pybind11-dev, python3-dev; the test needs python3-numpy):
+# not in sanitizer or fuzz builds (an instrumented module cannot be loaded by
+# an uninstrumented interpreter).
+option(GRASPFLOW_PYTHON "Build the Python module when pybind11 is found" ON)
+if(GRASPFLOW_PYTHON AND NOT GRASPFLOW_SANITIZE AND NOT GRASPFLOW_TSAN AND NOT GRASPFLOW_FUZZ)
+  add_subdirectory(python)
+endif()
+
 if(GRASPFLOW_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -65,3 +65,12 @@ target_compile_definitions(graspflow_plugin_tests PRIVATE
   GRASPFLOW_CLI="$<TARGET_FILE:graspflow>")
 gtest_discover_tests(graspflow_plugin_tests DISCOVERY_TIMEOUT 60
   PROPERTIES FIXTURES_REQUIRED example_plugin TIMEOUT 120)
+
+# The Python module, tested with the interpreter it was built for.
+if(GRASPFLOW_PYTHON_MODULE_DIR)
+  add_test(NAME python_pipeline
+    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${GRASPFLOW_PYTHON_MODULE_DIR}
+            GRASPFLOW_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+            ${GRASPFLOW_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_pipeline.py -v)
+  set_tests_properties(python_pipeline PROPERTIES TIMEOUT 120)
+endif()
