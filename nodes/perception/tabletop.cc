@@ -75,7 +75,6 @@ double visible_area(const PointCloud& c, const std::vector<int>& pixels) {
 // support hides its footprint and a shadow behind it: a hole much smaller
 // than the support.
 constexpr double kMinFootprintCos = 0.2;
-constexpr double kAnyGap = 1e9;  // grid neighbours join whatever their 3D distance
 constexpr double kMaxCoverageCells = 250000;
 double face_coverage(const PointCloud& c, const std::vector<int>& comp, const PlaneEstimate& face) {
   if (!(c.camera.fx > 0 && c.camera.fy > 0)) return 1.0;
@@ -128,6 +127,62 @@ double face_coverage(const PointCloud& c, const std::vector<int>& comp, const Pl
   return occupied == 0 ? 0.0 : static_cast<double>(occupied) / static_cast<double>(occupied + holes);
 }
 
+// The support's own pieces (objects_on_plane's hull_min_share): the plane's
+// inliers, image-connected (8-neighbours, any 3D gap: a table at a grazing
+// angle stays one piece), those holding at least `share` of the inliers.
+// Labelled on a flat padded grid (it runs every frame). Share 0 or an
+// unorganized cloud: every inlier.
+class SupportPieces {
+ public:
+  SupportPieces(const PointCloud& c, const PlaneEstimate& plane, double share) {
+    if (!(share > 0) || c.height <= 1) return;
+    // The inlier mask with a margin of one empty pixel all round: neighbours need no bounds test.
+    const int cols = c.width + 2;
+    const int rows = c.height + 2;
+    std::vector<std::uint8_t> inlier(static_cast<std::size_t>(cols) * rows, 0);
+    for (int v = 0, i = 0; v < c.height; ++v) {
+      const std::size_t row = static_cast<std::size_t>(v + 1) * cols + 1;
+      for (int u = 0; u < c.width; ++u, ++i) inlier[row + u] = plane.inlier_mask[static_cast<std::size_t>(i)];
+    }
+    // Label the 8-connected pieces, inliering their pixels.
+    const std::ptrdiff_t w = cols;
+    const std::ptrdiff_t around[8] = {-w - 1, -w, -w + 1, -1, 1, w - 1, w, w + 1};
+    std::vector<int> label(inlier.size(), -1);
+    std::vector<std::uint64_t> total;
+    std::vector<std::size_t> stack;
+    for (std::size_t start = 0; start < inlier.size(); ++start) {
+      if (inlier[start] == 0 || label[start] >= 0) continue;
+      const int id = static_cast<int>(total.size());
+      total.push_back(0);
+      label[start] = id;
+      stack.assign(1, start);
+      while (!stack.empty()) {
+        const std::size_t k = stack.back();
+        stack.pop_back();
+        ++total.back();
+        for (const std::ptrdiff_t d : around) {
+          const auto nk = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(k) + d);
+          if (inlier[nk] > 0 && label[nk] < 0) label[nk] = id, stack.push_back(nk);
+        }
+      }
+    }
+    const std::uint64_t min_size =
+        std::max<std::uint64_t>(1, static_cast<std::uint64_t>(share * static_cast<double>(plane.inliers)));
+    keep_.assign(c.points.size(), 0);
+    for (int v = 0, i = 0; v < c.height; ++v) {
+      const std::size_t row = static_cast<std::size_t>(v + 1) * cols + 1;
+      for (int u = 0; u < c.width; ++u, ++i) {
+        const int l = label[row + u];
+        keep_[static_cast<std::size_t>(i)] = l >= 0 && total[static_cast<std::size_t>(l)] >= min_size;
+      }
+    }
+  }
+  bool kept(int i) const { return keep_.empty() || keep_[static_cast<std::size_t>(i)] != 0; }
+
+ private:
+  std::vector<std::uint8_t> keep_;  ///< per pixel; empty: every inlier is kept
+};
+
 // Whether a cluster is a piece of a larger surface that the analysed volume
 // cut (objects_on_plane's surface_share): a plane holds most of it, and near
 // it (in the cluster's image box grown each way by half its longer side) that
@@ -175,22 +230,11 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
   const std::size_t hull_stride =
       std::max<std::size_t>(static_cast<std::size_t>(std::max(1, o.hull_stride)),
                             plane.inliers / static_cast<std::size_t>(std::max<std::int64_t>(1, o.hull_points)));
-  // The support's own pieces: image-connected inlier components (8-neighbours,
-  // any 3D gap: a table at a grazing angle stays one piece) holding at least
-  // hull_min_share of the inliers.
-  const std::vector<std::uint8_t>* hull_mask = &plane.inlier_mask;
-  std::vector<std::uint8_t> pieces;
-  if (o.hull_min_share > 0 && c.height > 1) {
-    pieces.assign(c.points.size(), 0);
-    const auto min_size = static_cast<std::size_t>(o.hull_min_share * static_cast<double>(plane.inliers));
-    for (const auto& comp : grid_components(c, plane.inlier_mask, kAnyGap, std::max<std::size_t>(1, min_size)))
-      for (int i : comp) pieces[static_cast<std::size_t>(i)] = 1;
-    hull_mask = &pieces;
-  }
+  const SupportPieces pieces(c, plane, o.hull_min_share);
   std::vector<Vector2d> in2;
   std::size_t seen = 0;
   for (int i : c.valid) {
-    if (!(*hull_mask)[i]) continue;
+    if (!plane.inlier_mask[i] || !pieces.kept(i)) continue;
     if (seen++ % hull_stride != 0) continue;
     const Vector3d p = at(c, i);
     in2.emplace_back(e1.dot(p), e2.dot(p));
