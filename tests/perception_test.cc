@@ -151,7 +151,7 @@ TEST(RansacPlane, SeededAndDeterministic) {
 // and an object's flat base 8 mm in front of the plane do not move it.
 TEST(RansacPlane, UnknownNoiseIsMeasuredFromThePlanesResiduals) {
   const Vector3d n(0, 0, -1);  // facing the camera: the depth noise is the distance noise
-  double widening = 1.0;
+  double widening = 1.0, min_threshold = 0.002;
   auto plane = [&](double sigma, const char* noise) {
     DepthFrame f = plane_frame(n, 0.5, sigma, 7, 0.3);
     for (int v = 80; v < 100; ++v)
@@ -161,6 +161,7 @@ TEST(RansacPlane, UnknownNoiseIsMeasuredFromThePlanesResiduals) {
     o.threshold = 0;
     o.noise = noise;
     o.max_widening = widening;
+    o.min_threshold = min_threshold;
     o.seed = 5;
     const PlaneEstimate p = ransac_plane(c, o);
     EXPECT_TRUE(p.found) << sigma;
@@ -186,6 +187,9 @@ TEST(RansacPlane, UnknownNoiseIsMeasuredFromThePlanesResiduals) {
   widening = 1.0;
   EXPECT_DOUBLE_EQ(plane(0.001, "model").band, 0.012);  // not measured: the fallback
   EXPECT_DOUBLE_EQ(plane(0.0, "auto").band, 0.002);     // noiseless: min_threshold
+  min_threshold = 0.02;  // above the first band: it wins
+  EXPECT_DOUBLE_EQ(plane(0.001, "auto").band, 0.02);
+  min_threshold = 0.002;
   // A camera with a noise model: its model, unless told to measure.
   DepthFrame f = plane_frame(n, 0.5, 0.001, 7, 0.3);
   f.camera.noise.sigma0 = 0.004;

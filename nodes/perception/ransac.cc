@@ -249,6 +249,10 @@ double sigma_of_truncated_mad(double m) {
   }
   return std::sqrt(lo * hi);
 }
+
+bool measures_noise(const PointCloud& c, const RansacOptions& o) {
+  return o.noise == "estimate" || (o.noise == "auto" && !c.camera.noise.known());
+}
 }  // namespace
 
 double residual_scale(const PointCloud& c, const std::vector<int>& points, const Vector3d& n, double d,
@@ -265,8 +269,7 @@ double residual_scale(const PointCloud& c, const std::vector<int>& points, const
     return *mid;
   };
   if (all.size() < 64) return 0.0;
-  std::vector<double> r = all;
-  const double centre = median(r);
+  const double centre = median(all);  // reorders `all`, which the deviations do not mind
   for (double h : all) dev.push_back(std::abs(h - centre));
   const double mad = median(dev);
   // Within the window the residuals are a truncated normal (plus what lies
@@ -275,12 +278,6 @@ double residual_scale(const PointCloud& c, const std::vector<int>& points, const
   if (!(w > 0) || mad >= 0.499 * w) return 10.0 * window;
   return w * sigma_of_truncated_mad(mad / w);
 }
-
-namespace {
-bool measures_noise(const PointCloud& c, const RansacOptions& o) {
-  return o.noise == "estimate" || (o.noise == "auto" && !c.camera.noise.known());
-}
-}  // namespace
 
 double inlier_band(const PointCloud& c, const std::vector<int>& points, const RansacOptions& o) {
   if (o.threshold > 0) return o.threshold;
@@ -376,7 +373,9 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
       const Vector3d fn(out.normal[0], out.normal[1], out.normal[2]);
       const double sigma = residual_scale(c, points, fn, out.d, out.band);
       if (!(sigma > 0)) break;
-      const double measured = std::clamp(o.threshold_sigmas * sigma, o.min_threshold, std::max(1.0, o.max_widening) * band);
+      // (a min_threshold above the first band wins: std::clamp needs lo <= hi)
+      const double widest = std::max(o.min_threshold, std::max(1.0, o.max_widening) * band);
+      const double measured = std::clamp(o.threshold_sigmas * sigma, o.min_threshold, widest);
       if (std::abs(measured - out.band) < 0.05 * out.band) break;
       const bool narrower = measured < out.band;
       out.band = measured;
