@@ -28,6 +28,7 @@
 #include "builtin/external_source.h"
 #include "builtin/result_sinks.h"
 #include "graspflow/graph.h"
+#include "io/camera_model.h"
 
 namespace py = pybind11;
 
@@ -68,6 +69,7 @@ class Pipeline {
       std::string line = sinks::format_result_line(r, nullptr, p, o);
       std::lock_guard lock(mutex_);
       results_.push_back(std::move(line));
+      ++delivered_;
       changed_.notify_all();
     };
     runner_ = std::thread([this, run] {
@@ -104,7 +106,8 @@ class Pipeline {
       s.accel = vec3(*accel, "accel");
       if (gyro) s.gyro = vec3(*gyro, "gyro"), s.has_gyro = true;
       if (imu_to_camera) {
-        if (imu_to_camera->size() != 9) throw std::invalid_argument("imu_to_camera: 9 numbers (row-major)");
+        const std::string problem = sources::imu_to_camera_problem(*imu_to_camera);
+        if (!problem.empty()) throw std::invalid_argument("imu_to_camera: " + problem);
         std::copy(imu_to_camera->begin(), imu_to_camera->end(), s.imu_to_camera.begin());
       }
       imu = s;
@@ -129,13 +132,12 @@ class Pipeline {
     {
       py::gil_scoped_release release;
       std::unique_lock lock(mutex_);
-      changed_.wait(lock, [&] { return taken_ + results_.size() >= pushed_ || finished_; });
-      if (taken_ + results_.size() < pushed_) throw std::runtime_error("the graph stopped: " + error_);
-      // Results come in frame order: earlier pushes' results are returned first by results().
-      while (results_.size() > 1) backlog_.push_back(std::move(results_.front())), results_.pop_front(), ++taken_;
-      line = std::move(results_.front());
-      results_.pop_front();
-      ++taken_;
+      changed_.wait(lock, [&] { return delivered_ >= pushed_ || finished_; });
+      if (delivered_ < pushed_) throw std::runtime_error("the graph stopped: " + error_);
+      // Results come in frame order, so this frame's is the newest; earlier
+      // pushes' results stay queued for results().
+      line = std::move(results_.back());
+      results_.pop_back();
     }
     return parse(line);
   }
@@ -146,9 +148,7 @@ class Pipeline {
     std::deque<std::string> ready;
     {
       std::lock_guard lock(mutex_);
-      ready.swap(backlog_);
-      for (auto& l : results_) ready.push_back(std::move(l)), ++taken_;
-      results_.clear();
+      ready.swap(results_);
     }
     for (const auto& l : ready) out.append(parse(l));
     return out;
@@ -220,14 +220,21 @@ class Pipeline {
   std::thread runner_;
   std::mutex mutex_;
   std::condition_variable changed_;
-  std::deque<std::string> results_, backlog_;
-  std::size_t pushed_ = 0, taken_ = 0;
+  std::deque<std::string> results_;  ///< not yet returned, in frame order
+  std::size_t pushed_ = 0, delivered_ = 0;
   bool finished_ = false;
   std::string error_;
 };
 
 }  // namespace
 }  // namespace graspflow::python
+
+// The keyword arguments of one frame, shared by Pipeline.process and .push.
+#define FRAME_ARGS                                                                                          \
+  py::arg("depth"), py::kw_only(), py::arg("fx"), py::arg("fy"), py::arg("cx") = py::none(),                \
+      py::arg("cy") = py::none(), py::arg("depth_scale") = 1000.0, py::arg("accel") = py::none(),           \
+      py::arg("gyro") = py::none(), py::arg("stamp") = py::none(), py::arg("imu_to_camera") = py::none(),   \
+      py::arg("depth_noise") = py::none(), py::arg("max_range") = 10.0
 
 PYBIND11_MODULE(graspflow, m) {
   using graspflow::python::Pipeline;
@@ -239,16 +246,10 @@ PYBIND11_MODULE(graspflow, m) {
            py::arg("objects") = "gate/objects", py::arg("threads") = 0,
            "Loads a graph file (its source replaced by frames from Python, its file sinks left out); "
            "`set`: overrides as NODE.PARAM=VALUE; `plane`, `objects`: the NODE/PORT the results read.")
-      .def("process", &Pipeline::process, py::arg("depth"), py::kw_only(), py::arg("fx"), py::arg("fy"),
-           py::arg("cx") = py::none(), py::arg("cy") = py::none(), py::arg("depth_scale") = 1000.0,
-           py::arg("accel") = py::none(), py::arg("gyro") = py::none(), py::arg("stamp") = py::none(),
-           py::arg("imu_to_camera") = py::none(), py::arg("depth_noise") = py::none(), py::arg("max_range") = 10.0,
+      .def("process", &Pipeline::process, FRAME_ARGS,
            "One frame in (depth: uint16 with depth_scale per metre, or float32 metres; 0/NaN = no depth), "
            "its result out as a dict. accel: specific force in the IMU frame (m/s^2).")
-      .def("push", &Pipeline::push, py::arg("depth"), py::kw_only(), py::arg("fx"), py::arg("fy"),
-           py::arg("cx") = py::none(), py::arg("cy") = py::none(), py::arg("depth_scale") = 1000.0,
-           py::arg("accel") = py::none(), py::arg("gyro") = py::none(), py::arg("stamp") = py::none(),
-           py::arg("imu_to_camera") = py::none(), py::arg("depth_noise") = py::none(), py::arg("max_range") = 10.0,
+      .def("push", &Pipeline::push, FRAME_ARGS,
            "Queues a frame without waiting; results() / close() return its result in frame order.")
       .def("results", &Pipeline::results, "The results ready so far, in frame order.")
       .def("close", &Pipeline::close, "Ends the stream, waits for the graph, returns the remaining results.")

@@ -87,6 +87,8 @@ class PipelineTest(unittest.TestCase):
                 p.process(table_with_box(), fx=F, fy=F, gyro=(0, 0, 0))
             with self.assertRaisesRegex(ValueError, "accel: 3 numbers"):
                 p.process(table_with_box(), fx=F, fy=F, accel=(0, 1))
+            with self.assertRaisesRegex(ValueError, "imu_to_camera: .*rotation"):
+                p.process(table_with_box(), fx=F, fy=F, accel=UP, imu_to_camera=[0.0] * 9)
             r = p.process(table_with_box(), fx=F, fy=F, accel=UP)  # still usable
             self.assertEqual(r["mode"], "tabletop")
         with self.assertRaises(RuntimeError) as e:
