@@ -50,6 +50,44 @@ if(GRASPFLOW_FREENECT)
             PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/fakenect NO_DEFAULT_PATH)
 endif()
 
+# RealSense recordings (.bag, ROS 1 bags) through Debian's rosbag_storage
+# (librosbag-storage-dev) and the ROS 1 message types (libsensor-msgs-dev):
+# the realsense_bag_source node and `record --format realsense`. Its
+# pkg-config file names a pluginlib.pc that Debian does not ship, so the
+# pieces are found one by one; rosbag's headers include pluginlib's, which
+# Debian installs one folder deeper (the ROS 2 layout).
+option(GRASPFLOW_ROSBAG "Build the RealSense .bag reader when rosbag_storage is found" ON)
+set(GRASPFLOW_HAVE_ROSBAG OFF)
+if(GRASPFLOW_ROSBAG)
+  find_path(GRASPFLOW_ROSBAG_INCLUDE rosbag/bag.h)
+  find_path(GRASPFLOW_SENSOR_MSGS_INCLUDE sensor_msgs/Image.h)
+  set(GRASPFLOW_ROSBAG_INCLUDES ${GRASPFLOW_ROSBAG_INCLUDE} ${GRASPFLOW_SENSOR_MSGS_INCLUDE})
+  set(GRASPFLOW_ROSBAG_OK TRUE)
+  foreach(probe pluginlib/class_loader.hpp class_loader/class_loader.hpp rcutils/allocator.h
+                rcpputils/env.hpp ament_index_cpp/get_package_prefix.hpp)
+    string(REGEX REPLACE "/.*" "" dir ${probe})
+    find_path(GRASPFLOW_ROS_${dir}_INCLUDE ${probe} PATH_SUFFIXES ${dir})
+    if(NOT GRASPFLOW_ROS_${dir}_INCLUDE)
+      set(GRASPFLOW_ROSBAG_OK FALSE)
+    endif()
+    list(APPEND GRASPFLOW_ROSBAG_INCLUDES ${GRASPFLOW_ROS_${dir}_INCLUDE})
+  endforeach()
+  set(GRASPFLOW_ROSBAG_LIBRARIES)
+  foreach(lib rosbag_storage roscpp_serialization rostime cpp_common console_bridge)
+    find_library(GRASPFLOW_ROS_${lib}_LIBRARY ${lib})
+    if(NOT GRASPFLOW_ROS_${lib}_LIBRARY)
+      set(GRASPFLOW_ROSBAG_OK FALSE)
+    endif()
+    list(APPEND GRASPFLOW_ROSBAG_LIBRARIES ${GRASPFLOW_ROS_${lib}_LIBRARY})
+  endforeach()
+  if(GRASPFLOW_ROSBAG_OK AND GRASPFLOW_ROSBAG_INCLUDE AND GRASPFLOW_SENSOR_MSGS_INCLUDE)
+    set(GRASPFLOW_HAVE_ROSBAG ON)
+  else()
+    message(STATUS "rosbag_storage or sensor_msgs not found: no realsense_bag_source "
+                   "(apt-get install librosbag-storage-dev libsensor-msgs-dev)")
+  endif()
+endif()
+
 # Installed layout: the CLI finds libgraspflow_* beside it in ../lib.
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 

@@ -7,7 +7,7 @@
 //   graspflow devices
 //   graspflow dot GRAPH
 //   graspflow record SCENE.yaml --out DIR [--frames N] [--seed S] [--camera CAM.yaml] [--then SCENE]...
-//                    [--format tum|fakenect]
+//                    [--format tum|fakenect|realsense]
 //   graspflow eval [GRAPH] (--input SEQ... | --suite SUITE.yaml) [--report DIR] [--check]
 //   graspflow bench GRAPH [--input PATH] [--frames N] [--threads 1,2] [--repeat R] [--json F]
 //
@@ -412,9 +412,10 @@ int main(int argc, char** argv) {
   record->add_option("--then", rec.then, "record this scene next in the same sequence (repeatable): "
                                           "the true mode changes between them");
   record->add_option("--format", rec.format,
-                     "tum (the TUM layout) or fakenect (a libfreenect replay dump of a 640x480 "
-                     "Kinect v1, for freenect_source: --camera configs/cameras/kinect_v1.yaml)")
-      ->check(CLI::IsMember({"tum", "fakenect"}))
+                     "tum (the TUM layout), fakenect (a libfreenect replay dump of a 640x480 "
+                     "Kinect v1, for freenect_source: --camera configs/cameras/kinect_v1.yaml) or "
+                     "realsense (recording.bag, a RealSense .bag for realsense_bag_source)")
+      ->check(CLI::IsMember({"tum", "fakenect", "realsense"}))
       ->capture_default_str();
 
   BenchArgs bench_args;

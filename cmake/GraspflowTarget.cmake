@@ -1,6 +1,12 @@
 # One place that sets the standard, warnings, -Werror and sanitizers on a target.
 function(graspflow_target_options target)
   target_compile_features(${target} PUBLIC cxx_std_20)
+  graspflow_build_flags(${target})
+endfunction()
+
+# Warnings, -Werror and the sanitizer of the build, without the language
+# standard (for the one C++17 file: nodes/io/realsense_bag.cc).
+function(graspflow_build_flags target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow
                          -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion)
   if(GRASPFLOW_WERROR)

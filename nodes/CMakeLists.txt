@@ -51,6 +51,19 @@ graspflow_library(graspflow_io
   io/pcd_frame.cc
   io/png16.cc
   io/tum_sequence.cc)
+if(GRASPFLOW_HAVE_ROSBAG)
+  # The ROS 1 message headers do not compile as C++20 (std::allocator<void>::rebind):
+  # the one file that includes them is C++17, behind a plain header.
+  add_library(graspflow_rosbag_io OBJECT io/realsense_bag.cc)
+  graspflow_build_flags(graspflow_rosbag_io)
+  set_target_properties(graspflow_rosbag_io PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_STANDARD 17
+                                                      CXX_STANDARD_REQUIRED ON)
+  target_include_directories(graspflow_rosbag_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(graspflow_rosbag_io SYSTEM PRIVATE ${GRASPFLOW_ROSBAG_INCLUDES})
+  target_sources(graspflow_io PRIVATE $<TARGET_OBJECTS:graspflow_rosbag_io>)
+  target_link_libraries(graspflow_io PRIVATE ${GRASPFLOW_ROSBAG_LIBRARIES})
+  target_compile_definitions(graspflow_io PUBLIC GRASPFLOW_HAVE_ROSBAG=1)
+endif()
 target_link_libraries(graspflow_io PUBLIC graspflow_core graspflow_messages yaml-cpp
   PRIVATE PNG::PNG nlohmann_json::nlohmann_json ${PCL_LIBRARIES})
 target_include_directories(graspflow_io SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
@@ -84,6 +97,10 @@ if(FREENECT_FOUND)
   target_sources(graspflow_nodes PRIVATE builtin/freenect_source.cc)
   target_link_libraries(graspflow_nodes PRIVATE PkgConfig::FREENECT)
   target_compile_definitions(graspflow_nodes PUBLIC GRASPFLOW_HAVE_FREENECT=1)
+endif()
+
+if(GRASPFLOW_HAVE_ROSBAG)
+  target_sources(graspflow_nodes PRIVATE builtin/realsense_bag_source.cc)
 endif()
 
 graspflow_library(graspflow_eval

@@ -26,6 +26,17 @@ if(GRASPFLOW_FAKENECT_LIBRARY)
   target_compile_definitions(graspflow_tests PRIVATE GRASPFLOW_FAKENECT_DIR="${fakenect_dir}")
 endif()
 graspflow_target_options(graspflow_tests)
+if(GRASPFLOW_HAVE_ROSBAG AND NOT GRASPFLOW_TSAN)
+  # realsense_bag_source: bags written by the tests (odd_bags.cc is C++17, as
+  # nodes/io/realsense_bag.cc).
+  add_library(graspflow_test_bags OBJECT support/odd_bags.cc)
+  graspflow_build_flags(graspflow_test_bags)
+  set_target_properties(graspflow_test_bags PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+  target_include_directories(graspflow_test_bags PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(graspflow_test_bags SYSTEM PRIVATE ${GRASPFLOW_ROSBAG_INCLUDES})
+  target_sources(graspflow_tests PRIVATE realsense_bag_test.cc $<TARGET_OBJECTS:graspflow_test_bags>)
+  target_link_libraries(graspflow_tests PRIVATE ${GRASPFLOW_ROSBAG_LIBRARIES})
+endif()
 target_link_libraries(graspflow_tests PRIVATE graspflow_core graspflow_nodes graspflow_eval
                       graspflow_test_nodes GTest::gtest_main
                       GTest::gmock nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen spdlog::spdlog fmt::fmt)

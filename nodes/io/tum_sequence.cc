@@ -47,12 +47,15 @@ struct SequenceCamera {
   }
 };
 
-void read_camera_yaml(const std::string& path, TumSequence& seq) {
+}  // namespace
+
+SequenceCameraFile read_sequence_camera(const std::string& path, const CameraIntrinsics& fallback,
+                                        double fallback_depth_scale) {
   ConfigFile file(path, "camera.yaml");
   const ConfigSection root = file.root();
   SequenceCamera f;
-  f.c = seq.camera;
-  f.depth_scale = seq.depth_scale;
+  f.c = fallback;
+  f.depth_scale = fallback_depth_scale;
   root.read(f, {"depth_noise"});
   // The image size and focal lengths must come from the camera: a default
   // (Kinect-class 640x480, fx 525) would silently change every result.
@@ -68,9 +71,24 @@ void read_camera_yaml(const std::string& path, TumSequence& seq) {
   if (!f.imu_to_camera.empty())
     if (const std::string why = imu_to_camera_problem(f.imu_to_camera); !why.empty()) root.error("imu_to_camera", why);
   file.check();
-  seq.camera = f.c;
+  SequenceCameraFile out;
+  out.camera = f.c;
+  out.depth_scale = f.depth_scale;
+  out.rate_hz = f.rate_hz;
+  if (!f.imu_to_camera.empty()) {
+    out.imu_to_camera.emplace();
+    std::copy(f.imu_to_camera.begin(), f.imu_to_camera.end(), out.imu_to_camera->begin());
+  }
+  return out;
+}
+
+namespace {
+
+void read_camera_yaml(const std::string& path, TumSequence& seq) {
+  const SequenceCameraFile f = read_sequence_camera(path, seq.camera, seq.depth_scale);
+  seq.camera = f.camera;
   seq.depth_scale = f.depth_scale;
-  if (!f.imu_to_camera.empty()) std::copy(f.imu_to_camera.begin(), f.imu_to_camera.end(), seq.imu_to_camera.begin());
+  if (f.imu_to_camera) seq.imu_to_camera = *f.imu_to_camera;
   seq.has_camera_file = true;
 }
 

@@ -33,6 +33,19 @@ struct TumSequence {
   std::vector<GroundTruth> truth;    ///< per depth frame; empty: no groundtruth.jsonl
 };
 
+/// A sequence's camera.yaml (docs/formats.md §1): intrinsics, range, depth
+/// scale, frame rate, IMU axes, noise model. width, height, fx and fy are
+/// required; the rest default to `fallback`. Throws ConfigError naming the
+/// file, line and key.
+struct SequenceCameraFile {
+  CameraIntrinsics camera;
+  double depth_scale = 5000.0;
+  double rate_hz = 30.0;
+  std::optional<Mat3> imu_to_camera;  ///< when the file gives one
+};
+SequenceCameraFile read_sequence_camera(const std::string& path, const CameraIntrinsics& fallback,
+                                        double fallback_depth_scale);
+
 /// Opens a sequence folder: parses depth.txt, accelerometer.txt, camera.yaml
 /// and groundtruth.jsonl, checking order, duplicates and values. Throws
 /// ConfigError naming the file and line. `fallback` gives the intrinsics

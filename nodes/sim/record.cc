@@ -15,6 +15,9 @@
 
 #include "graspflow/diagnostics.h"
 #include "io/fakenect_dump.h"
+#ifdef GRASPFLOW_HAVE_ROSBAG
+#include "io/realsense_bag.h"
+#endif
 #include "sim/simulator.h"
 #include "io/tum_sequence.h"
 
@@ -40,24 +43,42 @@ int write_sequence(const RecordOptions& o, const std::string& dir, std::vector<S
                    const CameraModel& camera) {
   namespace fs = std::filesystem;
   const bool fakenect = o.format == "fakenect";
+  const bool bag = o.format == "realsense";
+  const bool tum = !fakenect && !bag;
   std::optional<FakenectWriter> dump;
   if (fakenect) dump.emplace(dir, kKinectClockHz);
+  else if (bag) fs::create_directories(dir);
   else fs::create_directories(fs::path(dir) / "depth");
+#ifdef GRASPFLOW_HAVE_ROSBAG
+  std::optional<RealsenseBagWriter> bag_writer;
+  if (bag) {
+    BagCamera bc;
+    bc.has_intrinsics = bc.has_units = true;
+    bc.width = camera.intrinsics.width;
+    bc.height = camera.intrinsics.height;
+    bc.fx = camera.intrinsics.fx;
+    bc.fy = camera.intrinsics.fy;
+    bc.cx = camera.intrinsics.cx;
+    bc.cy = camera.intrinsics.cy;
+    bc.depth_units = 1.0 / camera.depth_scale;  // as a TUM PNG quantises: the same frames
+    bag_writer.emplace((fs::path(dir) / "recording.bag").string(), bc);
+  }
+#endif
   std::ofstream depth, accel, gyro;
-  if (!fakenect) {
+  if (tum) {
     depth.open(fs::path(dir) / "depth.txt");
     accel.open(fs::path(dir) / "accelerometer.txt");
     gyro.open(fs::path(dir) / "gyroscope.txt");
   }
   std::ofstream truth(fs::path(dir) / "groundtruth.jsonl");
   std::ofstream cam(fs::path(dir) / "camera.yaml");
-  if ((!fakenect && (!depth || !accel || !gyro)) || !truth || !cam)
+  if ((tum && (!depth || !accel || !gyro)) || !truth || !cam)
     throw std::runtime_error(o.out_dir + ": cannot create the sequence files");
   std::string names = o.scene;
   for (const auto& path : o.then) names += " then " + path;
   const std::string header = fmt::format("# graspflow record: scene {} seed {} camera {}\n", names, o.seed,
                                          camera.name);
-  if (!fakenect) {
+  if (tum) {
     depth << header << "# timestamp filename\n";
     accel << header << "# timestamp ax ay az (specific force, m/s^2, IMU frame)\n";
     gyro << header << "# timestamp wx wy wz (rad/s, IMU frame)\n";
@@ -80,6 +101,18 @@ int write_sequence(const RecordOptions& o, const std::string& dir, std::vector<S
         dump->add(stamp, f.depth.depth, kinect_counts(f.imu.accel, camera.imu.imu_to_camera));
         continue;
       }
+#ifdef GRASPFLOW_HAVE_ROSBAG
+      if (bag) {
+        // Invalid pixels (flags) carry no depth, as in a PNG.
+        std::vector<float> z = f.depth.depth;
+        for (std::size_t px = 0; px < z.size(); ++px)
+          if (!f.depth.flags.empty() && f.depth.flags[px] != kPixelValid) z[px] = 0;
+        bag_writer->add_depth(stamp, z);
+        bag_writer->add_accel(stamp, f.imu.accel);
+        bag_writer->add_gyro(stamp, f.imu.gyro);
+        continue;
+      }
+#endif
       depth << write_tum_depth(dir, static_cast<std::uint64_t>(written), stamp, f.depth,
                                camera.depth_scale)
             << "\n";
@@ -91,6 +124,9 @@ int write_sequence(const RecordOptions& o, const std::string& dir, std::vector<S
     offset = last + every / camera.rate_hz;
   }
   if (dump) dump->finish();
+#ifdef GRASPFLOW_HAVE_ROSBAG
+  if (bag_writer) bag_writer->finish();
+#endif
   for (std::ofstream* s : {&depth, &accel, &gyro, &truth, &cam}) {
     if (!s->is_open()) continue;
     s->flush();
@@ -103,8 +139,14 @@ int write_sequence(const RecordOptions& o, const std::string& dir, std::vector<S
 
 int record_sequence(const RecordOptions& o) {
   namespace fs = std::filesystem;
-  if (o.format != "tum" && o.format != "fakenect")
-    throw std::invalid_argument("record format '" + o.format + "': tum or fakenect");
+  if (o.format != "tum" && o.format != "fakenect" && o.format != "realsense")
+    throw std::invalid_argument("record format '" + o.format + "': tum, fakenect or realsense");
+#ifndef GRASPFLOW_HAVE_ROSBAG
+  if (o.format == "realsense")
+    throw std::invalid_argument(
+        "record format 'realsense': this build has no rosbag support (apt-get install librosbag-storage-dev "
+        "libsensor-msgs-dev, then rebuild)");
+#endif
   Scene first = load_scene(o.scene);
   const std::string cam_path = o.camera.empty() ? first.camera : o.camera;
   CameraModel camera = cam_path.empty() ? CameraModel{} : load_camera(cam_path);

@@ -25,6 +25,9 @@ struct RecordOptions {
   /// "tum": the TUM layout (docs/formats.md §1). "fakenect": a libfreenect
   /// replay dump (io/fakenect_dump.h) for the freenect_source, with
   /// groundtruth.jsonl and camera.yaml beside it; the camera must be 640x480.
+  /// "realsense": recording.bag, a RealSense recording (io/realsense_bag.h:
+  /// depth in units of 1 / depth_scale, so the frames equal the TUM layout's,
+  /// accelerometer and gyroscope), with groundtruth.jsonl and camera.yaml beside it.
   std::string format = "tum";
   /// Replace an existing, non-empty out_dir (false: that is an error). Either
   /// way the sequence is written beside it and moved into place when whole.
