@@ -385,6 +385,10 @@ TEST(NodeSpecs, EveryRegisteredTypeIsDocumented) {
   for (const auto& name : Registry::instance().mode_names()) EXPECT_THAT(doc, HasSubstr(name));
   EXPECT_THAT(describe_node_types("scale"), HasSubstr("factor"));
   EXPECT_THROW(describe_node_types("nope"), std::invalid_argument);
+  // `--input PATH` picks a reader; `graspflow nodes` says which sources are readers.
+  EXPECT_THAT(describe_node_types("tum_source"), HasSubstr("[source, serial, reader]"));
+  EXPECT_THAT(describe_node_types("pcd_source"), HasSubstr("[source, serial, reader]"));
+  EXPECT_THAT(describe_node_types("sim_source"), HasSubstr("[source, serial]"));
 }
 
 // Producers a snippet may read from without declaring them: the perception

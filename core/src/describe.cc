@@ -47,9 +47,12 @@ std::string describe_node_types(const std::string& only) {
     if (!only.empty() && name != only) continue;
     found = true;
     const NodeType* t = reg.node(name);
-    out += fmt::format("{}  [{}, {}{}]\n  {}\n", name, kind_name(t->spec.kind()),
+    // A reader: a source that `--input PATH` picks by the path.
+    const bool reader = t->spec.kind() == NodeKind::kSource && t->accepts_input;
+    out += fmt::format("{}  [{}, {}{}{}]\n  {}\n", name, kind_name(t->spec.kind()),
                        t->spec.concurrency() == Concurrency::kSerial ? "serial" : "unlimited",
-                       t->origin == "builtin" ? "" : ", from " + t->origin, t->spec.doc());
+                       reader ? ", reader" : "", t->origin == "builtin" ? "" : ", from " + t->origin,
+                       t->spec.doc());
     if (t->spec.kind() == NodeKind::kGate) {
       out += "  inputs: the union of its modes' rule inputs\n"
              "  outputs: one GateDecision per mode, plus 'none'; each rule's evidence as\n"
