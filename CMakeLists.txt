@@ -88,6 +88,21 @@ if(GRASPFLOW_ROSBAG)
   endif()
 endif()
 
+# The live viewer (`run --view`): a Foxglove WebSocket server on websocketpp
+# (libwebsocketpp-dev, header-only, over Boost.Asio from Boost's headers).
+option(GRASPFLOW_VIEWER "Build the live viewer when websocketpp is found" ON)
+set(GRASPFLOW_HAVE_VIEWER OFF)
+if(GRASPFLOW_VIEWER)
+  find_path(GRASPFLOW_WEBSOCKETPP_INCLUDE websocketpp/server.hpp)
+  find_path(GRASPFLOW_BOOST_ASIO_INCLUDE boost/asio.hpp)
+  find_package(Threads REQUIRED)
+  if(GRASPFLOW_WEBSOCKETPP_INCLUDE AND GRASPFLOW_BOOST_ASIO_INCLUDE)
+    set(GRASPFLOW_HAVE_VIEWER ON)
+  else()
+    message(STATUS "websocketpp or Boost.Asio not found: no live viewer (apt-get install libwebsocketpp-dev libboost-dev)")
+  endif()
+endif()
+
 # Installed layout: the CLI finds libgraspflow_* beside it in ../lib.
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 

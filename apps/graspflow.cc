@@ -36,6 +36,9 @@
 #include "eval_command.h"
 #include "graspflow/trace_file.h"
 #include "write_file.h"
+#ifdef GRASPFLOW_HAVE_VIEWER
+#include "viewer/live_view.h"
+#endif
 #include "sim/record.h"
 #ifdef GRASPFLOW_HAVE_FREENECT
 #include "builtin/freenect_source.h"
@@ -124,6 +127,9 @@ struct RunArgs {
   std::string policy;
   bool realtime = false;
   std::vector<std::string> plugins;
+  int view_port = -1;  ///< --view [PORT]: serve the live viewer (-1: no viewer)
+  std::string view_address = "127.0.0.1";
+  double view_fps = 30.0;
 };
 
 graspflow::LoadOptions load_options(const RunArgs& a) {
@@ -198,6 +204,35 @@ int cmd_run(const RunArgs& a) {
     }
     run.on_span = trace->on_span();
   }
+#ifdef GRASPFLOW_HAVE_VIEWER
+  std::optional<graspflow::viewer::LiveViewer> viewer;
+  if (a.view_port >= 0) {
+    graspflow::viewer::LiveViewOptions vo;
+    vo.address = a.view_address;
+    vo.port = a.view_port;
+    vo.max_fps = a.view_fps;
+    try {
+      viewer.emplace(vo, graph->node_ids());
+    } catch (const std::exception& e) {
+      spdlog::error("{} (another program on that port? --view 0 takes any free one)", e.what());
+      return kRuntimeFailure;
+    }
+    std::cerr << "viewer: " << viewer->url() << std::endl;
+    run.on_frame_values = [&viewer](const graspflow::FrameRecord& r, const graspflow::FrameValues& v) {
+      viewer->on_frame(r, v);
+    };
+    auto chained = run.on_span;
+    run.on_span = [&viewer, chained](const graspflow::TraceSpan& s) {
+      if (chained) chained(s);
+      viewer->on_span(s);
+    };
+  }
+#else
+  if (a.view_port >= 0) {
+    spdlog::error("--view: this build has no live viewer (apt-get install libwebsocketpp-dev, then rebuild)");
+    return kUsage;
+  }
+#endif
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGHUP, on_signal);  // a closed terminal: stop as on Ctrl-C, results flushed
@@ -369,6 +404,16 @@ int main(int argc, char** argv) {
   run->add_option("--policy", run_args.policy, "block or latest")
       ->check(CLI::IsMember({"block", "latest"}));
   run->add_option("--plugin", run_args.plugins, "load a plug-in library before the graph");
+  run->add_option("--view", run_args.view_port,
+                  "serve the live viewer at http://127.0.0.1:PORT/ (a Foxglove WebSocket server; "
+                  "default 8765, 0: any free port); put it after GRAPH")
+      ->expected(0, 1)
+      ->default_str("8765")
+      ->check(whole_number(0, 65535));
+  run->add_option("--view-address", run_args.view_address,
+                  "the viewer listens on this address (127.0.0.1: this machine only; 0.0.0.0: every interface)");
+  run->add_option("--view-fps", run_args.view_fps, "overlay images per second the viewer sends at most")
+      ->check(CLI::Range(0.1, 1000.0));
   run->add_option("--log-level", log_level, "trace, debug, info, warn, error, off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
 

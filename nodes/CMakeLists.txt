@@ -103,6 +103,27 @@ if(GRASPFLOW_HAVE_ROSBAG)
   target_sources(graspflow_nodes PRIVATE builtin/realsense_bag_source.cc)
 endif()
 
+if(GRASPFLOW_HAVE_VIEWER)
+  # websocketpp 0.8 does not compile as C++20: the server is the one C++17
+  # file, behind a plain header. The page is built into the library.
+  add_library(graspflow_foxglove_server OBJECT viewer/foxglove_server.cc)
+  graspflow_build_flags(graspflow_foxglove_server)
+  set_target_properties(graspflow_foxglove_server PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_STANDARD 17
+                                                             CXX_STANDARD_REQUIRED ON)
+  target_include_directories(graspflow_foxglove_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(graspflow_foxglove_server SYSTEM PRIVATE ${GRASPFLOW_WEBSOCKETPP_INCLUDE}
+                             ${GRASPFLOW_BOOST_ASIO_INCLUDE})
+  target_link_libraries(graspflow_foxglove_server PRIVATE nlohmann_json::nlohmann_json)
+  file(READ viewer/page.html GRASPFLOW_VIEWER_PAGE)
+  configure_file(viewer/page.cc.in ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cc @ONLY)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS viewer/page.html)
+  graspflow_library(graspflow_viewer viewer/live_view.cc ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cc
+                    $<TARGET_OBJECTS:graspflow_foxglove_server>)
+  target_link_libraries(graspflow_viewer PUBLIC graspflow_core graspflow_nodes graspflow_messages
+    PRIVATE graspflow_io nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads)
+  target_compile_definitions(graspflow_viewer PUBLIC GRASPFLOW_HAVE_VIEWER=1)
+endif()
+
 graspflow_library(graspflow_eval
   eval/evaluation.cc
   eval/noise.cc

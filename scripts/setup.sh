@@ -16,7 +16,7 @@ packages=(
   libtbb-dev libpcl-dev libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev libpng-dev
   libfreenect-dev libfreenect0.5
-  librosbag-storage-dev libsensor-msgs-dev
+  librosbag-storage-dev libsensor-msgs-dev libwebsocketpp-dev
   pybind11-dev python3-dev python3-numpy
 )
 # Extra packages for one build (scripts/fuzz.sh: clang-14 libfuzzer-14-dev).

@@ -2,6 +2,7 @@
 
 #include <png.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -117,8 +118,15 @@ Gray16Image read_png16(const std::string& path) {
 }
 
 namespace {
+void append_to_string(png_structp png, png_bytep data, png_size_t size) {
+  static_cast<std::string*>(png_get_io_ptr(png))->append(reinterpret_cast<const char*>(data), size);
+}
+void flush_nothing(png_structp) {}
+
+// Into `file`, or with file null into `memory`.
 std::string write_impl(std::FILE* file, int width, int height, int bit_depth, int colour,
-                       bool swap, std::vector<png_bytep>& rows) {
+                       bool swap, std::vector<png_bytep>& rows, std::string* memory = nullptr,
+                       int level = 3) {
   ErrorSink sink;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &sink, on_png_error,
                                             on_png_warning);
@@ -132,11 +140,12 @@ std::string write_impl(std::FILE* file, int width, int height, int bit_depth, in
     png_destroy_write_struct(&png, &info);
     return sink.message[0] ? sink.message : "PNG write failed";
   }
-  png_init_io(png, file);
+  if (file != nullptr) png_init_io(png, file);
+  else png_set_write_fn(png, memory, append_to_string, flush_nothing);
   png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
                bit_depth, colour, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);
-  png_set_compression_level(png, 3);
+  png_set_compression_level(png, level);
   png_write_info(png, info);
   if (swap) png_set_swap(png);
   png_write_image(png, rows.data());
@@ -174,6 +183,19 @@ void write_png_rgb(const std::string& path, int width, int height,
   const std::string error = write_impl(file.get(), width, height, 8, PNG_COLOR_TYPE_RGB, false, rows);
   if (!error.empty()) throw std::runtime_error(path + ": " + error);
   if (std::fflush(file.get()) != 0) throw std::runtime_error(path + ": write failed");
+}
+
+std::string encode_png_rgb(int width, int height, const std::vector<std::uint8_t>& rgb, int level) {
+  if (width <= 0 || height <= 0 || rgb.size() != static_cast<std::size_t>(width) * height * 3)
+    throw std::invalid_argument("PNG: image size does not match its pixels");
+  std::vector<png_bytep> rows(static_cast<std::size_t>(height));
+  for (int y = 0; y < height; ++y)
+    rows[y] = const_cast<png_bytep>(rgb.data() + static_cast<std::size_t>(y) * width * 3);
+  std::string out;
+  const std::string error =
+      write_impl(nullptr, width, height, 8, PNG_COLOR_TYPE_RGB, false, rows, &out, std::clamp(level, 0, 9));
+  if (!error.empty()) throw std::runtime_error("PNG: " + error);
+  return out;
 }
 
 }  // namespace graspflow::sources

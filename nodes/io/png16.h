@@ -24,5 +24,7 @@ void write_png16(const std::string& path, const Gray16Image& image);
 /// Writes an 8-bit RGB PNG; `rgb` holds width*height*3 bytes, row-major.
 void write_png_rgb(const std::string& path, int width, int height,
                    const std::vector<std::uint8_t>& rgb);
+/// The same image as PNG bytes in memory; `level`: zlib 0-9 (1: fast).
+std::string encode_png_rgb(int width, int height, const std::vector<std::uint8_t>& rgb, int level = 1);
 
 }  // namespace graspflow::sources
