@@ -130,6 +130,7 @@ struct RunArgs {
   int view_port = -1;  ///< --view [PORT]: serve the live viewer (-1: no viewer)
   std::string view_address = "127.0.0.1";
   double view_fps = 30.0;
+  double view_wait = -1;  ///< --view-wait [S]: wait this long for a viewer before the first frame
 };
 
 graspflow::LoadOptions load_options(const RunArgs& a) {
@@ -206,6 +207,10 @@ int cmd_run(const RunArgs& a) {
   }
 #ifdef GRASPFLOW_HAVE_VIEWER
   std::optional<graspflow::viewer::LiveViewer> viewer;
+  if (a.view_wait >= 0 && a.view_port < 0) {
+    spdlog::error("--view-wait needs --view");
+    return kUsage;
+  }
   if (a.view_port >= 0) {
     graspflow::viewer::LiveViewOptions vo;
     vo.address = a.view_address;
@@ -218,6 +223,12 @@ int cmd_run(const RunArgs& a) {
       return kRuntimeFailure;
     }
     std::cerr << "viewer: " << viewer->url() << std::endl;
+    if (a.view_wait >= 0) {
+      std::signal(SIGINT, on_signal);
+      std::signal(SIGTERM, on_signal);
+      if (!viewer->wait_for_subscriber(g_stop_requested, a.view_wait))
+        spdlog::warn("no viewer connected within {} s: running without one", a.view_wait);
+    }
     run.on_frame_values = [&viewer](const graspflow::FrameRecord& r, const graspflow::FrameValues& v) {
       viewer->on_frame(r, v);
     };
@@ -228,7 +239,7 @@ int cmd_run(const RunArgs& a) {
     };
   }
 #else
-  if (a.view_port >= 0) {
+  if (a.view_port >= 0 || a.view_wait >= 0) {
     spdlog::error("--view: this build has no live viewer (apt-get install libwebsocketpp-dev, then rebuild)");
     return kUsage;
   }
@@ -412,6 +423,11 @@ int main(int argc, char** argv) {
       ->check(whole_number(0, 65535));
   run->add_option("--view-address", run_args.view_address,
                   "the viewer listens on this address (127.0.0.1: this machine only; 0.0.0.0: every interface)");
+  run->add_option("--view-wait", run_args.view_wait,
+                  "with --view: wait up to S seconds (default 60) for a viewer to connect before the first frame")
+      ->expected(0, 1)
+      ->default_str("60")
+      ->check(CLI::Range(0.0, 86400.0));
   run->add_option("--view-fps", run_args.view_fps, "overlay images per second the viewer sends at most")
       ->check(CLI::Range(0.1, 1000.0));
   run->add_option("--log-level", log_level, "trace, debug, info, warn, error, off")

@@ -12,7 +12,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
 
-bash scripts/setup.sh build
+# The viewer's browser test needs Chromium and PIL (release build only).
+GRASPFLOW_EXTRA_PACKAGES="chromium python3-pil ${GRASPFLOW_EXTRA_PACKAGES:-}" \
+  bash scripts/setup.sh build -DGRASPFLOW_REQUIRE_BROWSER_TEST=ON
 ctest --test-dir build --output-on-failure --parallel "$jobs"
 
 if [ "${SKIP_SANITIZERS:-0}" != "1" ]; then

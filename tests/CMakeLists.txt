@@ -96,3 +96,35 @@ if(GRASPFLOW_PYTHON_MODULE_DIR)
             ${GRASPFLOW_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_pipeline.py -v)
   set_tests_properties(python_pipeline PROPERTIES TIMEOUT 120)
 endif()
+
+# The live viewer's page in a real browser (headless Chromium, Debian's
+# `chromium`; the test reads the page over the DevTools protocol and compares
+# a screenshot with tests/data/golden, with python3-pil). Not under the
+# sanitizers: the browser is the subject, the C++ side is covered by
+# viewer_test.cc there. GRASPFLOW_REQUIRE_BROWSER_TEST (scripts/test.sh sets
+# it) turns a missing browser into a configure error instead of a skipped test.
+option(GRASPFLOW_REQUIRE_BROWSER_TEST "Fail when the browser test cannot be registered" OFF)
+if(GRASPFLOW_HAVE_VIEWER AND NOT GRASPFLOW_SANITIZE)
+  find_program(GRASPFLOW_CHROMIUM chromium PATHS /usr/lib/chromium NO_DEFAULT_PATH)
+  find_program(GRASPFLOW_BROWSER_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  set(have_pil FALSE)
+  if(GRASPFLOW_BROWSER_PYTHON)
+    execute_process(COMMAND ${GRASPFLOW_BROWSER_PYTHON} -c "import PIL" RESULT_VARIABLE pil_rc
+                    OUTPUT_QUIET ERROR_QUIET)
+    if(pil_rc EQUAL 0)
+      set(have_pil TRUE)
+    endif()
+  endif()
+  if(GRASPFLOW_CHROMIUM AND have_pil)
+    add_test(NAME viewer_in_chromium
+      COMMAND ${CMAKE_COMMAND} -E env GRASPFLOW_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+              ${GRASPFLOW_BROWSER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/browser/test_viewer.py
+              $<TARGET_FILE:graspflow> ${GRASPFLOW_CHROMIUM})
+    set_tests_properties(viewer_in_chromium PROPERTIES TIMEOUT 180 PASS_REGULAR_EXPRESSION "PASS")
+  elseif(GRASPFLOW_REQUIRE_BROWSER_TEST)
+    message(FATAL_ERROR "the viewer's browser test needs chromium and python3-pil "
+                        "(apt-get install chromium python3-pil)")
+  else()
+    message(STATUS "no chromium or python3-pil: the viewer's browser test is not registered")
+  endif()
+endif()

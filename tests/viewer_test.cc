@@ -244,6 +244,7 @@ TEST(LiveViewer, RunWithViewStreamsTheRunningGraph) {
   ASSERT_TRUE(s.opened) << s.error;
   EXPECT_THAT(s.error, HasSubstr("graph stopped"));  // closed by the server at the end
   int frames = 0, overlays = 0, latencies = 0;
+  std::size_t overlay_bytes = 0;
   std::uint64_t last_frame = 0;
   bool saw_plane_node = false;
   for (const auto& m : s.messages) {
@@ -261,6 +262,7 @@ TEST(LiveViewer, RunWithViewStreamsTheRunningGraph) {
       EXPECT_EQ(j["outcome"], "processed");
     } else if (topic == "/graspflow/overlay") {
       ++overlays;
+      overlay_bytes = std::max(overlay_bytes, m.data.size());
       EXPECT_EQ(j["format"], "png");
       const std::string data = j["data"].get<std::string>();
       EXPECT_EQ(data.substr(0, 8), "iVBORw0K");  // base64 of the PNG signature
@@ -275,6 +277,7 @@ TEST(LiveViewer, RunWithViewStreamsTheRunningGraph) {
   EXPECT_LE(overlays, 2.5 * 30 + 5);  // at most --view-fps (30) a second
   EXPECT_GT(latencies, 20);
   EXPECT_TRUE(saw_plane_node);
+  EXPECT_LT(overlay_bytes, 200000u);  // a 480x408 PNG at zlib level 1, base64 in JSON: ~35 KB
 }
 
 }  // namespace

@@ -106,6 +106,9 @@ LiveViewer::~LiveViewer() {
   }
   pending_cv_.notify_all();
   if (drawer_.joinable()) drawer_.join();
+  spdlog::info("viewer: sent {} overlays, {} frames, {} latency updates; skipped for clients behind: {} / {} / {}",
+               server_->sent(kOverlay), server_->sent(kFrame), server_->sent(kLatency), server_->skipped(kOverlay),
+               server_->skipped(kFrame), server_->skipped(kLatency));
   server_.reset();
 }
 
@@ -113,6 +116,15 @@ int LiveViewer::port() const { return server_->port(); }
 std::string LiveViewer::url() const { return "http://" + options_.address + ":" + std::to_string(port()) + "/"; }
 std::size_t LiveViewer::clients() const { return server_->clients(); }
 std::uint64_t LiveViewer::overlays_sent() const { return server_->sent(kOverlay); }
+
+bool LiveViewer::wait_for_subscriber(const std::atomic<bool>& stop, double timeout_s) const {
+  const double until = wall_s() + timeout_s;
+  while (server_->subscribers(kFrame) == 0) {
+    if (stop.load() || wall_s() > until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
 
 void LiveViewer::on_span(const TraceSpan& span) {
   if (span.track <= 0 || static_cast<std::size_t>(span.track) >= tracks_.size()) return;
@@ -160,8 +172,13 @@ void LiveViewer::on_frame(const FrameRecord& record, const FrameValues& values) 
     server_->publish(kFrame, stamp_ns(record.stamp), j.dump());
   }
   // The images and the latency chart go out at most max_fps times a second.
-  if (now - last_overlay_wall_ < 1.0 / options_.max_fps) return;
-  last_overlay_wall_ = now;
+  // Each send moves the next one period on (not from now), with a quarter
+  // period of slack: frames that arrive a little early (a 60 Hz source under
+  // a 30/s cap) are not pushed to the next-but-one, and the long-run rate
+  // stays at most max_fps.
+  const double period = 1.0 / options_.max_fps;
+  if (now < next_overlay_wall_ - 0.25 * period) return;
+  next_overlay_wall_ = now - next_overlay_wall_ < period ? next_overlay_wall_ + period : now + period;
   if (server_->subscribers(kLatency) > 0) {
     nlohmann::json nodes = nlohmann::json::array();
     {
@@ -194,7 +211,7 @@ void LiveViewer::draw_loop() {
     {
       std::unique_lock lock(pending_mutex_);
       pending_cv_.wait(lock, [&] { return stopping_ || pending_.has_value(); });
-      if (stopping_) return;
+      if (!pending_) return;  // stopping, and the last frame handed over is drawn
       p = std::move(*pending_);
       pending_.reset();
     }

@@ -19,6 +19,7 @@
 // With nobody connected the viewer costs a few microseconds per frame.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <memory>
@@ -63,7 +64,11 @@ class LiveViewer {
   /// RunOptions::on_span: every node's span.
   void on_span(const TraceSpan& span);
   std::size_t clients() const;
-  std::uint64_t overlays_sent() const;  ///< overlay messages sent (all clients)
+  std::uint64_t overlays_sent() const;
+  /// Blocks until a client subscribes to the frame stream (true), `stop` is
+  /// set or `timeout_s` passes (false): `run --view-wait`, so that a viewer
+  /// sees a recording from its first frame.
+  bool wait_for_subscriber(const std::atomic<bool>& stop, double timeout_s) const;  ///< overlay messages sent (all clients)
 
  private:
   struct Pending {
@@ -80,7 +85,7 @@ class LiveViewer {
   // Counts of the run so far (the frame thread's).
   std::uint64_t frames_ = 0, dropped_ = 0, failed_ = 0;
   double first_stamp_wall_ = -1;
-  double last_overlay_wall_ = -1e9;
+  double next_overlay_wall_ = -1e9;  ///< when the next overlay is due (steady clock, s)
   // Per-node latency (on_span's thread), read when an overlay goes out.
   std::mutex latency_mutex_;
   std::vector<double> last_ms_, mean_ms_;
