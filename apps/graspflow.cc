@@ -26,6 +26,7 @@
 #include <filesystem>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <optional>
 
 #include <nlohmann/json.hpp>
@@ -163,6 +164,65 @@ graspflow::LoadOptions load_options(const RunArgs& a) {
   return options;
 }
 
+#ifdef GRASPFLOW_HAVE_VIEWER
+using Viewer = graspflow::viewer::LiveViewer;
+#else
+struct Viewer {};
+#endif
+
+// --view: starts the live viewer (and with --view-wait waits for a client).
+// Returns kOk, or the exit code when it cannot.
+int start_viewer(const RunArgs& a, const graspflow::Graph& graph, std::unique_ptr<Viewer>& out) {
+  if (a.view_wait >= 0 && a.view_port < 0) {
+    spdlog::error("--view-wait needs --view");
+    return kUsage;
+  }
+  if (a.view_port < 0) return kOk;
+#ifdef GRASPFLOW_HAVE_VIEWER
+  graspflow::viewer::LiveViewOptions vo;
+  vo.address = a.view_address;
+  vo.port = a.view_port;
+  vo.max_fps = a.view_fps;
+  try {
+    out = std::make_unique<Viewer>(vo, graph.node_ids());
+  } catch (const std::exception& e) {
+    spdlog::error("{} (another program on that port? --view 0 takes any free one)", e.what());
+    return kRuntimeFailure;
+  }
+  std::cerr << "viewer: " << out->url() << std::endl;
+  if (a.view_wait >= 0) {
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    if (!out->wait_for_subscriber(g_stop_requested, a.view_wait))
+      spdlog::warn("no viewer connected within {} s: running without one", a.view_wait);
+  }
+  return kOk;
+#else
+  (void)graph;
+  (void)out;
+  spdlog::error("--view: this build has no live viewer (apt-get install libwebsocketpp-dev, then rebuild)");
+  return kUsage;
+#endif
+}
+
+// Feeds the run's frames and spans to the viewer (none: nothing).
+void hook_viewer(Viewer* viewer, graspflow::RunOptions& run) {
+#ifdef GRASPFLOW_HAVE_VIEWER
+  if (viewer == nullptr) return;
+  run.on_frame_values = [viewer](const graspflow::FrameRecord& r, const graspflow::FrameValues& v) {
+    viewer->on_frame(r, v);
+  };
+  auto chained = run.on_span;
+  run.on_span = [viewer, chained](const graspflow::TraceSpan& s) {
+    if (chained) chained(s);
+    viewer->on_span(s);
+  };
+#else
+  (void)viewer;
+  (void)run;
+#endif
+}
+
 int cmd_run(const RunArgs& a) {
   graspflow::LoadOptions options;
   try {
@@ -205,45 +265,9 @@ int cmd_run(const RunArgs& a) {
     }
     run.on_span = trace->on_span();
   }
-#ifdef GRASPFLOW_HAVE_VIEWER
-  std::optional<graspflow::viewer::LiveViewer> viewer;
-  if (a.view_wait >= 0 && a.view_port < 0) {
-    spdlog::error("--view-wait needs --view");
-    return kUsage;
-  }
-  if (a.view_port >= 0) {
-    graspflow::viewer::LiveViewOptions vo;
-    vo.address = a.view_address;
-    vo.port = a.view_port;
-    vo.max_fps = a.view_fps;
-    try {
-      viewer.emplace(vo, graph->node_ids());
-    } catch (const std::exception& e) {
-      spdlog::error("{} (another program on that port? --view 0 takes any free one)", e.what());
-      return kRuntimeFailure;
-    }
-    std::cerr << "viewer: " << viewer->url() << std::endl;
-    if (a.view_wait >= 0) {
-      std::signal(SIGINT, on_signal);
-      std::signal(SIGTERM, on_signal);
-      if (!viewer->wait_for_subscriber(g_stop_requested, a.view_wait))
-        spdlog::warn("no viewer connected within {} s: running without one", a.view_wait);
-    }
-    run.on_frame_values = [&viewer](const graspflow::FrameRecord& r, const graspflow::FrameValues& v) {
-      viewer->on_frame(r, v);
-    };
-    auto chained = run.on_span;
-    run.on_span = [&viewer, chained](const graspflow::TraceSpan& s) {
-      if (chained) chained(s);
-      viewer->on_span(s);
-    };
-  }
-#else
-  if (a.view_port >= 0 || a.view_wait >= 0) {
-    spdlog::error("--view: this build has no live viewer (apt-get install libwebsocketpp-dev, then rebuild)");
-    return kUsage;
-  }
-#endif
+  std::unique_ptr<Viewer> viewer;
+  if (const int rc = start_viewer(a, *graph, viewer); rc != kOk) return rc;
+  hook_viewer(viewer.get(), run);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGHUP, on_signal);  // a closed terminal: stop as on Ctrl-C, results flushed
@@ -311,8 +335,11 @@ int cmd_bench(const BenchArgs& a) {
     std::cerr << "error: " << e.what() << "\n";
     return kUsage;
   }
+  std::unique_ptr<Viewer> viewer;  // one for every run: a client stays connected
+  if (const int rc = start_viewer(a.run, *graph, viewer); rc != kOk) return rc;
   nlohmann::ordered_json out;
   out["graph"] = a.run.graph;
+  out["view"] = a.run.view_port >= 0;
   out["input"] = a.run.input;
   out["repeat"] = a.repeat;
   out["runs"] = nlohmann::ordered_json::array();
@@ -329,6 +356,7 @@ int cmd_bench(const BenchArgs& a) {
         exec.threads = t;
         run.execution = exec;
         run.stop = &g_stop_requested;
+        hook_viewer(viewer.get(), run);
         reports.push_back(g.run(run));
       } catch (const std::exception& e) {
         spdlog::error("run failed: {}", e.what());
@@ -494,6 +522,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   bench->add_option("--json", bench_args.json, "write every figure as JSON");
   bench->add_option("--plugin", bench_args.run.plugins, "load a plug-in library before the graph");
+  bench->add_option("--view", bench_args.run.view_port,
+                    "with the live viewer on PORT (0: any free one): its cost, with a client connected")
+      ->expected(0, 1)
+      ->default_str("8765")
+      ->check(whole_number(0, 65535));
+  bench->add_option("--view-wait", bench_args.run.view_wait, "wait up to S s for a viewer before the first run")
+      ->expected(0, 1)
+      ->default_str("60")
+      ->check(CLI::Range(0.0, 86400.0));
 
   graspflow::apps::EvalArgs eval_args;
   auto* eval = app.add_subcommand(

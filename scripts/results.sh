@@ -129,6 +129,10 @@ camboard_nano = 160x120, pmd_224x172, qvga_320x240, vga_640x480.
   ExtractPolygonalPrismData, EuclideanClusterExtraction, PCA) in one process.
 - graspflow bench: graphs/paper.yaml end to end on a recording (PNG decoding
   included, overlay off) with 1 and 2 threads, per-node latency, peak memory.
+- the live viewer: scripts/bench_viewer.py, graspflow bench of the paper
+  graph on the simulator (600 frames, 2 threads) without and with `--view` and
+  a client reading every channel, in alternated rounds (the per-round ratio
+  cancels the machine's slow and fast spells).
 - soak_bench: resident memory (RSS, /proc/self/statm) of the paper graph on
   the live simulator at checkpoints up to 100 000 frames, without and with a
   streamed trace (latency series and traces must not grow with the run).
@@ -158,6 +162,12 @@ HEAD
       --threads 1,2 --set overlay.every=1000000 --set results.path=out/results/bench.jsonl 2>&1
     echo '```'
   done
+  echo
+  echo "## The live viewer's cost (run --view, a client subscribed to every channel)"
+  echo
+  echo '```'
+  /usr/bin/python3 scripts/bench_viewer.py --cli "$BUILD/apps/graspflow" --frames 600 --rounds 9 2>&1
+  echo '```'
   echo
   echo "## soak_bench: resident memory over a long run (paper graph, live simulator)"
   echo

@@ -217,11 +217,13 @@ void LiveViewer::draw_loop() {
     }
     try {
       const PointCloud& cloud = *p.cloud;
+      // About 320 px wide and no caption (the page and /graspflow/frame say
+      // the frame, mode and confidence): a third of the pixels of the
+      // overlay_png sink's, so drawing and encoding stay a small share of a core.
       const int scale = options_.scale > 0 ? options_.scale
-                                           : std::max(1, static_cast<int>(std::lround(480.0 / std::max(1, cloud.width))));
-      const sinks::OverlayCaption caption{p.record.frame, p.record.mode, p.record.confidence};
+                                           : std::max(1, static_cast<int>(std::lround(320.0 / std::max(1, cloud.width))));
       const sinks::RgbImage img = sinks::draw_overlay(cloud, p.plane ? &*p.plane : nullptr,
-                                                      p.objects ? &*p.objects : nullptr, scale, &caption);
+                                                      p.objects ? &*p.objects : nullptr, scale, nullptr);
       const std::string png = sources::encode_png_rgb(img.width, img.height, img.rgb, 1);
       nlohmann::json j = {{"timestamp", stamp_json(p.record.stamp)},
                           {"frame_id", "camera"},

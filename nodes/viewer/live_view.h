@@ -4,7 +4,7 @@
 //
 //   /graspflow/overlay  foxglove.CompressedImage (PNG): the paper's Fig. 1
 //                       colouring (depth grey, plane red, objects blue, boxes,
-//                       grasp points) with the frame, mode and confidence
+//                       grasp points), about 320 px wide
 //   /graspflow/frame    graspflow.Frame: every frame's decision (mode,
 //                       confidence, raw decision, outcome, objects, target,
 //                       latency) and the run's counts (frames, dropped, failed, fps)
@@ -41,7 +41,7 @@ struct LiveViewOptions {
   std::string address = "127.0.0.1";  ///< listen here (localhost only by default)
   int port = 8765;                     ///< 0: any free port
   double max_fps = 30.0;               ///< overlay images per second at most
-  int scale = 0;                       ///< overlay pixels per cloud pixel; 0: about 480 px wide
+  int scale = 0;                       ///< overlay pixels per cloud pixel; 0: about 320 px wide
   // Where the graph's values are ("node/port"; absent ones are left out).
   std::string cloud = "cloud/cloud";
   std::string plane = "plane/plane";

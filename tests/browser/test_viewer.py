@@ -35,7 +35,7 @@ GOLDEN = os.path.join(SOURCE, "tests", "data", "golden", "viewer_table_objects_f
 class WebSocket:
     """A minimal RFC 6455 client: text frames out (masked), frames in."""
 
-    def __init__(self, url):
+    def __init__(self, url, subprotocol=None):
         assert url.startswith("ws://")
         hostport, _, path = url[5:].partition("/")
         host, _, port = hostport.partition(":")
@@ -43,7 +43,8 @@ class WebSocket:
         key = base64.b64encode(os.urandom(16)).decode()
         self.sock.sendall((f"GET /{path} HTTP/1.1\r\nHost: {hostport}\r\nUpgrade: websocket\r\n"
                            f"Connection: Upgrade\r\nSec-WebSocket-Key: {key}\r\n"
-                           "Sec-WebSocket-Version: 13\r\n\r\n").encode())
+                           + (f"Sec-WebSocket-Protocol: {subprotocol}\r\n" if subprotocol else "")
+                           + "Sec-WebSocket-Version: 13\r\n\r\n").encode())
         response = b""
         while b"\r\n\r\n" not in response:
             chunk = self.sock.recv(4096)
@@ -75,8 +76,9 @@ class WebSocket:
         out, self.buffer = self.buffer[:n], self.buffer[n:]
         return out
 
-    def recv(self):
-        message = b""
+    def recv_any(self):
+        """The next message: ("text", str), ("binary", bytes) or ("close", b"")."""
+        message, kind = b"", None
         while True:
             b0, b1 = self._read(2)
             n = b1 & 0x7F
@@ -85,9 +87,22 @@ class WebSocket:
             elif n == 127:
                 n = struct.unpack(">Q", self._read(8))[0]
             payload = self._read(n)
+            opcode = b0 & 0x0F
+            if opcode == 8:
+                return "close", b""
+            if opcode in (9, 10):  # ping / pong: not a message
+                continue
+            if opcode in (1, 2):
+                kind = "text" if opcode == 1 else "binary"
             message += payload
             if b0 & 0x80:
-                return message.decode()
+                return kind, message.decode() if kind == "text" else message
+
+    def recv(self):
+        kind, data = self.recv_any()
+        if kind != "text":
+            raise RuntimeError("expected a text message, got " + kind)
+        return data
 
 
 class DevTools:
