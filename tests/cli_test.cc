@@ -52,6 +52,36 @@ fs::path temp_dir(const std::string& name) {
 const std::string kDemo = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/demo.yaml";
 const std::string kPaperGraph = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/paper.yaml";
 
+// --realtime replays a recording at its timestamps; the wait for a frame's
+// time is the camera's period, not work: neither the frame's latency nor the
+// source's time counts it (Context::arrived). Frames half a second apart:
+// before, every latency after the first was >= 0.5 s.
+TEST(Cli, RealtimePacingIsNotCountedAsLatency) {
+  const auto dir = temp_dir("paced");
+  const fs::path seq = dir / "seq";
+  fs::copy(std::string(GRASPFLOW_TEST_DATA_DIR) + "/tum_table3", seq, fs::copy_options::recursive);
+  {
+    std::ofstream depth(seq / "depth.txt");
+    depth << "0.0 depth/000000.png\n0.5 depth/000001.png\n1.0 depth/000002.png\n";
+    std::ofstream accel(seq / "accelerometer.txt");
+    accel << "0.0 0 -9.81 0\n0.5 0 -9.81 0\n1.0 0 -9.81 0\n";
+  }
+  fs::remove(seq / "groundtruth.jsonl");
+  const fs::path profile = dir / "profile.json";
+  const auto r = cli("--log-level warn run " + kPaperGraph + " --input " + seq.string() + " --realtime --profile " +
+                     profile.string() + " --set overlay.enabled=false --set results.enabled=false");
+  ASSERT_EQ(r.code, 0) << r.out;
+  std::ifstream in(profile);
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_GE(j["wall_s"].get<double>(), 1.0);  // paced: the last frame is due at 1 s
+  EXPECT_LT(j["frame_latency"]["max_ms"].get<double>(), 400.0);
+  for (const auto& n : j["nodes"]) {
+    if (n["id"] == "source") {
+      EXPECT_LT(n["latency"]["max_ms"].get<double>(), 400.0);
+    }
+  }
+}
+
 TEST(Cli, RunWritesResultsProfileAndTrace) {
   const auto dir = temp_dir("run");
   const auto r = cli("run " + kDemo + " --frames 120 --output " + (dir / "r.jsonl").string() +

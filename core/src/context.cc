@@ -17,6 +17,7 @@ const detail::BoundPort* find(const std::vector<detail::BoundPort>& ports, const
 std::uint64_t Context::frame() const { return frame_.seq; }
 double Context::stamp() const { return frame_.stamp; }
 void Context::set_stamp(double seconds) { frame_.stamp = seconds; }
+void Context::arrived() { frame_.created_ns = detail::now_ns(); }
 
 const void* Context::read(const char* key) const { return read_shared(key).get(); }
 

@@ -217,6 +217,7 @@ class Executor {
     Context ctx(*t, src.binding);
     try {
       const bool more = static_cast<SourceNode*>(src.impl.get())->pull(ctx);
+      tm.start_ns = t->created_ns;  // later when the source waited for the frame's time (Context::arrived)
       if (!more) {
         --next_seq_;  // no frame: the number is not used
         fc.stop();

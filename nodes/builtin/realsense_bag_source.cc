@@ -173,7 +173,7 @@ bool RealsenseBagSourceNode::pull(Context& ctx) {
   }
   ctx.set_stamp(f.stamp);
   if (!first_stamp_) first_stamp_ = f.stamp;
-  if (params_.realtime) pacer_.wait(f.index, f.stamp - *first_stamp_);
+  if (params_.realtime) pacer_.wait(f.index, f.stamp - *first_stamp_, ctx);
   if (!truth_.empty() && f.index < truth_.size()) ctx.put(kPorts.truth, truth_[f.index]);
   if (f.accel) {
     ImuSample s;

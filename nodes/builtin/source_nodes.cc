@@ -11,12 +11,13 @@
 
 namespace graspflow::sources {
 
-void Pacer::wait(std::uint64_t frame, double offset_s) {
+void Pacer::wait(std::uint64_t frame, double offset_s, Context& ctx) {
   const auto now = std::chrono::steady_clock::now();
   if (frame == 0) start_ = now;
   const auto due = start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                 std::chrono::duration<double>(offset_s));
   if (due > now) std::this_thread::sleep_until(due);
+  ctx.arrived();
 }
 
 // ---------------------------------------------------------------- sim_source
@@ -58,7 +59,7 @@ bool SimSourceNode::pull(Context& ctx) {
   if (next_ * every >= static_cast<std::uint64_t>(sim_->frames())) return false;
   const std::uint64_t i = next_++;
   const int index = static_cast<int>(i * every);
-  if (params_.realtime) pacer_.wait(i, static_cast<double>(index) / sim_->camera().rate_hz);
+  if (params_.realtime) pacer_.wait(i, static_cast<double>(index) / sim_->camera().rate_hz, ctx);
   SimFrame f = sim_->frame(index);
   ctx.set_stamp(f.stamp);
   ctx.put(kPorts.depth, std::move(f.depth));
@@ -117,7 +118,7 @@ bool TumSourceNode::pull(Context& ctx) {
   const std::size_t i = next_++;
   const TumDepthEntry& e = seq_.depth[i];
   ctx.set_stamp(e.stamp);
-  if (params_.realtime) pacer_.wait(i, e.stamp - seq_.depth[0].stamp);
+  if (params_.realtime) pacer_.wait(i, e.stamp - seq_.depth[0].stamp, ctx);
   if (!seq_.truth.empty()) ctx.put(kPorts.truth, seq_.truth[i]);
   if (auto imu = tum_imu_at(seq_, e.stamp, params_.max_accel_gap)) {
     ctx.put(kPorts.imu, *imu);

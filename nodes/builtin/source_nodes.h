@@ -30,10 +30,12 @@ struct SourcePorts {
   Output<GroundTruth> truth{"truth", "ground truth, when known"};
 };
 
-/// Paces a live source: sleeps until `offset_s` after the first frame was pulled.
+/// Paces a live source: sleeps until `offset_s` after the first frame was
+/// pulled, then marks the frame as arrived (Context::arrived: the wait is not
+/// counted as the frame's latency or the source's time).
 class Pacer {
  public:
-  void wait(std::uint64_t frame, double offset_s);
+  void wait(std::uint64_t frame, double offset_s, Context& ctx);
 
  private:
   std::chrono::steady_clock::time_point start_{};

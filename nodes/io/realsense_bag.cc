@@ -15,7 +15,6 @@
 #include <cstring>
 #include <deque>
 #include <filesystem>
-#include <regex>
 #include <stdexcept>
 
 namespace graspflow::sources {
@@ -28,11 +27,42 @@ std::runtime_error bag_error(const std::string& path, const std::string& what) {
 
 double seconds(const ros::Time& t) { return t.toSec(); }
 
-/// "/device_0/sensor_0/Depth_0/image/data" -> "/device_0/sensor_0".
+// Topic names of librealsense's layout, matched by hand (std::regex trips
+// GCC 12's -Wmaybe-uninitialized under the sanitizers).
+std::vector<std::string> split_topic(const std::string& topic) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (start <= topic.size()) {
+    const std::size_t end = topic.find('/', start);
+    parts.push_back(topic.substr(start, end == std::string::npos ? std::string::npos : end - start));
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return parts;
+}
+
+/// "device_12" with stem "device_": the stem and then only digits.
+bool numbered(const std::string& part, const std::string& stem) {
+  if (part.size() <= stem.size() || part.compare(0, stem.size(), stem) != 0) return false;
+  return std::all_of(part.begin() + static_cast<std::ptrdiff_t>(stem.size()), part.end(),
+                     [](char c) { return c >= '0' && c <= '9'; });
+}
+
+/// "/device_N/sensor_N/KIND_N/TAIL" (tail: "image/data", "imu/data").
+bool stream_topic(const std::string& topic, const std::string& kind, const std::string& tail) {
+  const std::vector<std::string> p = split_topic(topic);
+  const std::vector<std::string> t = split_topic(tail);
+  if (p.size() != 4 + t.size() || !p[0].empty() || !numbered(p[1], "device_") || !numbered(p[2], "sensor_") ||
+      !numbered(p[3], kind + "_"))
+    return false;
+  return std::equal(t.begin(), t.end(), p.begin() + 4);
+}
+
+/// "/device_0/sensor_0/Depth_0/image/data" -> "/device_0/sensor_0" ("" when not that layout).
 std::string sensor_prefix(const std::string& topic) {
-  static const std::regex re(R"(^(/device_\d+/sensor_\d+)/.*$)");
-  std::smatch m;
-  return std::regex_match(topic, m, re) ? m[1].str() : std::string();
+  const std::vector<std::string> p = split_topic(topic);
+  if (p.size() < 4 || !p[0].empty() || !numbered(p[1], "device_") || !numbered(p[2], "sensor_")) return "";
+  return "/" + p[1] + "/" + p[2];
 }
 
 /// "/device_0/sensor_0/Depth_0/image/data" -> "/device_0/sensor_0/Depth_0".
@@ -126,10 +156,10 @@ RealsenseBagReader::RealsenseBagReader(const std::string& path, const BagTopics&
       if (t == topic) return type;
     return "";
   };
-  auto first_matching = [&](const std::regex& re, const std::string& type) -> std::string {
+  auto first_matching = [&](const std::string& kind, const std::string& tail, const std::string& type) {
     for (const auto& [t, ty] : all)
-      if (ty == type && std::regex_match(t, re)) return t;
-    return "";
+      if (ty == type && stream_topic(t, kind, tail)) return t;
+    return std::string();
   };
   auto listing = [&] {
     std::string s;
@@ -141,8 +171,7 @@ RealsenseBagReader::RealsenseBagReader(const std::string& path, const BagTopics&
       throw bag_error(path, "no sensor_msgs/Image topic '" + topics.depth + "'; its topics: " + listing());
     m.streams.depth = topics.depth;
   } else {
-    m.streams.depth = first_matching(std::regex(R"(^/device_\d+/sensor_\d+/Depth_\d+/image/data$)"),
-                                     "sensor_msgs/Image");
+    m.streams.depth = first_matching("Depth", "image/data", "sensor_msgs/Image");
     if (m.streams.depth.empty())
       throw bag_error(path, "no depth stream (a sensor_msgs/Image topic /device_N/sensor_N/Depth_N/image/data, "
                             "as librealsense records; or name one with depth_topic); its topics: " +
@@ -161,8 +190,7 @@ RealsenseBagReader::RealsenseBagReader(const std::string& path, const BagTopics&
           throw bag_error(path, "no sensor_msgs/Imu topic '" + named + "'; its topics: " + listing());
         return named;
       }
-      return first_matching(std::regex(std::string(R"(^/device_\d+/sensor_\d+/)") + kind + R"(_\d+/imu/data$)"),
-                            "sensor_msgs/Imu");
+      return first_matching(kind, "imu/data", "sensor_msgs/Imu");
     };
     m.streams.accel = imu_topic(topics.accel, "Accel");
     m.streams.gyro = imu_topic(topics.gyro, "Gyro");

@@ -148,6 +148,11 @@ class Context {
   double stamp() const;
   /// Sources set the frame's timestamp (seconds).
   void set_stamp(double seconds);
+  /// A source that paces itself (a recording replayed at its timestamps)
+  /// calls this once it has waited for the frame's time: the frame's latency
+  /// and the source's own time count from now, not from the start of the
+  /// wait (which is the camera's frame period, not work).
+  void arrived();
 
   template <Message T>
   const T& get(const Input<T>& port) const {
