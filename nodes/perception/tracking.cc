@@ -148,21 +148,21 @@ Objects ObjectTracker::update(const Objects& detections, double stamp, const std
   if (have_stamp_ && (dt < 0 || dt > o_.drop_after_s)) {
     tracks_.clear();
     last_plane_.reset();
-    plane_rate_.reset();
     dt = 0;
   }
-  // The support: the plane the tracks' heights were last measured against.
-  // A frame whose plane is another one (RANSAC took an occluder's top, a
-  // tray) leaves it alone; when it is seen again its motion since then
-  // (its distance at the rate it went, over the time since) moves the tracks.
-  const double dt_support = last_plane_ ? stamp - support_stamp_ : 0.0;
-  const bool plane_moved = same_plane(plane, dt_support);
-  if (plane_moved) plane_rate_ = (plane->d - last_plane_->d) / dt_support;
-  // A point fixed to the plane keeps its height above it: measured against
-  // the support when it was last seen, restored along its normal now. Taken
-  // at each point, where two fits agree best (near the objects, the inliers),
-  // rather than from the distance at the camera, which a small tilt of a fit
-  // moves by its lever arm.
+  const bool plane_moved = same_plane(plane, dt);
+  if (plane_moved) plane_rate_ = (plane->d - last_plane_->d) / dt;
+  else if (!plane || !last_plane_ || dt > 0) plane_rate_.reset();
+  // A point fixed to the plane keeps its height above it: measured in the
+  // last frame (before the turn), restored along the plane's normal now.
+  // Taken at each point, where the two fits agree best (near the objects,
+  // the inliers), rather than from the distance at the camera, which a
+  // small tilt of a fit moves by its lever arm.
+  auto height_before = [&](const PointFilter& f) {
+    const Vec3 q = f.position();
+    const Vec3& m = last_plane_->normal;
+    return m[0] * q[0] + m[1] * q[1] + m[2] * q[2] + last_plane_->d;
+  };
   auto restore_height = [&](PointFilter& f, double h) {
     const Vec3 q = f.position();
     const Vec3& n = plane->normal;
@@ -178,21 +178,28 @@ Objects ObjectTracker::update(const Objects& detections, double stamp, const std
   const double accel_var = accelerates ? kNewTrackAccelVar : 0.0;
   if (dt > 0) {
     for (Track& t : tracks_) {
+      double hc = 0;
+      std::array<double, 2> hg{};
+      if (plane_moved) {
+        hc = height_before(t.centroid);
+        for (int k = 0; k < 2; ++k) hg[k] = height_before(t.grasp[k]);
+      }
       if (gyro) {
         const Vec3 w{(*gyro)[0] * dt, (*gyro)[1] * dt, (*gyro)[2] * dt};
         t.centroid.rotate(w);
         for (auto& g : t.grasp) g.rotate(w);
       }
       t.plane_rate = {0, 0, 0};
-      if (plane_moved && t.has_heights) {
-        const Vec3 by = restore_height(t.centroid, t.heights[0]);
-        for (int k = 0; k < 2; ++k) restore_height(t.grasp[k], t.heights[1 + k]);
+      if (plane_moved) {
+        const Vec3 by = restore_height(t.centroid, hc);
+        for (int k = 0; k < 2; ++k) restore_height(t.grasp[k], hg[k]);
         t.plane_rate = {by[0] / dt, by[1] / dt, by[2] / dt};
       }
       t.centroid.predict(dt, q);
       for (auto& g : t.grasp) g.predict(dt, q);
     }
   }
+  last_plane_ = plane;
   // Nearest pairs first, one to one, within the gate.
   struct Pair {
     double d;
@@ -245,24 +252,6 @@ Objects ObjectTracker::update(const Objects& detections, double stamp, const std
     }
     o.centroid = t.centroid.position();
     o.grasp = {t.grasp[0].position(), t.grasp[1].position()};
-  }
-  // This frame's plane becomes the support when it is the support seen
-  // again, or there is none yet, or the last was not seen for drop_after_s
-  // (the hand went elsewhere); then every track's heights are measured
-  // against it, from the filtered positions.
-  if (o_.plane_motion && plane &&
-      (plane_moved || !last_plane_ || stamp - support_stamp_ > o_.drop_after_s)) {
-    if (!plane_moved) plane_rate_.reset();
-    last_plane_ = plane;
-    support_stamp_ = stamp;
-    auto height = [&](const PointFilter& f) {
-      const Vec3 p = f.position();
-      return plane->normal[0] * p[0] + plane->normal[1] * p[1] + plane->normal[2] * p[2] + plane->d;
-    };
-    for (Track& t : tracks_) {
-      t.heights = {height(t.centroid), height(t.grasp[0]), height(t.grasp[1])};
-      t.has_heights = true;
-    }
   }
   approach_target(out, track_of);
   // Tracks not seen for drop_after_s leave.

@@ -123,9 +123,6 @@ class ObjectTracker {
     double last_seen = 0;
     std::int64_t updates = 0;  ///< frames matched
     Vec3 plane_rate{0, 0, 0};  ///< the centroid's velocity the plane measured (m/s), beside the filter's
-    /// Heights above the support (centroid, grasp points) when it was last seen.
-    std::array<double, 3> heights{};
-    bool has_heights = false;
   };
   /// Sets out.target (and its confidence) from the hand's approach, when it moves.
   void approach_target(Objects& out, const std::vector<int>& track_of);
@@ -138,8 +135,7 @@ class ObjectTracker {
   std::vector<Track> tracks_;
   int next_id_ = 0;
   int target_id_ = -1;  ///< track id of the last approach target
-  std::optional<SupportPlane> last_plane_;  ///< the support (plane_motion)
-  double support_stamp_ = 0;                ///< when it was last seen
+  std::optional<SupportPlane> last_plane_;
   std::optional<double> plane_rate_;  ///< d/dt of the plane's distance, while the same plane is seen (m/s)
   bool have_stamp_ = false;
   double last_stamp_ = 0;
