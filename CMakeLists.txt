@@ -90,9 +90,12 @@ endif()
 
 # The live viewer (`run --view`): a Foxglove WebSocket server on websocketpp
 # (libwebsocketpp-dev, header-only, over Boost.Asio from Boost's headers).
+# Not in the ThreadSanitizer build: Boost.Asio's atomic_thread_fence is one
+# TSan cannot model (GCC's -Wtsan, an error with -Werror); the viewer's tests
+# run in the release and ASan builds.
 option(GRASPFLOW_VIEWER "Build the live viewer when websocketpp is found" ON)
 set(GRASPFLOW_HAVE_VIEWER OFF)
-if(GRASPFLOW_VIEWER)
+if(GRASPFLOW_VIEWER AND NOT GRASPFLOW_TSAN)
   find_path(GRASPFLOW_WEBSOCKETPP_INCLUDE websocketpp/server.hpp)
   find_path(GRASPFLOW_BOOST_ASIO_INCLUDE boost/asio.hpp)
   find_package(Threads REQUIRED)
