@@ -245,6 +245,7 @@ TEST(LiveViewer, RunWithViewStreamsTheRunningGraph) {
   EXPECT_THAT(s.error, HasSubstr("graph stopped"));  // closed by the server at the end
   int frames = 0, overlays = 0, latencies = 0;
   std::size_t overlay_bytes = 0;
+  double first_overlay_s = 0, last_overlay_s = 0;
   std::uint64_t last_frame = 0;
   bool saw_plane_node = false;
   for (const auto& m : s.messages) {
@@ -262,6 +263,8 @@ TEST(LiveViewer, RunWithViewStreamsTheRunningGraph) {
       EXPECT_EQ(j["outcome"], "processed");
     } else if (topic == "/graspflow/overlay") {
       ++overlays;
+      if (overlays == 1) first_overlay_s = m.at_s;
+      last_overlay_s = m.at_s;
       overlay_bytes = std::max(overlay_bytes, m.data.size());
       EXPECT_EQ(j["format"], "png");
       const std::string data = j["data"].get<std::string>();
@@ -271,10 +274,14 @@ TEST(LiveViewer, RunWithViewStreamsTheRunningGraph) {
       for (const auto& n : j["nodes"]) saw_plane_node |= n["id"] == "plane" && n["mean_ms"].get<double>() > 0;
     }
   }
-  // 150 frames at 60 Hz: 2.5 s; the client joins within a fraction of it.
+  // 150 frames at 60 Hz: 2.5 s (longer in a sanitizer build); the client
+  // joins within a fraction of it.
   EXPECT_GT(frames, 60);
   EXPECT_GT(overlays, 20);
-  EXPECT_LE(overlays, 2.5 * 30 + 5);  // at most --view-fps (30) a second
+  // At most --view-fps (30) a second over the time they came in: one more
+  // than the span allows, plus a quarter period of slack in the schedule and
+  // the delivery's jitter at the client (a frame's worth each end).
+  EXPECT_LE(overlays, 30.0 * (last_overlay_s - first_overlay_s) + 3) << last_overlay_s - first_overlay_s << " s";
   EXPECT_GT(latencies, 20);
   EXPECT_TRUE(saw_plane_node);
   EXPECT_LT(overlay_bytes, 200000u);  // a 480x408 PNG at zlib level 1, base64 in JSON: ~35 KB
