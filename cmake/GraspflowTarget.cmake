@@ -5,7 +5,7 @@ function(graspflow_target_options target)
 endfunction()
 
 # Warnings, -Werror and the sanitizer of the build, without the language
-# standard (for the one C++17 file: nodes/io/realsense_bag.cc).
+# standard (for the C++17 objects below).
 function(graspflow_build_flags target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow
                          -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion)
@@ -27,4 +27,17 @@ function(graspflow_build_flags target)
                            -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined -fno-sanitize=vptr)
   endif()
+endfunction()
+
+# An object library of C++17 files, with the build's warnings and sanitizers:
+# for the few files whose third-party headers do not compile as C++20 (the
+# ROS 1 message types, websocketpp 0.8), each behind a plain C++17 header.
+#   graspflow_cxx17_objects(NAME SOURCES a.cc ... INCLUDES dir ... SYSTEM_INCLUDES dir ...)
+function(graspflow_cxx17_objects name)
+  cmake_parse_arguments(arg "" "" "SOURCES;INCLUDES;SYSTEM_INCLUDES" ${ARGN})
+  add_library(${name} OBJECT ${arg_SOURCES})
+  graspflow_build_flags(${name})
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+  target_include_directories(${name} PRIVATE ${arg_INCLUDES})
+  target_include_directories(${name} SYSTEM PRIVATE ${arg_SYSTEM_INCLUDES})
 endfunction()

@@ -54,12 +54,8 @@ graspflow_library(graspflow_io
 if(GRASPFLOW_HAVE_ROSBAG)
   # The ROS 1 message headers do not compile as C++20 (std::allocator<void>::rebind):
   # the one file that includes them is C++17, behind a plain header.
-  add_library(graspflow_rosbag_io OBJECT io/realsense_bag.cc)
-  graspflow_build_flags(graspflow_rosbag_io)
-  set_target_properties(graspflow_rosbag_io PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_STANDARD 17
-                                                      CXX_STANDARD_REQUIRED ON)
-  target_include_directories(graspflow_rosbag_io PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_include_directories(graspflow_rosbag_io SYSTEM PRIVATE ${GRASPFLOW_ROSBAG_INCLUDES})
+  graspflow_cxx17_objects(graspflow_rosbag_io SOURCES io/realsense_bag.cc
+                          INCLUDES ${CMAKE_CURRENT_SOURCE_DIR} SYSTEM_INCLUDES ${GRASPFLOW_ROSBAG_INCLUDES})
   target_sources(graspflow_io PRIVATE $<TARGET_OBJECTS:graspflow_rosbag_io>)
   target_link_libraries(graspflow_io PRIVATE ${GRASPFLOW_ROSBAG_LIBRARIES})
   target_compile_definitions(graspflow_io PUBLIC GRASPFLOW_HAVE_ROSBAG=1)
@@ -106,13 +102,9 @@ endif()
 if(GRASPFLOW_HAVE_VIEWER)
   # websocketpp 0.8 does not compile as C++20: the server is the one C++17
   # file, behind a plain header. The page is built into the library.
-  add_library(graspflow_foxglove_server OBJECT viewer/foxglove_server.cc)
-  graspflow_build_flags(graspflow_foxglove_server)
-  set_target_properties(graspflow_foxglove_server PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_STANDARD 17
-                                                             CXX_STANDARD_REQUIRED ON)
-  target_include_directories(graspflow_foxglove_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_include_directories(graspflow_foxglove_server SYSTEM PRIVATE ${GRASPFLOW_WEBSOCKETPP_INCLUDE}
-                             ${GRASPFLOW_BOOST_ASIO_INCLUDE})
+  graspflow_cxx17_objects(graspflow_foxglove_server SOURCES viewer/foxglove_server.cc
+                          INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}
+                          SYSTEM_INCLUDES ${GRASPFLOW_WEBSOCKETPP_INCLUDE} ${GRASPFLOW_BOOST_ASIO_INCLUDE})
   target_link_libraries(graspflow_foxglove_server PRIVATE nlohmann_json::nlohmann_json)
   file(READ viewer/page.html GRASPFLOW_VIEWER_PAGE)
   configure_file(viewer/page.cc.in ${CMAKE_CURRENT_BINARY_DIR}/viewer_page.cc @ONLY)

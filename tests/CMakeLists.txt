@@ -28,23 +28,16 @@ endif()
 graspflow_target_options(graspflow_tests)
 if(GRASPFLOW_HAVE_VIEWER AND NOT GRASPFLOW_TSAN)
   # The live viewer: its WebSocket client (ws_client.cc) is C++17, as the server is.
-  add_library(graspflow_test_ws OBJECT support/ws_client.cc)
-  graspflow_build_flags(graspflow_test_ws)
-  set_target_properties(graspflow_test_ws PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
-  target_include_directories(graspflow_test_ws PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_include_directories(graspflow_test_ws SYSTEM PRIVATE ${GRASPFLOW_WEBSOCKETPP_INCLUDE}
-                             ${GRASPFLOW_BOOST_ASIO_INCLUDE})
+  graspflow_cxx17_objects(graspflow_test_ws SOURCES support/ws_client.cc INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}
+                          SYSTEM_INCLUDES ${GRASPFLOW_WEBSOCKETPP_INCLUDE} ${GRASPFLOW_BOOST_ASIO_INCLUDE})
   target_sources(graspflow_tests PRIVATE viewer_test.cc $<TARGET_OBJECTS:graspflow_test_ws>)
   target_link_libraries(graspflow_tests PRIVATE graspflow_viewer Threads::Threads)
 endif()
 if(GRASPFLOW_HAVE_ROSBAG AND NOT GRASPFLOW_TSAN)
   # realsense_bag_source: bags written by the tests (odd_bags.cc is C++17, as
   # nodes/io/realsense_bag.cc).
-  add_library(graspflow_test_bags OBJECT support/odd_bags.cc)
-  graspflow_build_flags(graspflow_test_bags)
-  set_target_properties(graspflow_test_bags PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
-  target_include_directories(graspflow_test_bags PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_include_directories(graspflow_test_bags SYSTEM PRIVATE ${GRASPFLOW_ROSBAG_INCLUDES})
+  graspflow_cxx17_objects(graspflow_test_bags SOURCES support/odd_bags.cc INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}
+                          SYSTEM_INCLUDES ${GRASPFLOW_ROSBAG_INCLUDES})
   target_sources(graspflow_tests PRIVATE realsense_bag_test.cc $<TARGET_OBJECTS:graspflow_test_bags>)
   target_link_libraries(graspflow_tests PRIVATE ${GRASPFLOW_ROSBAG_LIBRARIES})
 endif()

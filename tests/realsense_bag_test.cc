@@ -112,20 +112,20 @@ TEST(RealsenseBag, PaperGraphGivesTheTumFiguresOnTheBag) {
   o.format = "realsense";
   o.out_dir = (dir / "bag").string();
   ASSERT_EQ(record_sequence(o), 40);
-  const CommandResult t = run_command(std::string(GRASPFLOW_CLI) + " --log-level warn eval " +
-                                      GRASPFLOW_SOURCE_DIR "/graphs/paper.yaml --input " + (dir / "tum").string() +
-                                      " --report " + (dir / "rt").string() +
-                                      " --set overlay.enabled=false --set results.enabled=false");
-  ASSERT_EQ(t.exit_code, 0) << t.output;
-  std::ifstream in((dir / "rt" / "report.json").string());
-  const nlohmann::json tum = nlohmann::json::parse(in)["total"];
-  const CommandResult b = run_command(std::string(GRASPFLOW_CLI) + " --log-level warn eval " +
-                                      GRASPFLOW_SOURCE_DIR "/graphs/paper.yaml --input " + (dir / "bag").string() +
-                                      " --report " + (dir / "rb").string() +
-                                      " --set overlay.enabled=false --set results.enabled=false");
-  ASSERT_EQ(b.exit_code, 0) << b.output;
-  std::ifstream in2((dir / "rb" / "report.json").string());
-  const nlohmann::json bag = nlohmann::json::parse(in2)["total"];
+  // `graspflow eval` of one of the two recordings: its report's totals.
+  auto totals = [&](const std::string& name) {
+    const fs::path report = dir / ("report_" + name);
+    const CommandResult r = run_command(std::string(GRASPFLOW_CLI) + " --log-level warn eval " +
+                                        GRASPFLOW_SOURCE_DIR "/graphs/paper.yaml --input " + (dir / name).string() +
+                                        " --report " + report.string() +
+                                        " --set overlay.enabled=false --set results.enabled=false");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    std::ifstream in((report / "report.json").string());
+    return in ? nlohmann::json::parse(in)["total"] : nlohmann::json();
+  };
+  const nlohmann::json tum = totals("tum");
+  const nlohmann::json bag = totals("bag");
+  ASSERT_TRUE(tum.is_object() && bag.is_object());
   EXPECT_EQ(bag["frames"], tum["frames"]);
   EXPECT_EQ(bag["overall_accuracy"], tum["overall_accuracy"]);
   EXPECT_DOUBLE_EQ(bag["overall_accuracy"].get<double>(), 1.0);

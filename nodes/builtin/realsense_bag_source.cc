@@ -1,7 +1,6 @@
 #include "builtin/realsense_bag_source.h"
 
 #include <filesystem>
-#include <fstream>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -98,9 +97,10 @@ RealsenseBagSourceNode::RealsenseBagSourceNode(const Params& p) : params_(p) {
   // The range and noise: camera.yaml beside the bag, else the camera file.
   const fs::path folder = fs::path(file_).parent_path();
   const std::string yaml = (folder / "camera.yaml").string();
+  const bool has_yaml = fs::exists(yaml, ec);
   camera_.min_range = p.min_range;
   camera_.max_range = p.max_range;
-  if (fs::exists(yaml, ec)) {
+  if (has_yaml) {
     const SequenceCameraFile f = read_sequence_camera(yaml, camera_, 1.0 / bag.depth_units);
     camera_ = f.camera;
     if (f.imu_to_camera) imu_to_camera_ = *f.imu_to_camera;
@@ -122,7 +122,7 @@ RealsenseBagSourceNode::RealsenseBagSourceNode(const Params& p) : params_(p) {
     camera_.fy = bag.fy;
     camera_.cx = bag.cx;
     camera_.cy = bag.cy;
-  } else if (!fs::exists(yaml, ec) && p.camera.empty()) {
+  } else if (!has_yaml && p.camera.empty()) {
     throw ConfigError(file_ + ": no camera_info for " + streams.depth +
                       " (expected " + streams.depth.substr(0, streams.depth.rfind("/image/data")) +
                       "/info/camera_info); give the intrinsics in a camera.yaml beside the bag or a camera file "
@@ -142,12 +142,7 @@ RealsenseBagSourceNode::RealsenseBagSourceNode(const Params& p) : params_(p) {
   // Ground truth, when a groundtruth.jsonl lies beside the bag.
   const std::string gt = (folder / "groundtruth.jsonl").string();
   if (fs::exists(gt, ec)) {
-    std::ifstream in(gt);
-    std::string line;
-    for (int n = 1; std::getline(in, line); ++n) {
-      if (line.empty()) continue;
-      truth_.push_back(parse_truth_line(line, gt + ":" + std::to_string(n)));
-    }
+    truth_ = read_truth_lines(gt);
     if (truth_.size() != reader_->frames())
       throw ConfigError(fmt::format("{}: {} lines for {} depth frames in {}", gt, truth_.size(), reader_->frames(),
                                     file_));

@@ -171,26 +171,30 @@ void write_png16(const std::string& path, const Gray16Image& image) {
   if (std::fflush(file.get()) != 0) throw std::runtime_error(path + ": write failed");
 }
 
-void write_png_rgb(const std::string& path, int width, int height,
-                   const std::vector<std::uint8_t>& rgb) {
+namespace {
+// The rows of an 8-bit RGB image for libpng; `what` names it in the error.
+std::vector<png_bytep> rgb_rows(const std::string& what, int width, int height, const std::vector<std::uint8_t>& rgb) {
   if (width <= 0 || height <= 0 || rgb.size() != static_cast<std::size_t>(width) * height * 3)
-    throw std::invalid_argument(path + ": image size does not match its pixels");
-  std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "wb"));
-  if (!file) throw std::runtime_error(path + ": cannot create: " + std::strerror(errno));
+    throw std::invalid_argument(what + ": image size does not match its pixels");
   std::vector<png_bytep> rows(static_cast<std::size_t>(height));
   for (int y = 0; y < height; ++y)
     rows[y] = const_cast<png_bytep>(rgb.data() + static_cast<std::size_t>(y) * width * 3);
+  return rows;
+}
+}  // namespace
+
+void write_png_rgb(const std::string& path, int width, int height,
+                   const std::vector<std::uint8_t>& rgb) {
+  std::vector<png_bytep> rows = rgb_rows(path, width, height, rgb);
+  std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "wb"));
+  if (!file) throw std::runtime_error(path + ": cannot create: " + std::strerror(errno));
   const std::string error = write_impl(file.get(), width, height, 8, PNG_COLOR_TYPE_RGB, false, rows);
   if (!error.empty()) throw std::runtime_error(path + ": " + error);
   if (std::fflush(file.get()) != 0) throw std::runtime_error(path + ": write failed");
 }
 
 std::string encode_png_rgb(int width, int height, const std::vector<std::uint8_t>& rgb, int level) {
-  if (width <= 0 || height <= 0 || rgb.size() != static_cast<std::size_t>(width) * height * 3)
-    throw std::invalid_argument("PNG: image size does not match its pixels");
-  std::vector<png_bytep> rows(static_cast<std::size_t>(height));
-  for (int y = 0; y < height; ++y)
-    rows[y] = const_cast<png_bytep>(rgb.data() + static_cast<std::size_t>(y) * width * 3);
+  std::vector<png_bytep> rows = rgb_rows("PNG", width, height, rgb);
   std::string out;
   const std::string error =
       write_impl(nullptr, width, height, 8, PNG_COLOR_TYPE_RGB, false, rows, &out, std::clamp(level, 0, 9));

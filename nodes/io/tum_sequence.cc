@@ -190,11 +190,7 @@ TumSequence open_tum(const std::string& dir, const CameraIntrinsics& fallback,
   // groundtruth.jsonl: one line per depth frame.
   const std::string gt = (fs::path(dir) / "groundtruth.jsonl").string();
   if (fs::exists(gt)) {
-    std::ifstream in(gt);
-    for (int n = 1; std::getline(in, line); ++n) {
-      if (line.empty()) continue;
-      seq.truth.push_back(parse_truth_line(line, at_line(gt, n)));
-    }
+    seq.truth = read_truth_lines(gt);
     if (seq.truth.size() != seq.depth.size())
       throw ConfigError(gt + ": " + std::to_string(seq.truth.size()) + " lines for " +
                         std::to_string(seq.depth.size()) + " depth frames");
@@ -271,6 +267,18 @@ std::string format_truth_line(std::uint64_t frame, double stamp, const GroundTru
   if (truth.support_hidden >= 0) j["support_hidden"] = truth.support_hidden;
   if (!truth.target.empty()) j["target"] = truth.target;
   return j.dump();
+}
+
+std::vector<GroundTruth> read_truth_lines(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot be read");
+  std::vector<GroundTruth> out;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.empty()) continue;
+    out.push_back(parse_truth_line(line, at_line(path, n)));
+  }
+  return out;
 }
 
 GroundTruth parse_truth_line(const std::string& line, const std::string& where_text) {

@@ -64,6 +64,9 @@ std::optional<ImuSample> tum_imu_at(const TumSequence& seq, double stamp, double
 /// Ground truth as one JSON line (docs/formats.md §3) and back.
 std::string format_truth_line(std::uint64_t frame, double stamp, const GroundTruth& truth);
 GroundTruth parse_truth_line(const std::string& line, const std::string& where);
+/// Every line of a groundtruth.jsonl (blank lines skipped), each parsed with
+/// its file:line for errors; the caller checks the count against its frames.
+std::vector<GroundTruth> read_truth_lines(const std::string& path);
 
 /// Writes one frame into an open sequence folder (depth/NNNNNN.png) and
 /// returns its depth.txt line. Depth is quantised to 1/depth_scale metres.

@@ -137,22 +137,29 @@ void LiveViewer::on_span(const TraceSpan& span) {
   ++span_count_[t];
 }
 
+template <class T>
+const T* LiveViewer::value(const FrameValues& values, ValueRef which) {
+  const std::string& ref = which == kCloudRef ? options_.cloud : which == kPlaneRef ? options_.plane : options_.objects;
+  if (ref.empty() || absent_[which]) return nullptr;
+  try {
+    return values.get<T>(ref);
+  } catch (const std::exception& e) {
+    // Not in this graph: left out from now on (once, not an exception a frame).
+    absent_[which] = true;
+    spdlog::info("viewer: {} ({}): left out", ref, e.what());
+    return nullptr;
+  }
+}
+
 void LiveViewer::on_frame(const FrameRecord& record, const FrameValues& values) {
   const double now = wall_s();
   if (first_stamp_wall_ < 0) first_stamp_wall_ = now;
   ++frames_;
   if (record.outcome == Outcome::kDropped) ++dropped_;
   if (record.outcome == Outcome::kFailed) ++failed_;
-  auto get = [&]<class T>(const std::string& ref) -> const T* {
-    if (ref.empty()) return nullptr;
-    try {
-      return values.get<T>(ref);
-    } catch (const std::exception&) {
-      return nullptr;  // not in this graph: left out
-    }
-  };
-  const Objects* objects = get.template operator()<Objects>(options_.objects);
-  if (server_->subscribers(kFrame) > 0) {
+  const bool want_frame = server_->subscribers(kFrame) > 0, want_overlay = server_->subscribers(kOverlay) > 0;
+  const Objects* objects = want_frame || want_overlay ? value<Objects>(values, kObjectsRef) : nullptr;
+  if (want_frame) {
     const double elapsed = now - first_stamp_wall_;
     nlohmann::json j = {{"timestamp", stamp_json(record.stamp)},
                         {"frame", record.frame},
@@ -190,13 +197,13 @@ void LiveViewer::on_frame(const FrameRecord& record, const FrameValues& values) 
                      nlohmann::json{{"timestamp", stamp_json(record.stamp)}, {"frame", record.frame}, {"nodes", nodes}}
                          .dump());
   }
-  if (server_->subscribers(kOverlay) == 0) return;
-  const PointCloud* cloud = get.template operator()<PointCloud>(options_.cloud);
+  if (!want_overlay) return;
+  const PointCloud* cloud = value<PointCloud>(values, kCloudRef);
   if (cloud == nullptr) return;  // a dropped or failed frame: the last image stays
   Pending p;
   p.record = record;
   p.cloud = *cloud;
-  if (const PlaneEstimate* plane = get.template operator()<PlaneEstimate>(options_.plane)) p.plane = *plane;
+  if (const PlaneEstimate* plane = value<PlaneEstimate>(values, kPlaneRef)) p.plane = *plane;
   if (objects) p.objects = *objects;
   {
     std::lock_guard lock(pending_mutex_);

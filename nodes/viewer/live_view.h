@@ -19,6 +19,7 @@
 // With nobody connected the viewer costs a few microseconds per frame.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -78,12 +79,19 @@ class LiveViewer {
     std::optional<Objects> objects;
   };
   void draw_loop();
+  enum ValueRef : std::size_t { kCloudRef = 0, kPlaneRef = 1, kObjectsRef = 2 };
+  /// The frame's value at options_.cloud / plane / objects, or nullptr when
+  /// it did not run this frame or the graph has no such port (then never
+  /// looked up again). Called from the frame thread only.
+  template <class T>
+  const T* value(const FrameValues& values, ValueRef which);
 
   LiveViewOptions options_;
   std::unique_ptr<FoxgloveServer> server_;
   std::vector<std::string> tracks_;
   // Counts of the run so far (the frame thread's).
   std::uint64_t frames_ = 0, dropped_ = 0, failed_ = 0;
+  std::array<bool, 3> absent_{};  ///< per ValueRef: not a port of this graph
   double first_stamp_wall_ = -1;
   double next_overlay_wall_ = -1e9;  ///< when the next overlay is due (steady clock, s)
   // Per-node latency (on_span's thread), read when an overlay goes out.
