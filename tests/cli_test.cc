@@ -225,6 +225,15 @@ TEST(Cli, OutputThatWouldGoWrongIsRefused) {
   EXPECT_EQ(cli("run " + (dir / "two.yaml").string()).code, 0);  // each to its own file
   EXPECT_TRUE(fs::exists(dir / "a.jsonl"));
   EXPECT_TRUE(fs::exists(dir / "b.jsonl"));
+  // --output and a --set of the same sink's path: one of them would be ignored.
+  std::ofstream(dir / "one.yaml") << "nodes:\n  - {id: source, type: scalar_source, params: {count: 3}}\n"
+                                     "  - {id: b, type: jsonl_sink, inputs: {value: source/value}}\n";
+  const auto both = cli("run " + (dir / "one.yaml").string() + " --output " +
+                        (dir / "o1.jsonl").string() + " --set b.path=" + (dir / "o2.jsonl").string());
+  EXPECT_EQ(both.code, 2) << both.out;
+  EXPECT_THAT(both.out, HasSubstr("--output also sets 'path' of node 'b': give one of them"));
+  EXPECT_FALSE(fs::exists(dir / "o1.jsonl"));
+  EXPECT_FALSE(fs::exists(dir / "o2.jsonl"));
 }
 
 // A file in the working directory that shadows a shipped one of the same

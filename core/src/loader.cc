@@ -597,6 +597,12 @@ class Reader {
     const SourceLocation where{"--set " + o.text, 0, 0};
     NodeDecl* decl = node_for_param(o.node, where);
     if (decl == nullptr) return;
+    // Two options saying where one sink writes: neither silently wins.
+    if (const auto it = set_by_option_.find({decl->id, o.param}); it != set_by_option_.end()) {
+      error(where, decl->id,
+            fmt::format("{} also sets '{}' of node '{}': give one of them", it->second, o.param, decl->id));
+      return;
+    }
     if (const std::optional<YAML::Node> parsed = parse_value(o.value, where, o.node))
       set_param(*decl, o.param, *parsed, where);
   }
@@ -754,6 +760,7 @@ class Reader {
       if (n.type != o.type) continue;
       n.params[o.param] = {*value, where, {}};
       told_.insert(n.id);
+      if (!o.origin.empty()) set_by_option_[{n.id, o.param}] = o.origin;
       ids.push_back(n.id);
       found = true;
     }
@@ -779,6 +786,8 @@ class Reader {
   GraphDecl& out_;
   std::set<std::string> seen_ids_;
   std::set<std::string> told_;  ///< sinks the load options point somewhere
+  /// (node, parameter) a command-line option such as --output set, and that option
+  std::map<std::pair<std::string, std::string>, std::string> set_by_option_;
   std::size_t elements_ = 0;    ///< node entries and subgraph instances read so far
   std::vector<std::string> include_stack_;
 };
