@@ -11,6 +11,7 @@
 #include "eval/evaluation.h"
 #include "eval/suite.h"
 #include "graspflow/graph.h"
+#include "graspflow/output_file.h"
 #include "io/data_path.h"
 #include "write_file.h"
 
@@ -115,6 +116,14 @@ int cmd_eval(const EvalArgs& a) {
       j.run.truth_ref = a.truth_ref;
       j.run.options.match_radius = a.match_radius;
       for (const auto& s : j.run.sets) Override::parse(s);  // bad --set: usage error now
+    }
+    // A report that could never be written: said before the sequences run.
+    if (!a.report_dir.empty()) {
+      try {
+        check_folder_creatable(a.report_dir);
+      } catch (const std::exception& e) {
+        throw std::invalid_argument("--report: " + std::string(e.what()));
+      }
     }
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";

@@ -413,6 +413,15 @@ TEST(EvalCli, RejectsBadUsageAndWritesReports) {
   EXPECT_EQ(j["total"]["frames"].get<int>(), 10);
   EXPECT_DOUBLE_EQ(j["total"]["accuracy"]["doorknob"].get<double>(), 1.0);
   EXPECT_TRUE(fs::exists(dir / "report" / "report.md"));
+  // A --report that is a file: refused before any sequence runs, the file kept.
+  std::ofstream(dir / "a_file") << "kept";
+  const auto onto_file = run_command(cli + " eval " GRASPFLOW_SOURCE_DIR "/graphs/paper.yaml --input " +
+                                     rec.out_dir + " --report " + (dir / "a_file").string());
+  EXPECT_EQ(onto_file.exit_code, 2) << onto_file.output;
+  EXPECT_NE(onto_file.output.find("--report: folder"), std::string::npos) << onto_file.output;
+  EXPECT_EQ(onto_file.output.find("frames/s"), std::string::npos) << "a sequence ran: " << onto_file.output;
+  std::ifstream kept(dir / "a_file");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(kept), {}), "kept");
 }
 
 TEST(EvalPlot, TicksAndAPolylinePerSeries) {
