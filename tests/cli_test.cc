@@ -205,6 +205,10 @@ TEST(Cli, OutputThatWouldGoWrongIsRefused) {
   EXPECT_THAT(occupied.out, HasSubstr("exists and is not empty; record into a new folder, or --overwrite"));
   std::ifstream kept(dir / "rec" / "depth.txt");
   EXPECT_EQ(std::string((std::istreambuf_iterator<char>(kept)), std::istreambuf_iterator<char>()), first);
+  const auto through_file = cli("record " GRASPFLOW_SOURCE_DIR "/configs/scenes/table_objects.yaml --out " +
+                                 (dir / "rec" / "depth.txt" / "x").string() + " --frames 3");
+  EXPECT_EQ(through_file.code, 2) << through_file.out;
+  EXPECT_THAT(through_file.out, HasSubstr("is not a folder"));
   const auto replaced = cli(again + " --overwrite");
   EXPECT_EQ(replaced.code, 0) << replaced.out;
   int pngs = 0;

@@ -14,6 +14,7 @@
 #include <optional>
 
 #include "graspflow/diagnostics.h"
+#include "graspflow/output_file.h"
 #include "io/fakenect_dump.h"
 #ifdef GRASPFLOW_HAVE_ROSBAG
 #include "io/realsense_bag.h"
@@ -172,7 +173,12 @@ int record_sequence(const RecordOptions& o) {
     throw ConfigError(o.out_dir + ": exists and is not empty; record into a new folder, or --overwrite to "
                                   "replace it");
   const fs::path parent = final_dir.has_parent_path() ? final_dir.parent_path() : fs::path(".");
-  fs::create_directories(parent);
+  try {
+    check_folder_creatable(parent.string());
+  } catch (const std::exception& e) {
+    throw ConfigError("--out " + o.out_dir + ": " + e.what());
+  }
+  create_folder(parent.string());
   const std::string tag = fmt::format(".{}.{}", ::getpid(), std::chrono::steady_clock::now().time_since_epoch().count());
   const fs::path partial = parent / (final_dir.filename().string() + ".partial" + tag);
   int written = 0;
