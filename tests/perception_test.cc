@@ -786,6 +786,57 @@ TEST(ObjectsOnPlane, TheFloorAtADoorsFootIsNotAnObject) {
   EXPECT_EQ(kept.objects.size(), 1u);
 }
 
+// A tote: a floor with walls 12 cm tall along three of its edges (not joined
+// at the corners, as real totes' corners give no depth), a mug and
+// a board (a vertical sheet 2 cm thick) standing in it, seen from above with
+// a millimetre of depth noise. The walls are vertical sheets along the
+// support's edge and go; the board is a sheet with the support all round it,
+// the mug no sheet at all: both stay.
+TEST(ObjectsOnPlane, ATotesWallsAreNotObjectsWhatStandsInItIs) {
+  sources::Scene s;
+  s.primitives.push_back(bounded_plane({0, 0, 0}, Vector3d::UnitZ(), 0.2, 0.15));  // tote floor
+  auto box = [&](const Vector3d& c, const Vector3d& half, const std::string& name) {
+    s.primitives.push_back({sources::Shape::kBox, Eigen::Matrix3d::Identity(), c, half, -1, false, name});
+  };
+  box({0, 0.154, 0.06}, {0.17, 0.004, 0.06}, "far wall");  // apart at the corners (joined: an L, no sheet)
+  box({-0.204, 0, 0.06}, {0.004, 0.12, 0.06}, "left wall");
+  box({0.204, 0, 0.06}, {0.004, 0.12, 0.06}, "right wall");
+  box({-0.08, 0.03, 0.06}, {0.05, 0.01, 0.06}, "board");
+  s.primitives.push_back({sources::Shape::kCylinder, Eigen::Matrix3d::Identity(), {0.08, -0.02, 0.05},
+                          {0.04, 0.04, 0.05}, -1, false, "mug"});
+  const CameraIntrinsics cam{320, 240, 220.0, 220.0, 159.5, 119.5, 0.05, 10.0, {}};
+  const Vector3d eye(0, -0.3, 0.5);
+  const sources::CameraPose pose{sources::look_at(eye, {0, 0.02, 0}), eye};
+  DepthFrame f = rendered_frame(s, cam, pose);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<float> noise(0.0f, 0.001f);
+  for (float& z : f.depth)
+    if (z > 0) z += noise(rng);
+  const PointCloud c = cloud_from_depth(f, kNoCrop);
+  RansacOptions ro;
+  ro.threshold = 0.004;
+  const PlaneEstimate plane = ransac_plane(c, ro);
+  ASSERT_TRUE(plane.found);
+  auto near = [&](const Objects& objs, const Vector3d& world) {
+    const Vector3d at_cam = pose.rotation.transpose() * (world - eye);
+    int n = 0;
+    for (const auto& obj : objs.objects)
+      n += (Vector3d(obj.centroid[0], obj.centroid[1], obj.centroid[2]) - at_cam).norm() < 0.04;
+    return n;
+  };
+  PlaneObjectsOptions o;
+  o.min_height = 0.008;
+  const Objects all = objects_on_plane(c, plane, o);
+  EXPECT_EQ(near(all, {0.08, -0.02, 0.05}), 1);
+  EXPECT_EQ(near(all, {-0.08, 0.03, 0.06}), 1);
+  EXPECT_GE(all.objects.size(), 5u) << "the three walls are found as clusters without the rule";
+  o.wall_flatness = 0.25;
+  const Objects kept = objects_on_plane(c, plane, o);
+  EXPECT_EQ(near(kept, {0.08, -0.02, 0.05}), 1);
+  EXPECT_EQ(near(kept, {-0.08, 0.03, 0.06}), 1);
+  EXPECT_EQ(kept.objects.size(), 2u);
+}
+
 TEST(ObjectsOnPlane, NoPlaneNoObjects) {
   PointCloud c;
   EXPECT_TRUE(objects_on_plane(c, PlaneEstimate{}, {}).objects.empty());

@@ -10,7 +10,11 @@ nodes:
     type: plane_objects
     inputs: {cloud: $cloud, plane: $plane}
     # min_height 0: the plane's inlier band (points within it are the plane)
-    params: {min_height: 0, max_height: 0.35, max_gap: 0.02, min_points: 25}
+    # wall_flatness 0.25: a vertical sheet (thinnest spread <= 0.25 of the
+    # middle one) along the support's edge is a wall (a tote's, a bin's), not
+    # an object; the visible arc of a mug or a bottle is ~0.45, a box seen with
+    # its top more, and a board standing on the table has table all round it
+    params: {min_height: 0, max_height: 0.35, max_gap: 0.02, min_points: 25, wall_flatness: 0.25}
   - id: track
     type: track_objects                 # stable ids across frames ('id' in the JSONL)
     # smooth: true filters the grasp points (3x less jitter on the paper suite,

@@ -48,4 +48,17 @@ bool inside_convex(const std::vector<Vector2d>& h, const Vector2d& p) {
   }
   return true;
 }
+
+double depth_in_convex(const std::vector<Vector2d>& h, const Vector2d& p) {
+  if (h.size() < 3) return -std::numeric_limits<double>::infinity();
+  double depth = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    const Vector2d& a = h[i];
+    const Vector2d edge = h[(i + 1) % h.size()] - a;
+    const double len = edge.norm();
+    if (!(len > 0)) continue;
+    depth = std::min(depth, (edge.x() * (p.y() - a.y()) - edge.y() * (p.x() - a.x())) / len);
+  }
+  return depth;
+}
 }  // namespace graspflow::perception

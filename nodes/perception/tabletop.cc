@@ -217,6 +217,39 @@ bool piece_of_surface(const PointCloud& c, const std::vector<int>& comp, const s
   return outside >= 2 * q.inliers;
 }
 
+// Whether a cluster is a wall at the support's edge (objects_on_plane's
+// wall_flatness): one vertical sheet (its thinnest principal direction within
+// wall_tilt_deg of horizontal, its spread along it at most wall_flatness of
+// the spread along the middle one) whose footprint runs along the support's
+// hull (90 % of its points within wall_edge of the hull's boundary). The
+// ratio needs no noise figure: a wall 10 cm tall seen with 8 mm of depth noise
+// is 0.3, the visible arc of a mug or a bottle about 0.4-0.5. The edge keeps a
+// tall box seen face-on (its top hidden) standing on the support: the support
+// goes on around it.
+bool vertical_sheet(const PointCloud& c, const std::vector<int>& comp, const Vector3d& n,
+                    const PlaneObjectsOptions& o, const std::vector<Vector2d>& hull, const Vector3d& e1, const Vector3d& e2) {
+  if (static_cast<std::int64_t>(comp.size()) < 2 * o.min_points) return false;
+  Vector3d mean = Vector3d::Zero();
+  for (int i : comp) mean += at(c, i);
+  mean /= static_cast<double>(comp.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int i : comp) {
+    const Vector3d q = at(c, i) - mean;
+    cov += q * q.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov / static_cast<double>(comp.size()));
+  const Eigen::Vector3d spread = es.eigenvalues().cwiseMax(0).cwiseSqrt();  // ascending
+  if (!(spread[1] > 0) || spread[0] > o.wall_flatness * spread[1]) return false;
+  if (std::abs(n.dot(es.eigenvectors().col(0))) > std::sin(o.wall_tilt_deg * std::numbers::pi / 180.0)) return false;
+  std::vector<double> inside;
+  inside.reserve(comp.size());
+  for (int i : comp) {
+    const Vector3d p = at(c, i);
+    inside.push_back(depth_in_convex(hull, {e1.dot(p), e2.dot(p)}));
+  }
+  return detail::quantile(inside, 0.9) <= o.wall_edge;
+}
+
 }  // namespace
 
 Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const PlaneObjectsOptions& o) {
@@ -308,6 +341,7 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
   for (const auto& [comp, fn, fd, ftop] : found) {
     if (o.border_margin > 0 && cut(comp)) continue;
     if (o.surface_share > 0 && piece_of_surface(c, comp, mask, plane.inlier_mask, min_height, o)) continue;
+    if (o.wall_flatness > 0 && vertical_sheet(c, comp, fn, o, hull, e1, e2)) continue;
     DetectedObject obj = object_on_plane(c, comp, fn, fd, o.top_quantile, o.isotropy, o.outer, ftop);
     if (o.max_extent > 0 && obj.extent[0] > o.max_extent) continue;
     if (o.max_distance > 0 && Vector3d(obj.centroid[0], obj.centroid[1], obj.centroid[2]).norm() > o.max_distance)
@@ -372,6 +406,17 @@ void PlaneObjectsOptions::visit(ParamVisitor& v) {
           "outside the analysed volume nearby over as many points as it holds: a piece of a larger "
           "surface the prism cut (the floor at a door's foot); 0 = keep",
           Limits::range(0.0, 1.0));
+  v.field("wall_flatness", wall_flatness,
+          "drop a cluster that is one vertical sheet (its spread across, horizontal within "
+          "wall_tilt_deg, at most this share of its spread along the middle axis) along the support's "
+          "edge (wall_edge): a tote's or a cabinet's wall (0 = keep)",
+          Limits::range(0.0, 1.0));
+  v.field("wall_tilt_deg", wall_tilt_deg, "... the sheet's plane within this angle of vertical",
+          Limits::range(0, 45));
+  v.field("wall_edge", wall_edge,
+          "... and 90 % of its footprint this near the support's hull boundary (m: a wall's taper and "
+          "the plane's tilt error over its height)",
+          Limits::at_least(0));
   v.field("border_margin", border_margin,
           "drop objects with a pixel this close to the border of the valid depth: cut, box "
           "unreliable (px; 0 = keep)",

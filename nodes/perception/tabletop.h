@@ -58,6 +58,16 @@ struct PlaneObjectsOptions {
   /// holds inside is a piece of a larger surface cut by the prism (the floor
   /// at a door's foot, a wall at a table's edge), not an object (0 = keep).
   double surface_share = 0.0;
+  /// A cluster that is one vertical sheet (its spread along its thinnest
+  /// principal axis, horizontal within wall_tilt_deg, at most this share of
+  /// the spread along its middle one) standing along the support's edge (90 %
+  /// of its footprint within wall_edge of the support's hull boundary) is a
+  /// wall: a tote's, a bin's, a cabinet's side. An object standing on the
+  /// support has support around it, and one seen from above shows its top or
+  /// a second face (0 = keep).
+  double wall_flatness = 0.0;
+  double wall_tilt_deg = 20.0;
+  double wall_edge = 0.05;
   void visit(ParamVisitor& v);
 };
 
