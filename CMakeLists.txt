@@ -106,6 +106,21 @@ if(GRASPFLOW_VIEWER AND NOT GRASPFLOW_TSAN)
   endif()
 endif()
 
+# ROS 2 over DDS without rclcpp: dds_sink / dds_source on Cyclone DDS
+# (cyclonedds-dev, and idlc from cyclonedds-tools for the message types), the
+# line ROS 2 Humble's rmw_cyclonedds uses.
+option(GRASPFLOW_DDS "Build dds_sink / dds_source when Cyclone DDS is found" ON)
+set(GRASPFLOW_HAVE_DDS OFF)
+if(GRASPFLOW_DDS)
+  find_package(CycloneDDS QUIET)
+  find_program(GRASPFLOW_IDLC idlc)
+  if(CycloneDDS_FOUND AND GRASPFLOW_IDLC)
+    set(GRASPFLOW_HAVE_DDS ON)
+  else()
+    message(STATUS "Cyclone DDS or idlc not found: no dds_sink / dds_source (apt-get install cyclonedds-dev cyclonedds-tools)")
+  endif()
+endif()
+
 # Installed layout: the CLI finds libgraspflow_* beside it in ../lib.
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 

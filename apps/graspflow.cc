@@ -141,10 +141,12 @@ graspflow::LoadOptions load_options(const RunArgs& a) {
   if (!a.output.empty()) options.type_overrides.push_back(graspflow::sinks::jsonl_output(a.output));
   if (!a.input.empty()) {
     std::error_code ec;
-    if (!std::filesystem::exists(a.input, ec))
+    // A URI (dds:/camera) names a live stream, not a file.
+    const bool uri = a.input.rfind("dds:", 0) == 0;
+    if (!uri && !std::filesystem::exists(a.input, ec))
       throw std::invalid_argument("--input " + a.input + ": no such file or folder");
     // Results written into the recording being read would overwrite it.
-    if (!a.output.empty()) {
+    if (!uri && !a.output.empty()) {
       const auto in = std::filesystem::weakly_canonical(a.input, ec);
       const auto out = std::filesystem::weakly_canonical(a.output, ec);
       const auto rel = out.lexically_relative(in);

@@ -99,6 +99,19 @@ if(GRASPFLOW_HAVE_ROSBAG)
   target_sources(graspflow_nodes PRIVATE builtin/realsense_bag_source.cc)
 endif()
 
+if(GRASPFLOW_HAVE_DDS)
+  # The ROS 2 message types, generated C (idlc) in an object library of their
+  # own: generated code is not held to our warnings.
+  idlc_generate(TARGET graspflow_ros2_idl FILES dds/ros2_msgs.idl DEFAULT_EXTENSIBILITY final)
+  add_library(graspflow_ros2_types OBJECT)
+  target_link_libraries(graspflow_ros2_types PUBLIC graspflow_ros2_idl CycloneDDS::ddsc)
+  set_target_properties(graspflow_ros2_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_sources(graspflow_nodes PRIVATE dds/dds_bridge.cc builtin/dds_nodes.cc $<TARGET_OBJECTS:graspflow_ros2_types>)
+  target_include_directories(graspflow_nodes PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+  target_link_libraries(graspflow_nodes PRIVATE CycloneDDS::ddsc)
+  target_compile_definitions(graspflow_nodes PUBLIC GRASPFLOW_HAVE_DDS=1)
+endif()
+
 if(GRASPFLOW_HAVE_VIEWER)
   # websocketpp 0.8 does not compile as C++20: the server is the one C++17
   # file, behind a plain header. The page is built into the library.

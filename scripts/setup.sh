@@ -17,6 +17,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev libpng-dev
   libfreenect-dev libfreenect0.5
   librosbag-storage-dev libsensor-msgs-dev libwebsocketpp-dev
+  cyclonedds-dev cyclonedds-tools
   pybind11-dev python3-dev python3-numpy
 )
 # Extra packages for one build (scripts/fuzz.sh: clang-14 libfuzzer-14-dev).

@@ -41,6 +41,12 @@ if(GRASPFLOW_HAVE_ROSBAG AND NOT GRASPFLOW_TSAN)
   target_sources(graspflow_tests PRIVATE realsense_bag_test.cc $<TARGET_OBJECTS:graspflow_test_bags>)
   target_link_libraries(graspflow_tests PRIVATE ${GRASPFLOW_ROSBAG_LIBRARIES})
 endif()
+if(GRASPFLOW_HAVE_DDS AND NOT GRASPFLOW_TSAN)
+  # dds_sink / dds_source: the test subscribes as a ROS 2 node would, with the generated types.
+  target_sources(graspflow_tests PRIVATE dds_test.cc)
+  target_include_directories(graspflow_tests PRIVATE ${PROJECT_BINARY_DIR}/nodes)
+  target_link_libraries(graspflow_tests PRIVATE CycloneDDS::ddsc)
+endif()
 target_link_libraries(graspflow_tests PRIVATE graspflow_core graspflow_nodes graspflow_eval
                       graspflow_test_nodes GTest::gtest_main
                       GTest::gmock nlohmann_json::nlohmann_json yaml-cpp Eigen3::Eigen spdlog::spdlog fmt::fmt)
