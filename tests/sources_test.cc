@@ -976,6 +976,14 @@ TEST(Png16, TruncatedFilesAndFoldersSayWhatIsWrong) {
   fs::create_directories(dir / "folder.png");
   EXPECT_THAT(message(dir / "folder.png"), HasSubstr("folder.png: is a folder, not a PNG file"));
   EXPECT_THAT(message(dir / "none.png"), HasSubstr("none.png: cannot open: No such file"));
+  // A header claiming a size its file cannot hold (deflate inflates at most
+  // 1032:1) is refused before 512 MB are reserved for it (found by fuzz_png).
+  const std::string big = GRASPFLOW_TEST_DATA_DIR "/fuzz/fuzz_png/claims_large_size.png";
+  EXPECT_THAT(message(big), HasSubstr("25 bytes cannot hold 14848x14080 pixels"));
+  // An image of zeros (a covered lens) compresses about as far as deflate can, and still reads.
+  Gray16Image zeros{640, 480, std::vector<std::uint16_t>(640 * 480, 0)};
+  write_png16((dir / "zeros.png").string(), zeros);
+  EXPECT_EQ(read_png16((dir / "zeros.png").string()).pixels, zeros.pixels);
 }
 
 TEST(SceneFiles, AMissingFileListsThePlacesSearched) {

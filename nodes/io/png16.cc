@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -76,18 +77,28 @@ std::string read_impl(std::FILE* file, Gray16Image& out, std::vector<png_bytep>&
   return "";
 }
 
-// Peeks at the IHDR to size the buffers before the setjmp-guarded read.
-bool peek_size(std::FILE* file, png_uint_32& width, png_uint_32& height) {
-  unsigned char header[24];
-  if (std::fread(header, 1, sizeof header, file) != sizeof header) return false;
+// Peeks at the IHDR to size the buffers before the setjmp-guarded read:
+// the size, and the bytes of its raw (filtered, uncompressed) image data.
+bool peek_size(std::FILE* file, png_uint_32& width, png_uint_32& height, double& raw_bytes) {
+  unsigned char header[26] = {};
+  const std::size_t got = std::fread(header, 1, sizeof header, file);
+  if (got < 24) return false;  // the size is all a reader needs to be told it is too short
   std::rewind(file);
   if (png_sig_cmp(header, 0, 8) != 0) return false;
   width = (png_uint_32(header[16]) << 24) | (png_uint_32(header[17]) << 16) |
           (png_uint_32(header[18]) << 8) | png_uint_32(header[19]);
   height = (png_uint_32(header[20]) << 24) | (png_uint_32(header[21]) << 16) |
            (png_uint_32(header[22]) << 8) | png_uint_32(header[23]);
+  const int bit_depth = std::max<int>(1, header[24]);
+  const int channels = header[25] == 2 ? 3 : header[25] == 4 ? 2 : header[25] == 6 ? 4 : 1;
+  raw_bytes = static_cast<double>(height) *
+              (1.0 + std::ceil(static_cast<double>(width) * channels * bit_depth / 8.0));
   return true;
 }
+
+// Deflate cannot inflate more than 1032 bytes from one (258-byte matches in
+// 2-bit codes): a file smaller than its image data over that cannot hold it.
+constexpr double kMaxDeflateRatio = 1032.0;
 
 }  // namespace
 
@@ -98,11 +109,18 @@ Gray16Image read_png16(const std::string& path) {
   std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "rb"));
   if (!file) throw std::runtime_error(path + ": cannot open: " + std::strerror(errno));
   png_uint_32 width = 0, height = 0;
-  if (!peek_size(file.get(), width, height))
+  double raw_bytes = 0;
+  if (!peek_size(file.get(), width, height, raw_bytes))
     throw std::runtime_error(path + ": not a PNG file (bad signature or too short)");
   if (width == 0 || height == 0 || width > 16384 || height > 16384)
     throw std::runtime_error(path + ": implausible PNG size " + std::to_string(width) + "x" +
                              std::to_string(height));
+  // Before the buffers are made: a few bytes claiming 16384 x 16384 would
+  // otherwise take 512 MB and seconds to fill.
+  const auto file_bytes = std::filesystem::file_size(path, ec);
+  if (!ec && static_cast<double>(file_bytes) * kMaxDeflateRatio < raw_bytes)
+    throw std::runtime_error(path + ": truncated PNG: " + std::to_string(file_bytes) + " bytes cannot hold " +
+                             std::to_string(width) + "x" + std::to_string(height) + " pixels");
   Gray16Image image;
   image.pixels.resize(static_cast<std::size_t>(width) * height);
   std::vector<png_bytep> rows(height);
