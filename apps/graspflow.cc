@@ -430,7 +430,7 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run a graph file");
   run->add_option("graph", run_args.graph, "graph YAML file")->required();
   run->add_option("--set", run_args.sets, "override a parameter: NODE.PARAM=VALUE (YAML value)");
-  run->add_option("--input", run_args.input, "read frames from PATH with a matching reader");
+  run->add_option("--input", run_args.input, "read frames from PATH with a matching reader (a file, a folder, or dds:/NAMESPACE: a ROS 2 camera over DDS)");
   auto* output_option = run->add_option("--output", run_args.output, "write the JSONL result stream here");
   run->add_option("--frames", run_args.frames, "stop after N frames")->check(whole_number(0));
   run->add_option("--profile", run_args.profile, "write the profile as JSON");
@@ -513,7 +513,7 @@ int main(int argc, char** argv) {
   auto* bench = app.add_subcommand("bench", "frames/s of a graph with 1 and 2 threads, per-node latency, peak memory");
   bench->add_option("graph", bench_args.run.graph, "graph YAML file")->required();
   bench->add_option("--set", bench_args.run.sets, "override a parameter: NODE.PARAM=VALUE");
-  bench->add_option("--input", bench_args.run.input, "read frames from PATH with a matching reader");
+  bench->add_option("--input", bench_args.run.input, "read frames from PATH with a matching reader (a file, a folder, or dds:/NAMESPACE: a ROS 2 camera over DDS)");
   bench->add_option("--frames", bench_args.run.frames, "frames per run")->check(whole_number(0));
   bench->add_option("--threads", bench_args.threads, "thread counts to compare")
       ->delimiter(',')

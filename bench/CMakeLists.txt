@@ -27,3 +27,10 @@ graspflow_target_options(soak_bench)
 target_link_libraries(soak_bench PRIVATE graspflow_core graspflow_nodes fmt::fmt spdlog::spdlog
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(soak_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# One-way latency of a depth frame over DDS (dds_sink's writers, dds_source's reader), two processes.
+if(GRASPFLOW_HAVE_DDS)
+  add_executable(dds_latency_bench dds_latency_bench.cc)
+  graspflow_target_options(dds_latency_bench)
+  target_link_libraries(dds_latency_bench PRIVATE graspflow_nodes)
+endif()

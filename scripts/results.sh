@@ -133,6 +133,10 @@ camboard_nano = 160x120, pmd_224x172, qvga_320x240, vga_640x480.
   graph on the simulator (600 frames, 2 threads) without and with `--view` and
   a client reading every channel, in alternated rounds (the per-round ratio
   cancels the machine's slow and fast spells).
+- dds_latency_bench: one-way latency of a depth frame (sensor_msgs/Image
+  32FC1 + CameraInfo, reliable) from dds_sink's writers to dds_source's
+  reader, decoded, publisher and subscriber in two processes over loopback;
+  stamped with the wall clock when written.
 - soak_bench: resident memory (RSS, /proc/self/statm) of the paper graph on
   the live simulator at checkpoints up to 100 000 frames, without and with a
   streamed trace (latency series and traces must not grow with the run).
@@ -168,6 +172,14 @@ HEAD
   echo '```'
   /usr/bin/python3 scripts/bench_viewer.py --cli "$BUILD/apps/graspflow" --frames 600 --rounds 9 2>&1
   echo '```'
+  if [ -x "$BUILD/bench/dds_latency_bench" ]; then
+    echo
+    echo "## dds_latency_bench: a depth frame over DDS, two processes, loopback"
+    echo
+    echo '```'
+    "$BUILD/bench/dds_latency_bench" --frames 300 --rounds 5 2>&1
+    echo '```'
+  fi
   echo
   echo "## soak_bench: resident memory over a long run (paper graph, live simulator)"
   echo
