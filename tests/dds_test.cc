@@ -145,22 +145,24 @@ TEST(DdsNodes, BadParametersAreErrorsAtLoad) {
 // The paper graph split in two processes (the wrist: sim_source -> dds_sink;
 // the analysis: dds_source -> the rest, `--input dds:/camera`) gives every
 // frame, in order, with the results of the single-process run: same JSONL
-// but for latency, stamps to the nanosecond.
+// but for latency, stamps to the nanosecond (the crowded table's tracks once
+// differed: a track's age of exactly its limit flipped with the stamp's last
+// digit).
 TEST(DdsSplit, TwoProcessesGiveTheSameResultsAsOne) {
   const std::string uri = "file://" + loopback_config().string();
   const std::string cli = GRASPFLOW_CLI;
   const std::string src = GRASPFLOW_SOURCE_DIR;
   const fs::path dir = temp_path("dds_split");
   fs::create_directories(dir);
-  for (const std::string scene : {"table_objects", "door_lever", "pot_handle"}) {
+  for (const std::string scene : {"table_objects", "crowded_table", "door_lever", "pot_handle"}) {
     const int domain = fresh_domain();
     const std::string common = " --log-level warn run --threads 2 ";
-    const std::string frames = " --set source.frames=30";
+    const std::string frames = " --set source.frames=60";
     const auto one = run_command(cli + common + src + "/graphs/paper.yaml --set source.scene=" + src +
                                  "/configs/scenes/" + scene + ".yaml" + frames + " --set overlay.enabled=false --output " +
                                  (dir / (scene + "_one.jsonl")).string());
     ASSERT_EQ(one.exit_code, 0) << one.output;
-    // The camera the three scenes are seen through: its file gives the analysis
+    // The camera the four scenes are seen through: its file gives the analysis
     // side the range and noise model (CameraInfo carries the intrinsics only).
     const std::string camera = src + "/configs/cameras/camboard_nano.yaml";
     const std::string wrist = "CYCLONEDDS_URI=" + uri + " " + cli + common + src +
@@ -190,7 +192,7 @@ TEST(DdsSplit, TwoProcessesGiveTheSameResultsAsOne) {
       ++lines;
     }
     EXPECT_FALSE(std::getline(b, lb)) << scene << ": the split run has more lines";
-    EXPECT_EQ(lines, 30) << scene;
+    EXPECT_EQ(lines, 60) << scene;
   }
 }
 

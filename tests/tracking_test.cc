@@ -142,6 +142,31 @@ TEST(Tracking, ATrackUnseenForTooLongIsDroppedAndANewIdGiven) {
   EXPECT_EQ(tracker.update(one, 0.3, std::nullopt, {}).objects[0].track, 1);
 }
 
+// Unseen for exactly drop_after_s (18 frames at 60 Hz for 0.3 s) the track is
+// kept, whether the stamps are k / 60 or that rounded to the nanosecond (ROS
+// time, as a split graph carries them over DDS), and seen again the frame
+// after it keeps its id.
+TEST(Tracking, AnAgeOfExactlyTheLimitDoesNotDependOnTheStampsLastDigit) {
+  // From frame 5, (5 + 18) / 60 - 5 / 60 is 0.30000000000000004 unrounded.
+  for (const int first : {1, 5, 7, 8})
+    for (const bool rounded : {false, true}) {
+      TrackerOptions o;
+      o.drop_after_s = 0.3;
+      ObjectTracker tracker(o);
+      Objects one;
+      one.objects = {object_at({0, 0, 0.5}, 0.02)};
+      auto stamp = [&](int k) {
+        const double t = k / 60.0;
+        return rounded ? std::round(t * 1e9) / 1e9 : t;
+      };
+      EXPECT_EQ(tracker.update(one, stamp(first), std::nullopt, {}).objects[0].track, 0);
+      for (int k = first + 1; k <= first + 18; ++k) tracker.update({}, stamp(k), std::nullopt, {});
+      EXPECT_EQ(tracker.update(one, stamp(first + 19), std::nullopt, {}).objects[0].track, 0)
+          << (rounded ? "rounded stamps" : "k / 60 stamps") << " from frame " << first
+          << ": unseen exactly 0.3 s is kept";
+    }
+}
+
 TEST(Tracking, TheGyroPredictsATurnOfTheCamera) {
   // The camera turns at 2 rad/s about its y axis past a static object; each
   // frame the object moves ~3 cm sideways in the camera frame. With the gyro

@@ -122,6 +122,12 @@ double ObjectTracker::measurement_var(const DetectedObject& o, const DepthNoise&
   return std::max(s * s, 1e-12);
 }
 
+// Stamps are exact to a microsecond at best (TUM files; ROS time is
+// nanoseconds, a float of seconds rounds): an age of exactly drop_after_s
+// (18 frames at 60 Hz for 0.3 s) must not flip with the last digit of how
+// the stamp was carried.
+constexpr double kStampResolution = 1e-6;
+
 bool ObjectTracker::same_plane(const std::optional<SupportPlane>& plane, double dt) const {
   if (!o_.plane_motion || !plane || !last_plane_ || dt <= 0) return false;
   const Vec3& n = plane->normal;
@@ -145,7 +151,7 @@ Objects ObjectTracker::update(const Objects& detections, double stamp, const std
                               const DepthNoise& noise, const std::optional<SupportPlane>& plane) {
   // Time since the last frame; a gap, or time going back, restarts tracking.
   double dt = have_stamp_ ? stamp - last_stamp_ : 0.0;
-  if (have_stamp_ && (dt < 0 || dt > o_.drop_after_s)) {
+  if (have_stamp_ && (dt < 0 || dt > o_.drop_after_s + kStampResolution)) {
     tracks_.clear();
     last_plane_.reset();
     dt = 0;
@@ -255,7 +261,7 @@ Objects ObjectTracker::update(const Objects& detections, double stamp, const std
   }
   approach_target(out, track_of);
   // Tracks not seen for drop_after_s leave.
-  std::erase_if(tracks_, [&](const Track& t) { return stamp - t.last_seen > o_.drop_after_s; });
+  std::erase_if(tracks_, [&](const Track& t) { return stamp - t.last_seen > o_.drop_after_s + kStampResolution; });
   return out;
 }
 
