@@ -24,6 +24,7 @@ namespace graspflow::dds {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+constexpr int32_t kReliableDepth = 64;  ///< samples a reliable reader or writer holds
 
 [[noreturn]] void fail(const std::string& what, dds_return_t rc) {
   throw std::runtime_error(fmt::format("DDS: {}: {}", what, dds_strretcode(rc < 0 ? -rc : rc)));
@@ -64,8 +65,12 @@ class Participants {
 dds_qos_t* make_qos(Qos q) {
   dds_qos_t* qos = dds_create_qos();
   if (q == Qos::kReliable) {
+    // Keep all, up to kReliableDepth samples: a subscriber that lags holds
+    // the publisher back (a write waits up to 10 s) instead of either side
+    // queueing without bound.
     dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));
     dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+    dds_qset_resource_limits(qos, kReliableDepth, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   } else {
     dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
     dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 5);
