@@ -131,12 +131,9 @@ void stretch_major(DetectedObject& o, double lo, double hi, const Vector3d& up) 
 
 DetectedObject object_by_pca(const PointCloud& c, const std::vector<int>& pixels, const Vector3d& up,
                              bool hidden_depth) {
-  Vector3d mean = Vector3d::Zero();
-  for (int i : pixels) mean += at(c, i);
-  mean /= static_cast<double>(pixels.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (int i : pixels) cov += (at(c, i) - mean) * (at(c, i) - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  const detail::Scatter sc = detail::scatter(c, pixels);
+  const Vector3d& mean = sc.mean;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>& es = sc.axes;
   DetectedObject o;
   o.points = pixels.size();
   o.pixels = pixels;

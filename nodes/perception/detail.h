@@ -30,6 +30,22 @@ inline std::pair<Eigen::Vector2d, Eigen::Vector2d> principal_axes_2d(
   return {es.eigenvectors().col(1), es.eigenvectors().col(0)};
 }
 
+// Mean and principal axes of cloud points: the eigen decomposition of their
+// scatter matrix (sum of outer products about the mean; eigenvalues
+// ascending, N times the variances).
+struct Scatter {
+  Eigen::Vector3d mean;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> axes;
+};
+inline Scatter scatter(const PointCloud& c, const std::vector<int>& pixels) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int i : pixels) mean += at(c, i);
+  mean /= static_cast<double>(pixels.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int i : pixels) cov += (at(c, i) - mean) * (at(c, i) - mean).transpose();
+  return {mean, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov)};
+}
+
 // The q-quantile of v (reorders v).
 inline double quantile(std::vector<double>& v, double q) {
   auto it = v.begin() + static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));

@@ -229,18 +229,11 @@ bool piece_of_surface(const PointCloud& c, const std::vector<int>& comp, const s
 bool vertical_sheet(const PointCloud& c, const std::vector<int>& comp, const Vector3d& n,
                     const PlaneObjectsOptions& o, const std::vector<Vector2d>& hull, const Vector3d& e1, const Vector3d& e2) {
   if (static_cast<std::int64_t>(comp.size()) < 2 * o.min_points) return false;
-  Vector3d mean = Vector3d::Zero();
-  for (int i : comp) mean += at(c, i);
-  mean /= static_cast<double>(comp.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (int i : comp) {
-    const Vector3d q = at(c, i) - mean;
-    cov += q * q.transpose();
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov / static_cast<double>(comp.size()));
-  const Eigen::Vector3d spread = es.eigenvalues().cwiseMax(0).cwiseSqrt();  // ascending
+  const detail::Scatter sc = detail::scatter(c, comp);
+  // Spreads ascending, each sqrt(N) times a standard deviation: only their ratio is used.
+  const Eigen::Vector3d spread = sc.axes.eigenvalues().cwiseMax(0).cwiseSqrt();
   if (!(spread[1] > 0) || spread[0] > o.wall_flatness * spread[1]) return false;
-  if (std::abs(n.dot(es.eigenvectors().col(0))) > std::sin(o.wall_tilt_deg * std::numbers::pi / 180.0)) return false;
+  if (std::abs(n.dot(sc.axes.eigenvectors().col(0))) > std::sin(o.wall_tilt_deg * std::numbers::pi / 180.0)) return false;
   std::vector<double> inside;
   inside.reserve(comp.size());
   for (int i : comp) {
