@@ -141,12 +141,12 @@ graspflow::LoadOptions load_options(const RunArgs& a) {
   if (!a.output.empty()) options.type_overrides.push_back(graspflow::sinks::jsonl_output(a.output));
   if (!a.input.empty()) {
     std::error_code ec;
-    // A URI (dds:/camera) names a live stream, not a file.
-    const bool uri = a.input.rfind("dds:", 0) == 0;
-    if (!uri && !std::filesystem::exists(a.input, ec))
-      throw std::invalid_argument("--input " + a.input + ": no such file or folder");
+    const bool on_disk = std::filesystem::exists(a.input, ec);
+    const auto reader = graspflow::reader_for(a.input);
+    // Not on disk, it may still name a stream a reader takes (dds:/camera).
+    if (!on_disk && !reader) throw std::invalid_argument("--input " + a.input + ": no such file or folder");
     // Results written into the recording being read would overwrite it.
-    if (!uri && !a.output.empty()) {
+    if (on_disk && !a.output.empty()) {
       const auto in = std::filesystem::weakly_canonical(a.input, ec);
       const auto out = std::filesystem::weakly_canonical(a.output, ec);
       const auto rel = out.lexically_relative(in);
@@ -154,7 +154,6 @@ graspflow::LoadOptions load_options(const RunArgs& a) {
         throw std::invalid_argument("--output " + a.output + " is inside the --input recording " + a.input +
                                     "; write the results elsewhere");
     }
-    const auto reader = graspflow::reader_for(a.input);
     if (!reader)
       throw std::invalid_argument("--input " + a.input +
                                   ": no registered reader accepts this path (readers: the "

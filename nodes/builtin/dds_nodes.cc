@@ -12,14 +12,19 @@
 #include "graspflow/registry.h"
 #include "io/camera_model.h"
 
-namespace graspflow::sinks {
-
+namespace graspflow::dds {
 namespace {
+// A ROS 2 name in a namespace: "/camera" + "depth/image_raw".
 std::string join_ns(const std::string& ns, const std::string& name) {
   if (ns.empty() || ns == "/") return "/" + name;
   return (ns.front() == '/' ? ns : "/" + ns) + (ns.back() == '/' ? "" : "/") + name;
 }
 }  // namespace
+}  // namespace graspflow::dds
+
+namespace graspflow::sinks {
+
+using dds::join_ns;
 
 void DdsSinkNode::Params::visit(ParamVisitor& v) {
   v.field("publish", publish,
@@ -106,10 +111,7 @@ namespace {
 constexpr const char* kScheme = "dds:";
 
 std::string topic_or(const std::string& topic, const std::string& ns, const std::string& name) {
-  if (!topic.empty()) return topic;
-  std::string base = ns.empty() ? "/camera" : ns;
-  if (base.back() == '/') base.pop_back();
-  return base + "/" + name;
+  return topic.empty() ? dds::join_ns(ns.empty() ? "/camera" : ns, name) : topic;
 }
 }  // namespace
 
