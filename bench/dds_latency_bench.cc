@@ -15,7 +15,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -72,11 +71,7 @@ int main(int argc, char** argv) {
     else if (a == "--rate") rate = std::atof(argv[i + 1]);
   }
   // Loopback only, unicast discovery (as the tests).
-  const std::string config = "/tmp/graspflow_dds_bench_" + std::to_string(getpid()) + ".xml";
-  std::ofstream(config) << "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/>"
-                           "</Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery>"
-                           "<ParticipantIndex>auto</ParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers>"
-                           "</Discovery></Domain></CycloneDDS>\n";
+  const std::string config = GRASPFLOW_SOURCE_DIR "/configs/dds/loopback.xml";
   setenv("CYCLONEDDS_URI", ("file://" + config).c_str(), 1);
   struct Size {
     int w, h;
@@ -139,6 +134,5 @@ int main(int argc, char** argv) {
     }
     std::printf("%-28s median of %d round medians: %.3f ms\n", s.name, rounds, quantile(medians, 0.5));
   }
-  std::remove(config.c_str());
   return failed == 0 ? 0 : 1;
 }

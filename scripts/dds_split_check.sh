@@ -12,10 +12,7 @@ root=$(pwd)
 G=${GRASPFLOW_CLI:-$root/build/apps/graspflow}
 work=$(mktemp -d -t graspflow_split.XXXXXX)
 trap 'rm -rf "$work"' EXIT
-cat > "$work/lo.xml" <<'XML'
-<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface name="lo"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>
-XML
-export CYCLONEDDS_URI="file://$work/lo.xml"
+export CYCLONEDDS_URI="file://$root/configs/dds/loopback.xml"
 scenes=("$@")
 [ ${#scenes[@]} -gt 0 ] || scenes=(configs/scenes/*.yaml configs/scenes/sweeps/*.yaml)
 domain=$((100 + $$ % 100))

@@ -28,16 +28,11 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
-// Loopback only, unicast discovery: works without a network or multicast.
+// Loopback only, unicast discovery (configs/dds/loopback.xml): works without
+// a network or multicast. Set before the first participant is made.
 const fs::path& loopback_config() {
   static const fs::path path = [] {
-    const fs::path p = temp_path("cyclonedds_loopback.xml");
-    fs::create_directories(p.parent_path());
-    std::ofstream(p) << "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/>"
-                        "</Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery>"
-                        "<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>100"
-                        "</MaxAutoParticipantIndex><Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery>"
-                        "</Domain></CycloneDDS>\n";
+    const fs::path p = GRASPFLOW_SOURCE_DIR "/configs/dds/loopback.xml";
     ::setenv("CYCLONEDDS_URI", ("file://" + p.string()).c_str(), 1);
     return p;
   }();
