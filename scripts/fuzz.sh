@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang-14, ASan + UBSan, tests/fuzz) and runs
-# each for SECONDS, then every saved regression input once.
+# each for SECONDS, then every saved regression input once; FUZZ_JOBS targets
+# at a time (default: one per core).
 #
 #   bash scripts/fuzz.sh [SECONDS] [TARGET...]     # default 60 s, every target
 #
@@ -57,29 +58,28 @@ max_len() {
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 failed=0
-printf '%-11s %10s %8s %8s  %s\n' target runs cov corpus result
-for t in "${targets[@]}"; do
-  bin="$build/tests/fuzz/$t"
-  corpus="$work/corpus/$t"
+# One target: fuzzes it, runs its regression inputs, and writes its summary
+# line (and on a failure the report) to $work/$t.summary; exit 1 on a failure.
+run_target() {
+  local t=$1 bin="$build/tests/fuzz/$1" corpus="$work/corpus/$1" log="$work/$1.log"
+  local seeds="tests/fuzz/seeds/${t#fuzz_}" result=ok rc=0 f
   mkdir -p "$corpus"
-  seeds="tests/fuzz/seeds/${t#fuzz_}"
   if [ -d "$seeds" ]; then cp "$seeds"/* "$corpus"/; fi
   for f in $(extra_seeds "$t"); do cp "$f" "$corpus/$(echo "$f" | tr / _)"; done
-  [ -n "$(ls "$corpus")" ] || { echo "$t: no seeds ($seeds, extra_seeds)" >&2; exit 2; }
-  log="$work/$t.log"
-  result=ok
+  [ -n "$(ls "$corpus")" ] || { echo "$t: no seeds ($seeds, extra_seeds)"; return 2; }
   if ! (cd "$work/cwd" && "$bin" -seed="${FUZZ_SEED:-1}" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2560 \
       -max_len="$(max_len "$t")" -print_final_stats=1 -artifact_prefix="$out/$t-" "$corpus") > "$log" 2>&1; then
     result="FAILED: $(ls "$out"/"$t"-* 2>/dev/null | head -1)"
-    failed=1
+    rc=1
   fi
   # Saved regression inputs: each must run clean.
   if [ -d "tests/data/fuzz/$t" ] && ls tests/data/fuzz/"$t"/* > /dev/null 2>&1; then
     if ! (cd "$work/cwd" && "$bin" -timeout=10 -rss_limit_mb=2560 "$root"/tests/data/fuzz/"$t"/*) >> "$log" 2>&1; then
       result="FAILED on a regression input (tests/data/fuzz/$t)"
-      failed=1
+      rc=1
     fi
   fi
+  local runs cov first crash
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1 || true)
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || true)
   printf '%-11s %10s %8s %8s  %s\n' "$t" "${runs:-?}" "${cov:-?}" "$(ls "$corpus" | wc -l)" "$result"
@@ -96,6 +96,22 @@ for t in "${targets[@]}"; do
       echo
     fi
   fi
+  return "$rc"
+}
+
+# libFuzzer runs one thread per target: FUZZ_JOBS targets (default: one per
+# core) run side by side, each for the full SECONDS, and the summaries are
+# printed in the targets' order.
+jobs=${FUZZ_JOBS:-$(nproc)}
+printf '%-11s %10s %8s %8s  %s\n' target runs cov corpus result
+for t in "${targets[@]}"; do
+  while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do wait -n || true; done
+  { rc=0; run_target "$t" > "$work/$t.summary" 2>&1 || rc=$?; echo "$rc" > "$work/$t.rc"; } &
+done
+wait
+for t in "${targets[@]}"; do
+  cat "$work/$t.summary"
+  [ "$(cat "$work/$t.rc" 2>/dev/null)" = 0 ] || failed=1
 done
 [ "$failed" = 0 ] && rm -rf "$work/corpus"
 exit "$failed"
