@@ -72,7 +72,7 @@ graspflow_library(graspflow_sim
   sim/scene.cc
   sim/simulator.cc)
 target_link_libraries(graspflow_sim PUBLIC graspflow_io graspflow_messages Eigen3::Eigen
-  PRIVATE fmt::fmt)
+  PRIVATE fmt::fmt TBB::tbb)
 
 # Shared, so their static registrars run when the library is loaded.
 graspflow_library(graspflow_nodes

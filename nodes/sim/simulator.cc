@@ -1,6 +1,8 @@
 #include "sim/simulator.h"
 
 #include <Eigen/Geometry>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -22,6 +24,16 @@ std::uint64_t mix(std::uint64_t seed, std::uint64_t salt) {
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
+}
+
+// Runs row(v) for every image row, rows side by side on TBB's workers (a
+// render is a few ms to a few hundred; inside a running graph the source's
+// rows share the graph's arena).
+template <class Row>
+void for_each_row(int height, const Row& row) {
+  tbb::parallel_for(tbb::blocked_range<int>(0, height, 8), [&](const tbb::blocked_range<int>& rows) {
+    for (int v = rows.begin(); v != rows.end(); ++v) row(v);
+  });
 }
 
 double smoothstep(double x) {
@@ -54,7 +66,9 @@ IdealRender render_ideal(const Scene& scene, const CameraIntrinsics& cam, const 
   out.depth.assign(n, 0.0);
   out.primitive.assign(n, -1);
   out.cos_incidence.assign(n, 0.0f);
-  for (int v = 0; v < cam.height; ++v) {
+  // Every pixel is its own ray and writes only its own entries: rows in
+  // parallel give the same image as one thread (no random source here).
+  for_each_row(cam.height, [&](int v) {
     for (int u = 0; u < cam.width; ++u) {
       const Vector3d ray_c((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
       const Vector3d dir = (pose.rotation * ray_c).normalized();
@@ -66,7 +80,7 @@ IdealRender render_ideal(const Scene& scene, const CameraIntrinsics& cam, const 
       out.primitive[i] = hit.primitive;
       out.cos_incidence[i] = static_cast<float>(std::abs(hit.normal.dot(dir)));
     }
-  }
+  });
   return out;
 }
 
@@ -75,7 +89,7 @@ void mark_shadows(const Scene& scene, const CameraIntrinsics& cam, const CameraP
   const std::size_t n = ideal.depth.size();
   ideal.shadowed.assign(n, 0);
   const Vector3d emitter = pose.position + baseline * pose.rotation.col(0);
-  for (int v = 0; v < cam.height; ++v) {
+  for_each_row(cam.height, [&](int v) {
     for (int u = 0; u < cam.width; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * cam.width + u;
       if (ideal.primitive[i] < 0) continue;
@@ -87,7 +101,7 @@ void mark_shadows(const Scene& scene, const CameraIntrinsics& cam, const CameraP
       // Something nearer than the point (by more than a millimetre) hides it.
       if (cast_ray(scene, emitter, to / dist, hit) && hit.t < dist - 1e-3) ideal.shadowed[i] = 1;
     }
-  }
+  });
 }
 
 void add_geometric_artefacts(const NoiseModel& m, const CameraIntrinsics& cam, std::uint64_t seed, int frame,
