@@ -20,10 +20,12 @@ cd "$(dirname "$0")/.."
 secs=${1:-60}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_graph fuzz_set fuzz_tum fuzz_png fuzz_pcd fuzz_scene)
+every=(fuzz_graph fuzz_set fuzz_tum fuzz_png fuzz_pcd fuzz_scene)
+[ ${#targets[@]} -gt 0 ] || targets=("${every[@]}")
 
 build=${FUZZ_BUILD_DIR:-build-fuzz}
-GRASPFLOW_EXTRA_PACKAGES="clang-14 libfuzzer-14-dev" \
+# Only the fuzzers and the libraries they link (not the viewer or eval).
+GRASPFLOW_EXTRA_PACKAGES="clang-14 libfuzzer-14-dev" GRASPFLOW_BUILD_TARGETS="${every[*]}" \
   bash scripts/setup.sh "$build" -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
   -DGRASPFLOW_FUZZ=ON -DGRASPFLOW_WERROR=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"

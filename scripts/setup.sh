@@ -4,7 +4,8 @@
 #
 #   bash scripts/setup.sh [BUILD_DIR] [extra cmake args...]
 # Environment: CI=true turns on -Werror; GRASPFLOW_EXTRA_PACKAGES adds
-# packages to install (space-separated).
+# packages to install (space-separated); GRASPFLOW_BUILD_TARGETS builds only
+# these targets and what they need (space-separated; default: all).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -39,4 +40,5 @@ fi
 werror=OFF
 [ "${CI:-}" = "true" ] && werror=ON
 cmake -S . -B "$build_dir" -G Ninja -DGRASPFLOW_WERROR="$werror" "$@"
-cmake --build "$build_dir" --parallel "$(nproc)"
+read -r -a build_targets <<< "${GRASPFLOW_BUILD_TARGETS:-}"
+cmake --build "$build_dir" --parallel "$(nproc)" ${build_targets[@]:+--target "${build_targets[@]}"}
