@@ -25,6 +25,17 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
+# RelWithDebInfo keeps line tables only (-g1): profilers, backtraces and
+# sanitizer reports still give file:line, and a build is about a quarter
+# faster than with full debug info (apps/graspflow.cc: 35.7 -> 25.7 s). Set
+# -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g -DNDEBUG" for a debugger's
+# variables; a value the user gave is kept.
+foreach(lang C CXX)
+  if(CMAKE_${lang}_FLAGS_RELWITHDEBINFO STREQUAL "-O2 -g -DNDEBUG")
+    set(CMAKE_${lang}_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG" CACHE STRING
+        "Flags used by the compiler during RelWithDebInfo builds." FORCE)
+  endif()
+endforeach()
 
 include(GNUInstallDirs)
 include(cmake/GraspflowTarget.cmake)
