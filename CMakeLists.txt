@@ -61,6 +61,16 @@ if(GRASPFLOW_FREENECT)
             PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/fakenect NO_DEFAULT_PATH)
 endif()
 
+# OpenNI2 cameras (PrimeSense, Xtion, Astra) and .oni recordings through
+# Debian's libopenni2-dev: the openni2_source node. Its hardware-free test
+# runs OpenNI2 over a replay driver of the tests' own (tests/support).
+option(GRASPFLOW_OPENNI2 "Build the openni2_source node when OpenNI2 is found" ON)
+if(GRASPFLOW_OPENNI2)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(OPENNI2 IMPORTED_TARGET libopenni2)
+  find_package(Threads REQUIRED)
+endif()
+
 # RealSense recordings (.bag, ROS 1 bags) through Debian's rosbag_storage
 # (librosbag-storage-dev) and the ROS 1 message types (libsensor-msgs-dev):
 # the realsense_bag_source node and `record --format realsense`. Its

@@ -44,6 +44,9 @@
 #ifdef GRASPFLOW_HAVE_FREENECT
 #include "builtin/freenect_source.h"
 #endif
+#ifdef GRASPFLOW_HAVE_OPENNI2
+#include "builtin/openni2_source.h"
+#endif
 
 namespace {
 
@@ -574,19 +577,33 @@ int main(int argc, char** argv) {
   if (*eval) return graspflow::apps::cmd_eval(eval_args);
   if (*bench) return cmd_bench(bench_args);
   if (*devices) {
+    // Every camera library of the build, each asked on its own: one that
+    // cannot start does not hide the cameras of another.
+    int status = kOk;
+    std::size_t found = 0, libraries = 0;
+    auto list = [&](const char* what, auto lister) {
+      ++libraries;
+      try {
+        for (const auto& d : lister()) {
+          std::cout << d << "\n";
+          ++found;
+        }
+      } catch (const std::exception& e) {
+        std::cerr << "error: " << what << ": " << e.what() << "\n";
+        status = kRuntimeFailure;
+      }
+    };
 #ifdef GRASPFLOW_HAVE_FREENECT
-    try {
-      const auto found = graspflow::sources::freenect_devices();
-      for (const auto& d : found) std::cout << d << "\n";
-      if (found.empty()) std::cout << "no camera connected (libfreenect: Kinect v1)\n";
-    } catch (const std::exception& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return kRuntimeFailure;
-    }
-#else
-    std::cout << "no live camera support in this build (libfreenect-dev was not found)\n";
+    list("libfreenect", graspflow::sources::freenect_devices);
 #endif
-    return kOk;
+#ifdef GRASPFLOW_HAVE_OPENNI2
+    list("OpenNI2", graspflow::sources::openni2_devices);
+#endif
+    if (libraries == 0)
+      std::cout << "no live camera support in this build (neither libfreenect-dev nor libopenni2-dev was found)\n";
+    else if (found == 0 && status == kOk)
+      std::cout << "no camera connected (libfreenect: Kinect v1; OpenNI2: PrimeSense, Xtion, Astra)\n";
+    return status;
   }
   if (*nodes) {
     try {

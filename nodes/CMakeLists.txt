@@ -89,6 +89,13 @@ graspflow_library(graspflow_nodes
 target_link_libraries(graspflow_nodes
   PUBLIC graspflow_core graspflow_messages graspflow_perception graspflow_io graspflow_sim
   PRIVATE spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json PNG::PNG)
+if(OPENNI2_FOUND)
+  target_sources(graspflow_nodes PRIVATE builtin/openni2_source.cc)
+  # OpenNI2's headers are not held to our warnings.
+  target_include_directories(graspflow_nodes SYSTEM PRIVATE ${OPENNI2_INCLUDE_DIRS})
+  target_link_libraries(graspflow_nodes PRIVATE ${OPENNI2_LINK_LIBRARIES})
+  target_compile_definitions(graspflow_nodes PUBLIC GRASPFLOW_HAVE_OPENNI2=1)
+endif()
 if(FREENECT_FOUND)
   target_sources(graspflow_nodes PRIVATE builtin/freenect_source.cc)
   target_link_libraries(graspflow_nodes PRIVATE PkgConfig::FREENECT)

@@ -16,7 +16,7 @@ packages=(
   g++ cmake ninja-build pkg-config
   libtbb-dev libpcl-dev libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev libpng-dev
-  libfreenect-dev libfreenect0.5
+  libfreenect-dev libfreenect0.5 libopenni2-dev
   librosbag-storage-dev libsensor-msgs-dev libwebsocketpp-dev
   cyclonedds-dev cyclonedds-tools
   pybind11-dev python3-dev python3-numpy

@@ -41,6 +41,26 @@ if(GRASPFLOW_HAVE_ROSBAG AND NOT GRASPFLOW_TSAN)
   target_sources(graspflow_tests PRIVATE realsense_bag_test.cc $<TARGET_OBJECTS:graspflow_test_bags>)
   target_link_libraries(graspflow_tests PRIVATE ${GRASPFLOW_ROSBAG_LIBRARIES})
 endif()
+if(OPENNI2_FOUND AND NOT GRASPFLOW_TSAN)
+  # openni2_source: OpenNI2 over a replay driver of the tests' own (a TUM
+  # recording as a live camera) and .oni files its Recorder writes.
+  add_library(graspflow_oni_replay MODULE support/oni_replay_driver.cc)
+  graspflow_target_options(graspflow_oni_replay)
+  target_include_directories(graspflow_oni_replay SYSTEM PRIVATE ${OPENNI2_INCLUDE_DIRS})
+  target_link_libraries(graspflow_oni_replay PRIVATE graspflow_io Threads::Threads)
+  add_executable(graspflow_oni_record support/oni_record.cc)
+  graspflow_target_options(graspflow_oni_record)
+  target_include_directories(graspflow_oni_record SYSTEM PRIVATE ${OPENNI2_INCLUDE_DIRS})
+  target_link_libraries(graspflow_oni_record PRIVATE ${OPENNI2_LINK_LIBRARIES})
+  find_file(GRASPFLOW_OPENNI2_LIBRARY libOpenNI2.so.0 PATHS ${OPENNI2_LIBRARY_DIRS}
+            /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE})
+  target_sources(graspflow_tests PRIVATE openni2_test.cc)
+  target_compile_definitions(graspflow_tests PRIVATE
+    GRASPFLOW_ONI_REPLAY_DRIVER="$<TARGET_FILE:graspflow_oni_replay>"
+    GRASPFLOW_ONI_RECORD="$<TARGET_FILE:graspflow_oni_record>"
+    GRASPFLOW_OPENNI2_LIBRARY="${GRASPFLOW_OPENNI2_LIBRARY}")
+  add_dependencies(graspflow_tests graspflow_oni_replay graspflow_oni_record)
+endif()
 if(GRASPFLOW_HAVE_DDS AND NOT GRASPFLOW_TSAN)
   # dds_sink / dds_source: the test subscribes as a ROS 2 node would, with the generated types.
   target_sources(graspflow_tests PRIVATE dds_test.cc)
@@ -59,7 +79,12 @@ target_compile_definitions(graspflow_tests PRIVATE
 add_dependencies(graspflow_tests graspflow graspflow_empty_plugin)
 # 300 s per test: the scenario tests (a recorded approach through the paper
 # graph) take 2-9 s in the release build and 8-12 times that under ASan+UBSan.
-gtest_discover_tests(graspflow_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+set(test_environment)
+if(GRASPFLOW_SANITIZE)
+  # Third-party leaks LeakSanitizer is told to skip (each with its reason).
+  set(test_environment ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+endif()
+gtest_discover_tests(graspflow_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 ${test_environment})
 
 if(GRASPFLOW_TSAN)
   return()

@@ -502,8 +502,9 @@ TEST(NodeSpecs, EveryNodeTypeHasAUsageSnippetThatLoads) {
     try {
       Graph g = Graph::from_string(yaml, load, dir.string());
       // A live camera's snippet loads; it runs without hardware only through
-      // a replay library (live_test.cc: freenect_source under fakenect), and a
-      // ROS 2 camera only with a publisher (dds_test.cc: dds_source).
+      // a replay library (live_test.cc: freenect_source under fakenect;
+      // openni2_test.cc: openni2_source over a replay driver), and a ROS 2
+      // camera only with a publisher (dds_test.cc: dds_source).
       // The program's frames: pushed before the run, then the channel closed.
       if (name == "external_source") {
         auto channel = sources::FrameChannel::open("cam");
@@ -515,7 +516,7 @@ TEST(NodeSpecs, EveryNodeTypeHasAUsageSnippetThatLoads) {
         channel->close();
         sources::FrameChannel::release("cam");
       }
-      if (name != "freenect_source" && name != "dds_source") {
+      if (name != "freenect_source" && name != "openni2_source" && name != "dds_source") {
         EXPECT_GT(g.run().frames, 0u) << name;
       }
       ++checked;

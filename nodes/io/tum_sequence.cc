@@ -136,6 +136,26 @@ bool is_tum_folder(const std::string& path) {
   return fs::is_directory(path, ec) && fs::exists(fs::path(path) / "depth.txt", ec);
 }
 
+std::vector<TumAccelEntry> read_tum_accel(const std::string& path) {
+  // "timestamp ax ay az", increasing, finite.
+  std::ifstream accel(path);
+  if (!accel) throw ConfigError(path + ": cannot open");
+  std::vector<TumAccelEntry> out;
+  std::string line;
+  std::vector<std::string> f;
+  for (int n = 1; std::getline(accel, line); ++n) {
+    if (!fields_of(line, f)) continue;
+    if (f.size() != 4) throw ConfigError(at_line(path, n) + ": expected 'timestamp ax ay az'");
+    TumAccelEntry e;
+    e.stamp = number(f[0], at_line(path, n));
+    for (int i = 0; i < 3; ++i) e.accel[i] = number(f[i + 1], at_line(path, n));
+    if (!out.empty() && e.stamp <= out.back().stamp)
+      throw ConfigError(at_line(path, n) + ": timestamp out of order or duplicated");
+    out.push_back(e);
+  }
+  return out;
+}
+
 TumSequence open_tum(const std::string& dir, const CameraIntrinsics& fallback,
                      double fallback_depth_scale) {
   TumSequence seq;
@@ -171,21 +191,8 @@ TumSequence open_tum(const std::string& dir, const CameraIntrinsics& fallback,
   }
   if (seq.depth.empty()) throw ConfigError(depth_txt + ": no frames listed");
 
-  // accelerometer.txt: "timestamp ax ay az", increasing, finite.
   const std::string accel_txt = (fs::path(dir) / "accelerometer.txt").string();
-  if (fs::exists(accel_txt)) {
-    std::ifstream accel(accel_txt);
-    for (int n = 1; std::getline(accel, line); ++n) {
-      if (!fields_of(line, f)) continue;
-      if (f.size() != 4) throw ConfigError(at_line(accel_txt, n) + ": expected 'timestamp ax ay az'");
-      TumAccelEntry e;
-      e.stamp = number(f[0], at_line(accel_txt, n));
-      for (int i = 0; i < 3; ++i) e.accel[i] = number(f[i + 1], at_line(accel_txt, n));
-      if (!seq.accel.empty() && e.stamp <= seq.accel.back().stamp)
-        throw ConfigError(at_line(accel_txt, n) + ": timestamp out of order or duplicated");
-      seq.accel.push_back(e);
-    }
-  }
+  if (fs::exists(accel_txt)) seq.accel = read_tum_accel(accel_txt);
 
   // groundtruth.jsonl: one line per depth frame.
   const std::string gt = (fs::path(dir) / "groundtruth.jsonl").string();

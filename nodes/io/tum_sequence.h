@@ -46,6 +46,10 @@ struct SequenceCameraFile {
 SequenceCameraFile read_sequence_camera(const std::string& path, const CameraIntrinsics& fallback,
                                         double fallback_depth_scale);
 
+/// Reads an accelerometer.txt ("timestamp ax ay az" per line, increasing,
+/// finite; # comments). Throws ConfigError naming the file and line.
+std::vector<TumAccelEntry> read_tum_accel(const std::string& path);
+
 /// Opens a sequence folder: parses depth.txt, accelerometer.txt, camera.yaml
 /// and groundtruth.jsonl, checking order, duplicates and values. Throws
 /// ConfigError naming the file and line. `fallback` gives the intrinsics
