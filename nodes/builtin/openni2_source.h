@@ -13,7 +13,8 @@
 // camera.yaml beside the .oni when given (its size must match the stream),
 // else from the stream's fields of view (fx = w / 2 / tan(hfov / 2), centre
 // (w - 1) / 2); noise model and range from the same file. Stamps: the
-// frames' device timestamps (microseconds). OpenNI2 carries no IMU, so
+// frames' device timestamps (microseconds; OpenNI2's Recorder writes the
+// first frame of an .oni at 0). OpenNI2 carries no IMU, so
 // gravity comes from an accelerometer file in the TUM layout (stamps in the
 // device clock's seconds; `accelerometer`, or accelerometer.txt beside the
 // .oni) or from a fixed reading (`accel`, a camera held still). A live
