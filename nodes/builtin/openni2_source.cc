@@ -53,40 +53,6 @@ std::string device_uri(const std::string& path) {
 
 }  // namespace
 
-// One depth frame, copied out of OpenNI2's buffer.
-struct Openni2Frame {
-  std::uint64_t timestamp_us = 0;
-  int width = 0, height = 0;
-  openni::PixelFormat format = openni::PIXEL_FORMAT_DEPTH_1_MM;
-  std::vector<openni::DepthPixel> pixels;  ///< row-major, width * height
-  std::string problem;                     ///< why the frame cannot be used ("" = none)
-};
-
-namespace {
-
-Openni2Frame copy_frame(const openni::VideoFrameRef& f) {
-  Openni2Frame out;
-  out.timestamp_us = f.getTimestamp();
-  out.width = f.getWidth();
-  out.height = f.getHeight();
-  out.format = f.getVideoMode().getPixelFormat();
-  const int stride = f.getStrideInBytes();
-  if (out.width <= 0 || out.height <= 0 || stride < out.width * 2 ||
-      f.getDataSize() < stride * (out.height - 1) + out.width * 2) {
-    out.problem = fmt::format("it holds {} bytes, stride {}, for {}x{}", f.getDataSize(), stride, out.width,
-                              out.height);
-    return out;
-  }
-  out.pixels.resize(static_cast<std::size_t>(out.width) * out.height);
-  const auto* bytes = static_cast<const std::uint8_t*>(f.getData());
-  for (int v = 0; v < out.height; ++v)
-    std::memcpy(out.pixels.data() + static_cast<std::size_t>(v) * out.width,
-                bytes + static_cast<std::size_t>(v) * stride, static_cast<std::size_t>(out.width) * 2);
-  return out;
-}
-
-}  // namespace
-
 // The open OpenNI2 device and its depth stream.
 struct Openni2Session {
   openni::Device device;
@@ -289,9 +255,8 @@ bool Openni2SourceNode::pull(Context& ctx) {
   if (session_->depth.readFrame(&ref) != openni::STATUS_OK || !ref.isValid())
     throw SourceGone(fmt::format("openni2_source: {}: cannot read a depth frame: {}", device_name(),
                                  openni::OpenNI::getExtendedError()));
-  const Openni2Frame f = copy_frame(ref);
   const std::uint64_t index = static_cast<std::uint64_t>(frames_read_++);
-  const double stamp = static_cast<double>(f.timestamp_us) * 1e-6;
+  const double stamp = static_cast<double>(ref.getTimestamp()) * 1e-6;
   ctx.set_stamp(stamp);
   if (index < truth_.size()) ctx.put(kPorts.truth, truth_[index]);
   if (fixed_accel_) {
@@ -306,15 +271,18 @@ bool Openni2SourceNode::pull(Context& ctx) {
     else
       ++imu_gaps_;
   }
-  if (!f.problem.empty())
-    throw NodeError(fmt::format("{}: depth frame {}: {}", device_name(), index, f.problem));
+  // The depth straight out of OpenNI2's buffer, row by row (its stride).
+  const int w = ref.getWidth(), h = ref.getHeight(), stride = ref.getStrideInBytes();
+  if (w <= 0 || h <= 0 || stride < w * 2 || ref.getDataSize() < stride * (h - 1) + w * 2)
+    throw NodeError(fmt::format("{}: depth frame {}: it holds {} bytes, stride {}, for {}x{}", device_name(), index,
+                                ref.getDataSize(), stride, w, h));
+  const openni::PixelFormat format = ref.getVideoMode().getPixelFormat();
   double units_per_m = 0;
-  if (f.format == openni::PIXEL_FORMAT_DEPTH_1_MM) units_per_m = 1000.0;
-  if (f.format == openni::PIXEL_FORMAT_DEPTH_100_UM) units_per_m = 10000.0;
+  if (format == openni::PIXEL_FORMAT_DEPTH_1_MM) units_per_m = 1000.0;
+  if (format == openni::PIXEL_FORMAT_DEPTH_100_UM) units_per_m = 10000.0;
   if (units_per_m == 0)
     throw NodeError(fmt::format("{}: depth frame {} has pixel format {}, not DEPTH_1_MM or DEPTH_100_UM",
-                                device_name(), index, static_cast<int>(f.format)));
-  const int w = f.width, h = f.height;
+                                device_name(), index, static_cast<int>(format)));
   if (w != camera_.width || h != camera_.height)
     throw NodeError(fmt::format("{}: depth frame {} is {}x{} but the camera is {}x{}", device_name(), index, w, h,
                                 camera_.width, camera_.height));
@@ -325,9 +293,16 @@ bool Openni2SourceNode::pull(Context& ctx) {
   out.depth.resize(n);
   out.flags.resize(n);
   const float inv = static_cast<float>(1.0 / units_per_m);
-  for (std::size_t k = 0; k < n; ++k) {
-    out.depth[k] = static_cast<float>(f.pixels[k]) * inv;
-    out.flags[k] = f.pixels[k] == 0 ? kPixelNoReturn : kPixelValid;
+  const auto* bytes = static_cast<const std::uint8_t*>(ref.getData());
+  for (int v = 0; v < h; ++v) {
+    const std::uint8_t* row = bytes + static_cast<std::size_t>(v) * stride;
+    for (int u = 0; u < w; ++u) {
+      openni::DepthPixel z;  // copied out: a row need not be 2-byte aligned
+      std::memcpy(&z, row + 2 * u, sizeof z);
+      const std::size_t k = static_cast<std::size_t>(v) * w + u;
+      out.depth[k] = static_cast<float>(z) * inv;
+      out.flags[k] = z == 0 ? kPixelNoReturn : kPixelValid;
+    }
   }
   ctx.put(kPorts.depth, std::move(out));
   return true;
