@@ -42,12 +42,7 @@ Result cli(const std::string& args) {
   return {c.exit_code, c.output};
 }
 
-fs::path temp_dir(const std::string& name) {
-  const auto dir = temp_path("graspflow_cli_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path temp_dir(const std::string& name) { return graspflow::test::fresh_temp_dir("graspflow_cli_" + name); }
 
 const std::string kDemo = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/demo.yaml";
 const std::string kPaperGraph = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/paper.yaml";

@@ -14,11 +14,13 @@
 
 #include "io/fakenect_dump.h"
 #include "support/command.h"
+#include "support/jsonl.h"
 #include "support/temp_path.h"
 
 namespace {
 
 using ::testing::HasSubstr;
+using graspflow::test::read_jsonl;
 using graspflow::test::run_command;
 using graspflow::test::temp_path;
 namespace fs = std::filesystem;
@@ -27,20 +29,8 @@ using namespace graspflow::sources;
 const std::string kSrc = GRASPFLOW_SOURCE_DIR;
 const std::string kCli = GRASPFLOW_CLI;
 
-fs::path fresh(const std::string& name) {
-  const auto dir = temp_path("graspflow_live_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path fresh(const std::string& name) { return graspflow::test::fresh_temp_dir("graspflow_live_" + name); }
 
-std::vector<nlohmann::json> lines(const fs::path& file) {
-  std::vector<nlohmann::json> out;
-  std::ifstream in(file);
-  for (std::string l; std::getline(in, l);)
-    if (!l.empty()) out.push_back(nlohmann::json::parse(l));
-  return out;
-}
 
 TEST(KinectRaw, CodesRoundTripWithinHalfAStep) {
   // One code is |slope| z^2 of depth: the round trip is off by at most half.
@@ -107,7 +97,7 @@ TEST(Freenect, ReplaysADumpThroughLibfreenectsFakenectAsTheRecordingReadsIt) {
                                "/graphs/paper.yaml --set overlay.every=1000 --input " + (dir / "tum").string() +
                                " --output " + (dir / "tum.jsonl").string());
   ASSERT_EQ(tum.exit_code, 0) << tum.output;
-  const auto a = lines(dir / "live.jsonl"), b = lines(dir / "tum.jsonl");
+  const auto a = read_jsonl(dir / "live.jsonl"), b = read_jsonl(dir / "tum.jsonl");
   ASSERT_EQ(a.size(), 10u);  // 120 frames, every 12th
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {

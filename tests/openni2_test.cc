@@ -14,32 +14,22 @@
 #include <vector>
 
 #include "support/command.h"
+#include "support/jsonl.h"
 #include "support/temp_path.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using graspflow::test::read_jsonl;
 using graspflow::test::run_command;
 using graspflow::test::temp_path;
 
 const std::string kCli = GRASPFLOW_CLI;
 const std::string kSrc = GRASPFLOW_SOURCE_DIR;
 
-fs::path fresh(const std::string& name) {
-  const fs::path dir = temp_path("graspflow_openni2_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path fresh(const std::string& name) { return graspflow::test::fresh_temp_dir("graspflow_openni2_" + name); }
 
-std::vector<nlohmann::json> lines(const fs::path& file) {
-  std::vector<nlohmann::json> out;
-  std::ifstream in(file);
-  for (std::string line; std::getline(in, line);)
-    if (!line.empty()) out.push_back(nlohmann::json::parse(line));
-  return out;
-}
 
 // A folder holding a copy of libOpenNI2 with OpenNI2/Drivers/ beside it
 // holding the replay driver and OpenNI2's file driver: OpenNI2 looks for
@@ -86,7 +76,7 @@ TEST(Openni2, AnOniRecordingReadsAsTheRecordingItWasMadeFrom) {
                                "/graphs/paper.yaml --set overlay.every=1000 --input " + (dir / "tum").string() +
                                " --output " + (dir / "tum.jsonl").string());
   ASSERT_EQ(tum.exit_code, 0) << tum.output;
-  const auto a = lines(dir / "oni.jsonl"), b = lines(dir / "tum.jsonl");
+  const auto a = read_jsonl(dir / "oni.jsonl"), b = read_jsonl(dir / "tum.jsonl");
   ASSERT_EQ(a.size(), frames);  // every frame, in order (manual playback)
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -136,7 +126,7 @@ TEST(Openni2, TheReplayDeviceStreamsLiveWithItsStampsAndIsListed) {
   // before is in the output.
   EXPECT_EQ(live.exit_code, 1) << live.output;
   EXPECT_THAT(live.output, HasSubstr("openni2_source: no depth frame from the first OpenNI2 device for 1 s"));
-  const auto a = lines(dir / "live.jsonl");
+  const auto a = read_jsonl(dir / "live.jsonl");
   ASSERT_GE(a.size(), 10u);
   double last = -1;
   for (const auto& line : a) {
@@ -153,7 +143,7 @@ TEST(Openni2, NoDeviceIsAClearErrorAndExitCode1) {
                              "/graphs/live_openni2.yaml --output " + (dir / "out.jsonl").string());
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr("openni2_source: no OpenNI2 device connected: check that the camera is plugged in"));
-  EXPECT_TRUE(lines(dir / "out.jsonl").empty());
+  EXPECT_TRUE(read_jsonl(dir / "out.jsonl").empty());
 }
 
 TEST(Openni2, BadRecordingsAndParametersAreErrorsNamingThem) {

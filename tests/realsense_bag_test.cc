@@ -30,12 +30,7 @@ namespace fs = std::filesystem;
 
 const std::string kConfigs = GRASPFLOW_SOURCE_DIR "/configs";
 
-fs::path fresh_dir(const std::string& name) {
-  const auto dir = temp_path("graspflow_bag_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path fresh_dir(const std::string& name) { return graspflow::test::fresh_temp_dir("graspflow_bag_" + name); }
 
 std::string error_of(const std::string& type, const std::string& params) {
   try {

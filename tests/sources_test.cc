@@ -42,12 +42,7 @@ namespace fs = std::filesystem;
 const std::string kConfigs = GRASPFLOW_SOURCE_DIR "/configs";
 const std::string kReal = GRASPFLOW_TEST_DATA_DIR "/real";
 
-fs::path fresh_dir(const std::string& name) {
-  const auto dir = temp_path("graspflow_src_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path fresh_dir(const std::string& name) { return graspflow::test::fresh_temp_dir("graspflow_src_" + name); }
 
 Scene plane_scene(double height_of_camera) {
   Scene s;

@@ -27,4 +27,13 @@ inline const std::filesystem::path& test_root() {
 /// test_root() / name (not created: callers make the folders or files they need).
 inline std::filesystem::path temp_path(const std::string& name) { return test_root() / name; }
 
+/// An empty folder test_root() / name: whatever an earlier test left there
+/// is removed first.
+inline std::filesystem::path fresh_temp_dir(const std::string& name) {
+  const std::filesystem::path dir = temp_path(name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
 }  // namespace graspflow::test
