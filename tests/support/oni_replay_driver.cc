@@ -34,14 +34,20 @@ using graspflow::sources::TumSequence;
 
 constexpr const char* kScheme = "graspflow-replay:";
 
+// The one video mode of the replay's depth stream: the recording's size in
+// 100 um units.
+OniVideoMode depth_mode(const TumSequence& seq) {
+  OniVideoMode m{};
+  m.pixelFormat = ONI_PIXEL_FORMAT_DEPTH_100_UM;
+  m.resolutionX = seq.camera.width;
+  m.resolutionY = seq.camera.height;
+  m.fps = 30;
+  return m;
+}
+
 class ReplayStream final : public oni::driver::StreamBase {
  public:
-  explicit ReplayStream(std::shared_ptr<const TumSequence> seq) : seq_(std::move(seq)) {
-    mode_.pixelFormat = ONI_PIXEL_FORMAT_DEPTH_100_UM;
-    mode_.resolutionX = seq_->camera.width;
-    mode_.resolutionY = seq_->camera.height;
-    mode_.fps = 30;
-  }
+  explicit ReplayStream(std::shared_ptr<const TumSequence> seq) : seq_(std::move(seq)), mode_(depth_mode(*seq_)) {}
   ~ReplayStream() override { stop(); }
 
   OniStatus start() override {
@@ -152,18 +158,14 @@ class ReplayStream final : public oni::driver::StreamBase {
   }
 
   std::shared_ptr<const TumSequence> seq_;
-  OniVideoMode mode_{};
+  OniVideoMode mode_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
 
 class ReplayDevice final : public oni::driver::DeviceBase {
  public:
-  explicit ReplayDevice(std::shared_ptr<const TumSequence> seq) : seq_(std::move(seq)) {
-    mode_.pixelFormat = ONI_PIXEL_FORMAT_DEPTH_100_UM;
-    mode_.resolutionX = seq_->camera.width;
-    mode_.resolutionY = seq_->camera.height;
-    mode_.fps = 30;
+  explicit ReplayDevice(std::shared_ptr<const TumSequence> seq) : seq_(std::move(seq)), mode_(depth_mode(*seq_)) {
     sensor_.sensorType = ONI_SENSOR_DEPTH;
     sensor_.numSupportedVideoModes = 1;
     sensor_.pSupportedVideoModes = &mode_;
@@ -180,7 +182,7 @@ class ReplayDevice final : public oni::driver::DeviceBase {
 
  private:
   std::shared_ptr<const TumSequence> seq_;
-  OniVideoMode mode_{};
+  OniVideoMode mode_;
   OniSensorInfo sensor_{};
 };
 
