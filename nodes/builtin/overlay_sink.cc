@@ -117,7 +117,7 @@ int draw_text(RgbImage& img, int u, int v, std::string_view text, int px, std::a
 }
 
 RgbImage draw_overlay(const PointCloud& c, const PlaneEstimate* plane, const Objects* objects,
-                      int scale, const OverlayCaption* caption) {
+                      int scale, const OverlayCaption* caption, bool distinct) {
   RgbImage img;
   img.width = c.width * scale;
   // The caption band: two lines of 5-pixel text, `scale` image pixels per
@@ -131,20 +131,30 @@ RgbImage draw_overlay(const PointCloud& c, const PlaneEstimate* plane, const Obj
     lo = std::min(lo, c.points[i][2]);
     hi = std::max(hi, c.points[i][2]);
   }
-  std::vector<std::uint8_t> label(c.points.size(), 0);  // 1 plane, 2 object
+  std::vector<int> label(c.points.size(), 0);  // 1 plane, 2 + k object k
   if (plane && plane->found && plane->inlier_mask.size() == c.points.size())
     for (int i : c.valid)
       if (plane->inlier_mask[i]) label[i] = 1;
   if (objects)
-    for (const auto& o : objects->objects)
-      for (int i : o.pixels)
-        if (i >= 0 && static_cast<std::size_t>(i) < label.size()) label[i] = 2;
+    for (std::size_t k = 0; k < objects->objects.size(); ++k)
+      for (int i : objects->objects[k].pixels)
+        if (i >= 0 && static_cast<std::size_t>(i) < label.size()) label[i] = 2 + static_cast<int>(k);
+  // With `distinct`, object k takes hue k of these (blue first), so that two
+  // clusters side by side (one object split in two) read as two.
+  constexpr std::array<Rgb, 8> kHues{{{40, 40, 255}, {0, 220, 220}, {60, 220, 60}, {230, 60, 230},
+                                      {255, 150, 0}, {150, 80, 255}, {0, 150, 110}, {190, 190, 40}}};
   for (int i : c.valid) {
     const double t = hi > lo ? (hi - c.points[i][2]) / (hi - lo) : 0.5;
     const auto g = static_cast<std::uint8_t>(60 + 150 * t);
     std::uint8_t r = g, gg = g, b = g;
     if (label[i] == 1) r = static_cast<std::uint8_t>(120 + g / 2), gg = b = g / 5;  // red
-    if (label[i] == 2) b = static_cast<std::uint8_t>(120 + g / 2), r = gg = g / 5;  // blue
+    if (label[i] >= 2 && !distinct) b = static_cast<std::uint8_t>(120 + g / 2), r = gg = g / 5;  // blue
+    if (label[i] >= 2 && distinct) {
+      const Rgb& h = kHues[static_cast<std::size_t>(label[i] - 2) % kHues.size()];
+      const double shade = 0.55 + 0.45 * t;  // nearer brighter, as the grey
+      r = static_cast<std::uint8_t>(h[0] * shade), gg = static_cast<std::uint8_t>(h[1] * shade),
+      b = static_cast<std::uint8_t>(h[2] * shade);
+    }
     const int u = i % c.width, v = i / c.width;
     for (int dv = 0; dv < scale; ++dv)
       for (int du = 0; du < scale; ++du) img.set(u * scale + du, v * scale + dv, r, gg, b);
@@ -193,6 +203,9 @@ void OverlayPngNode::Params::visit(ParamVisitor& v) {
   v.field("every", every, "write every n-th frame", Limits::at_least(1));
   v.field("scale", scale, "output pixels per cloud pixel", Limits::range(1, 8));
   v.field("caption", caption, "a band below the image: frame, mode, confidence, objects, and the legend");
+  v.field("distinct", distinct,
+          "each object's points in a hue of its own (8, repeating) instead of all blue: one object "
+          "split into several clusters shows as several colours");
 }
 
 NodeSpec OverlayPngNode::spec() {
@@ -219,7 +232,7 @@ void OverlayPngNode::consume(const FrameRecord& r, Context& ctx) {
   if (cloud == nullptr || cloud->width == 0) return;  // dropped or failed before the cloud
   const OverlayCaption caption{r.frame, r.mode, r.confidence};
   const RgbImage img = draw_overlay(*cloud, ctx.get_if(kPorts.plane), ctx.get_if(kPorts.objects), p_.scale,
-                                    p_.caption ? &caption : nullptr);
+                                    p_.caption ? &caption : nullptr, p_.distinct);
   sources::write_png_rgb(
       (std::filesystem::path(p_.dir) / fmt::format("frame_{:06d}_{}.png", r.frame, r.mode)).string(),
       img.width, img.height, img.rgb);

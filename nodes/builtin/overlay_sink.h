@@ -37,9 +37,10 @@ struct OverlayCaption {
 };
 
 /// Draws the overlay at `scale` pixels per cloud pixel; with a caption, a band
-/// below the image holds it and the legend.
+/// below the image holds it and the legend. `distinct` draws each object's
+/// points in a hue of its own instead of all blue.
 RgbImage draw_overlay(const PointCloud& cloud, const PlaneEstimate* plane, const Objects* objects,
-                      int scale, const OverlayCaption* caption = nullptr);
+                      int scale, const OverlayCaption* caption = nullptr, bool distinct = false);
 
 /// Writes `text` with its top-left corner at (u, v), `px` image pixels per
 /// font pixel (a 3x5 font: digits, a-z, space and . : - _ / %); returns the u
@@ -59,6 +60,7 @@ class OverlayPngNode final : public SinkNode, public WithPorts<OverlayPngPorts> 
     std::int64_t every = 1;
     int scale = 3;
     bool caption = true;
+    bool distinct = false;
     void visit(ParamVisitor& v);
   };
   static NodeSpec spec();
