@@ -115,6 +115,7 @@ int cmd_eval(const EvalArgs& a) {
       j.run.objects_ref = a.objects_ref;
       j.run.truth_ref = a.truth_ref;
       j.run.options.match_radius = a.match_radius;
+      j.run.options.object_range = a.object_range;
       for (const auto& s : j.run.sets) Override::parse(s);  // bad --set: usage error now
     }
     // A report that could never be written: said before the sequences run.
@@ -160,6 +161,7 @@ int cmd_eval(const EvalArgs& a) {
   std::cout << eval::summary(total);
   eval::EvalOptions options;
   options.match_radius = a.match_radius;
+  options.object_range = a.object_range;
   if (!a.report_dir.empty()) {
     std::error_code ec;
     fs::create_directories(a.report_dir, ec);

@@ -16,6 +16,7 @@ struct EvalArgs {
   std::string objects_ref = "gate/objects";
   std::string truth_ref = "source/truth";
   double match_radius = 0.05;
+  double object_range = 1.0;
   bool check = false;
   std::vector<std::string> plugins;
 };

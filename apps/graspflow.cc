@@ -552,6 +552,11 @@ int main(int argc, char** argv) {
   eval->add_option("--truth", eval_args.truth_ref, "node/port of the GroundTruth")->capture_default_str();
   eval->add_option("--match-radius", eval_args.match_radius, "object match radius (m)")
       ->capture_default_str();
+  eval->add_option("--object-range", eval_args.object_range,
+                   "grade objects within this distance of the camera (m; 0 = all): farther ground truth "
+                   "and detections count neither way")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   eval->add_flag("--check", eval_args.check, "exit 1 when a suite's 'expect' figures are not reached");
   eval->add_option("--plugin", eval_args.plugins, "load a plug-in library before the graph");
 

@@ -6,7 +6,7 @@
 #
 #   graspflow run graphs/paper.yaml --output out/paper.jsonl
 #   graspflow run graphs/paper.yaml --input out/door_knob --output out/door.jsonl
-#   graspflow run graphs/paper.yaml --input tests/data/real --set cloud.max_range=3.0 \
+#   graspflow run graphs/paper.yaml --input tests/data/real \
 #       --set source.gravity=[-0.0019,0.8213,0.5705]
 name: paper
 execution:
@@ -26,6 +26,13 @@ nodes:
     # of the viewing ray, each at least 2 % of the depth away (a surface seen
     # that close to grazing gives no usable depth anyway; the CamBoard model
     # drops returns beyond 81 degrees of incidence).
+    # max_range 1.0: the paper's working range. 0 takes the camera's own range
+    # (its camera file or the recording's camera.yaml), so the mode is judged
+    # from all it sees: a desk at 1.2 m, a door at 5 m. Not the default: with
+    # a wide camera the floor 1.2-4 m away then outweighs a door 0.3-0.8 m
+    # ahead (cross-sensor suite, Azure Kinect and Kinect v1 doors 100 -> 77-80 %
+    # doorknob; docs/sensors.md). The analysers keep objects within the same
+    # 1 m reach (max_distance) either way.
     params: {min_range: 0.05, max_range: 1.0, stride: 1, veil_deg: 8}
     # out: cloud (PointCloud, organized, invalid pixels NaN)
 

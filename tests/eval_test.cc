@@ -234,6 +234,61 @@ TEST(Evaluator, DetectionsOnUngradedThingsAreTrueButFindNothing) {
   EXPECT_EQ(total.on_others, 4u);
 }
 
+// Objects are graded within EvalOptions::object_range of the camera (1 m by
+// default, the paper's working range): a true object and a detection beyond
+// it count neither way, and the target keeps pointing at its own detection
+// when farther ones are set aside.
+TEST(Evaluator, ObjectsBeyondTheGradedRangeCountNeitherWay) {
+  auto det = [](Vec3 p) {
+    DetectedObject o;
+    o.centroid = p;
+    return o;
+  };
+  GroundTruth truth;
+  truth.mode = "tabletop";
+  truth.target = "near";
+  GroundTruthObject near, far;
+  near.name = "near";
+  near.centroid = {0.05, 0, 0.25};
+  far.name = "far";
+  far.centroid = {0.6, 0, 0.9};  // 1.08 m from the camera
+  truth.objects = {near, far};
+  Objects est;
+  // The far object found, the near one found (and the target), one false
+  // detection in range and one beyond it.
+  est.objects = {det({0.6, 0, 0.9}), det({0.05, 0.01, 0.25}), det({-0.2, 0, 0.5}), det({0, 0, 1.5})};
+  est.target = 1;
+  Evaluator graded("graded");
+  graded.add(frame(0, "tabletop"), &est, &truth);
+  const EvalReport r = graded.finish();
+  EXPECT_EQ(r.truth_objects, 1u);
+  EXPECT_EQ(r.found_objects, 1u);
+  EXPECT_EQ(r.detections, 2u);
+  EXPECT_EQ(r.truth_beyond_range, 1u);
+  EXPECT_EQ(r.detections_beyond_range, 2u);
+  EXPECT_DOUBLE_EQ(r.precision(), 0.5);
+  EXPECT_EQ(r.intent_frames, 1u);
+  EXPECT_EQ(r.intent_right, 1u);  // the target's index followed its detection
+  ASSERT_EQ(r.distance_m.size(), 1u);
+  const auto j = nlohmann::json::parse(eval::to_json({r}, r, {}));
+  EXPECT_EQ(j["total"]["objects"]["truth_beyond_range"].get<int>(), 1);
+  EXPECT_EQ(j["total"]["objects"]["detections_beyond_range"].get<int>(), 2);
+  EXPECT_DOUBLE_EQ(j["object_range_m"].get<double>(), 1.0);
+  // object_range 0 grades everything.
+  eval::EvalOptions all;
+  all.object_range = 0;
+  Evaluator every("all", all);
+  every.add(frame(0, "tabletop"), &est, &truth);
+  const EvalReport a = every.finish();
+  EXPECT_EQ(a.truth_objects, 2u);
+  EXPECT_EQ(a.found_objects, 2u);
+  EXPECT_EQ(a.detections, 4u);
+  EXPECT_EQ(a.truth_beyond_range + a.detections_beyond_range, 0u);
+  EvalReport total = r;
+  total.merge(r);
+  EXPECT_EQ(total.detections_beyond_range, 4u);
+}
+
 // Intent: frames whose ground truth names the target and puts it within
 // 30 cm score whether the estimate's target is the detection matched to it;
 // a frame without a target, or with the other object as target, is wrong.

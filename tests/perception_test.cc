@@ -26,7 +26,7 @@ namespace {
 using namespace graspflow::perception;
 using Eigen::Vector3d;
 // cloud_from_depth without a range crop (CloudOptions defaults to the
-// range_to_cloud node's 1.2 m).
+// camera's max_range).
 const CloudOptions kNoCrop{0.0, 1e9, 1};
 namespace fs = std::filesystem;
 
@@ -85,6 +85,26 @@ TEST(CloudFromDepth, BackProjectsAndDropsInvalidPixels) {
   const PointCloud s = cloud_from_depth(f, {0.0, 0.4, 2});  // crop removes everything
   EXPECT_EQ(s.width, 80);
   EXPECT_TRUE(s.valid.empty());
+}
+
+// max_range 0 takes the camera's own range: a camera that reads to 0.45 m
+// keeps nothing of a plane at 0.5 m, one that reads to 4 m keeps it all, and
+// the cloud's max_depth says where the cut was (the pot-handle rule tells a
+// handle from a surface running out of range by it).
+TEST(CloudFromDepth, MaxRangeZeroIsTheCamerasOwn) {
+  DepthFrame f = plane_frame(Vector3d(0, 0, -1), 0.5, 0.0, 1);
+  CloudOptions o;
+  ASSERT_EQ(o.max_range, 0.0);
+  f.camera.max_range = 0.45;
+  PointCloud c = cloud_from_depth(f, o);
+  EXPECT_TRUE(c.valid.empty());
+  EXPECT_FLOAT_EQ(c.max_depth, 0.45f);
+  f.camera.max_range = 4.0;
+  c = cloud_from_depth(f, o);
+  EXPECT_EQ(c.valid.size(), 160u * 120);
+  EXPECT_FLOAT_EQ(c.max_depth, 4.0f);
+  o.max_range = 0.45;  // the graph's own cut wins
+  EXPECT_TRUE(cloud_from_depth(f, o).valid.empty());
 }
 
 // Mixed pixels between a silhouette and the floor behind it (flying pixels,

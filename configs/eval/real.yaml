@@ -4,11 +4,14 @@
 #
 #   graspflow eval --suite configs/eval/real.yaml --report DIR
 #
-# No figure here is tuned to a recording. The `set:` lines are what the
-# recordings' camera.yaml does not say yet: the scenes beyond the paper's 1 m
-# range need a longer cloud range (issue 10: the range should come from the
-# camera's description). `expect` holds today's floors, so a regression fails
-# `--check`; the targets are accuracy 0.98, recall and precision 0.9.
+# No figure here is tuned to a recording. The two scenes wholly beyond the
+# paper's 1 m range take the camera's own range (`cloud.max_range=0`:
+# tum_source's 10 m when camera.yaml gives none), so a wall at 5 m decides the
+# mode; it is not the graph's default (graphs/paper.yaml says why). Objects
+# are graded within the same 1 m (`eval --object-range`), so the bottles at
+# 1.3-1.6 m are scored for the mode only. `expect` holds today's floors, so a
+# regression fails `--check`; the targets are accuracy 0.98, recall and
+# precision 0.9.
 name: real
 graph: ../../graphs/paper.yaml
 sequences:
@@ -20,6 +23,6 @@ sequences:
      expect: {accuracy: 0.99}}
   - {name: APC shelf bin (F200), input: ../../tests/data/real_devset/apc_shelf_bin}
   - {name: office door at 5 m (Kinect v1), input: ../../tests/data/real_devset/pcl_office_door,
-     set: ["cloud.max_range=6"], expect: {accuracy: 0.99}}
+     set: ["cloud.max_range=0"], expect: {accuracy: 0.99}}
   - {name: bottles on a floor (Kinect v1), input: ../../tests/data/real_devset/pcl_floor_bottles,
-     set: ["cloud.max_range=3"], expect: {accuracy: 0.99}}
+     set: ["cloud.max_range=0"], expect: {accuracy: 0.99}}

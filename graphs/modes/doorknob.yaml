@@ -17,7 +17,7 @@ nodes:
     # in front of the door as a strip 2-2.6 m long, 1 cm thick, within the
     # analysed 15 cm.
     params: {min_height: 0.015, max_height: 0.15, max_gap: 0.02, min_points: 20,
-             outer: true, surface_share: 0.8, max_extent: 1.0}
+             outer: true, surface_share: 0.8, max_extent: 1.0, max_distance: 1.0}   # within reach
   - id: track
     type: track_objects                 # stable ids across frames ('id' in the JSONL)
     # smooth: true filters the grasp points (3x less jitter on the paper suite,

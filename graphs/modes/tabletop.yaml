@@ -14,7 +14,10 @@ nodes:
     # middle one) along the support's edge is a wall (a tote's, a bin's), not
     # an object; the visible arc of a mug or a bottle is ~0.45, a box seen with
     # its top more, and a board standing on the table has table all round it
-    params: {min_height: 0, max_height: 0.35, max_gap: 0.02, min_points: 25, wall_flatness: 0.25}
+    # max_distance 1.0: the paper's working range, a reaching hand's 1 m;
+    # what lies farther (the camera may see to 4 m) is out of reach, not an object
+    params: {min_height: 0, max_height: 0.35, max_gap: 0.02, min_points: 25, wall_flatness: 0.25,
+             max_distance: 1.0}
   - id: track
     type: track_objects                 # stable ids across frames ('id' in the JSONL)
     # smooth: true filters the grasp points (3x less jitter on the paper suite,

@@ -136,6 +136,8 @@ void EvalReport::merge(const EvalReport& o) {
   found_objects += o.found_objects;
   detections += o.detections;
   on_others += o.on_others;
+  truth_beyond_range += o.truth_beyond_range;
+  detections_beyond_range += o.detections_beyond_range;
   intent_frames += o.intent_frames;
   intent_right += o.intent_right;
   auto append = [](std::vector<double>& a, const std::vector<double>& b) { a.insert(a.end(), b.begin(), b.end()); };
@@ -165,6 +167,31 @@ void Evaluator::add(const FrameRecord& f, const Objects* objects,
   ++report_.outcomes[to_string(f.outcome)];
   report_.latency_ms.push_back(f.latency_ms);
   if (truth == nullptr) return;
+  // Objects beyond the graded range count neither way (the target's index
+  // follows its object).
+  const auto beyond = [&](const Vec3& c) {
+    return options_.object_range > 0 && dist(c, Vec3{0, 0, 0}) > options_.object_range;
+  };
+  GroundTruth graded_truth;
+  if (std::any_of(truth->objects.begin(), truth->objects.end(), [&](const auto& g) { return beyond(g.centroid); })) {
+    graded_truth = *truth;
+    report_.truth_beyond_range += std::erase_if(graded_truth.objects, [&](const auto& g) { return beyond(g.centroid); });
+    truth = &graded_truth;
+  }
+  Objects graded_objects;
+  if (objects != nullptr &&
+      std::any_of(objects->objects.begin(), objects->objects.end(), [&](const auto& e) { return beyond(e.centroid); })) {
+    graded_objects.target_confidence = objects->target_confidence;
+    for (std::size_t e = 0; e < objects->objects.size(); ++e) {
+      if (beyond(objects->objects[e].centroid)) {
+        ++report_.detections_beyond_range;
+        continue;
+      }
+      if (static_cast<int>(e) == objects->target) graded_objects.target = static_cast<int>(graded_objects.objects.size());
+      graded_objects.objects.push_back(objects->objects[e]);
+    }
+    objects = &graded_objects;
+  }
   report_.confusion[truth->mode][f.mode] += 1;
   if (f.raw_mode == truth->mode) ++report_.raw_right;
   // Switches: a change of the decision; spurious when it goes anywhere but
@@ -292,7 +319,8 @@ nlohmann::ordered_json report_json(const EvalReport& r, const EvalOptions& o) {
   j["objects"] = {{"truth", r.truth_objects},         {"found", r.found_objects},
                   {"recall", r.recall()},               {"detections", r.detections},
                   {"on_ungraded", r.on_others},        {"true_detections", r.true_detections()},
-                  {"precision", r.precision()}};
+                  {"precision", r.precision()},         {"truth_beyond_range", r.truth_beyond_range},
+                  {"detections_beyond_range", r.detections_beyond_range}};
   if (r.intent_frames > 0)
     j["intent"] = {{"frames", r.intent_frames}, {"right", r.intent_right}, {"accuracy", r.intent()}};
   j["grasp_error_mm"] = stats_json(r.grasp_error_mm);
@@ -327,6 +355,7 @@ std::string to_json(const std::vector<EvalReport>& sequences, const EvalReport& 
   j["match_radius_m"] = options.match_radius;
   j["other_margin_m"] = options.other_margin;
   j["intent_range_m"] = options.intent_range;
+  j["object_range_m"] = options.object_range;
   j["total"] = report_json(total, options);
   j["sequences"] = nlohmann::ordered_json::array();
   for (const auto& s : sequences) j["sequences"].push_back(report_json(s, options));

@@ -29,6 +29,11 @@ struct EvalOptions {
   /// within this distance of the target's centre (m: the last 30 cm of the
   /// approach), score whether the estimate's `target` is that object.
   double intent_range = 0.3;
+  /// Objects are graded within this distance of the camera (m; 0 = all): the
+  /// paper's working range, a reaching hand's 1 m (the real development set's
+  /// scorer grades the same). Ground-truth objects and detections farther
+  /// away count neither way; the camera may see the room behind to 4 m.
+  double object_range = 1.0;
 };
 
 /// Euclidean distance (m).
@@ -61,6 +66,9 @@ struct EvalReport {
   /// Detections on an ungraded real thing (one per thing and frame): true
   /// detections that find nothing graded.
   std::size_t on_others = 0;
+  /// Ground-truth objects and detections beyond EvalOptions::object_range: not graded.
+  std::size_t truth_beyond_range = 0;
+  std::size_t detections_beyond_range = 0;
   /// Intent: frames within intent_range of the true target, and those whose
   /// estimated target is the one matched to it.
   std::size_t intent_frames = 0, intent_right = 0;

@@ -77,7 +77,10 @@ PointCloud cloud_from_depth(const DepthFrame& f, const CloudOptions& o) {
   c.camera.fy = k.fy / stride;
   c.camera.cx = k.cx / stride;
   c.camera.cy = k.cy / stride;
-  c.max_depth = static_cast<float>(o.max_range);
+  const double max_range = o.max_range > 0 ? o.max_range
+                          : k.max_range > 0  ? k.max_range
+                                             : std::numeric_limits<double>::infinity();
+  c.max_depth = static_cast<float>(max_range);
   c.points.assign(static_cast<std::size_t>(c.width) * c.height, {kNaN, kNaN, kNaN});
   c.valid.reserve(c.points.size());
   const bool has_flags = f.flags.size() == f.depth.size();
@@ -86,7 +89,7 @@ PointCloud cloud_from_depth(const DepthFrame& f, const CloudOptions& o) {
       const std::size_t i = static_cast<std::size_t>(v) * k.width + u;
       const float z = f.depth[i];
       if (!(z > 0) || !std::isfinite(z) || (has_flags && f.flags[i] != kPixelValid)) continue;
-      if (z < o.min_range || z > o.max_range) continue;
+      if (z < o.min_range || z > max_range) continue;
       const int j = cv * c.width + cu;
       c.points[j] = {static_cast<float>((u - k.cx) / k.fx * z),
                      static_cast<float>((v - k.cy) / k.fy * z), z};
@@ -99,7 +102,10 @@ PointCloud cloud_from_depth(const DepthFrame& f, const CloudOptions& o) {
 
 void CloudOptions::visit(ParamVisitor& v) {
   v.field("min_range", min_range, "drop points nearer than this (m)", Limits::at_least(0));
-  v.field("max_range", max_range, "drop points farther than this (m)", Limits::at_least(0));
+  v.field("max_range", max_range,
+          "drop points farther than this (m); 0 = the camera's max_range (its camera file or the "
+          "recording's camera.yaml)",
+          Limits::at_least(0));
   v.field("stride", stride, "keep every n-th pixel in u and v (decimation)", Limits::range(1, 16));
   v.field("veil_deg", veil_deg,
           "drop mixed pixels: a point whose neighbours on both sides lie within this angle of its "

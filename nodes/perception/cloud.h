@@ -13,7 +13,10 @@ namespace graspflow::perception {
 
 struct CloudOptions {
   double min_range = 0.0;  ///< metres; points nearer are dropped
-  double max_range = 1.2;
+  /// Metres; points farther are dropped. 0: the camera's own max_range (the
+  /// frame's CameraIntrinsics: its camera file or camera.yaml), so that a
+  /// graph serves a 1 m ToF camera and a 4 m Kinect alike.
+  double max_range = 0.0;
   int stride = 1;          ///< keep every stride-th pixel in u and v
   /// Mixed pixels: a point whose neighbours on both sides (left and right, or
   /// above and below) lie within this angle of its viewing ray sits in a
