@@ -527,6 +527,52 @@ TEST(GridComponents, SplitsAtDepthGaps) {
   EXPECT_TRUE(grid_components(c, mask, 0.02, 6).empty());
 }
 
+// bridge_holes: a run of pixels without depth between two parts of one
+// surface (a dropout, a shadow) does not split it, while a gap wider than
+// max_gap, a pixel with depth that is not in the mask (the table between two
+// objects) or a run longer than max_gap spans still does.
+TEST(GridComponents, BridgesRunsOfPixelsWithoutDepth) {
+  // A row at 0.5 m, 2 mm a pixel (f = 250 px: max_gap 2 cm spans 10 px).
+  auto row = [](int n) {
+    PointCloud c;
+    c.width = n;
+    c.height = 1;
+    c.camera.fx = c.camera.fy = 250;
+    for (int u = 0; u < n; ++u) {
+      c.points.push_back({static_cast<float>(u) * 0.002f, 0.0f, 0.5f});
+      c.valid.push_back(u);
+    }
+    return c;
+  };
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  auto hole = [&](PointCloud& c, int from, int to) {
+    for (int u = from; u < to; ++u) c.points[u] = {nan, nan, nan};
+    std::erase_if(c.valid, [&](int i) { return i >= from && i < to; });
+  };
+  PointCloud c = row(20);
+  hole(c, 5, 9);  // 4 pixels without depth: the parts are 1 cm apart
+  std::vector<std::uint8_t> mask(20, 0);
+  for (int i : c.valid) mask[i] = 1;
+  EXPECT_EQ(grid_components(c, mask, 0.02, 1).size(), 2u);
+  ASSERT_EQ(grid_components(c, mask, 0.02, 1, nullptr, true).size(), 1u);
+  EXPECT_EQ(grid_components(c, mask, 0.02, 1, nullptr, true)[0].size(), 16u);
+  // The same hole, the parts 2.5 cm apart in depth: two.
+  for (int u = 9; u < 20; ++u) c.points[u][2] = 0.525f;
+  EXPECT_EQ(grid_components(c, mask, 0.02, 1, nullptr, true).size(), 2u);
+  // A pixel with depth outside the mask in the run (the table): two.
+  PointCloud t = row(20);
+  hole(t, 5, 8);
+  std::vector<std::uint8_t> tmask(20, 0);
+  for (int i : t.valid) tmask[i] = i != 8;
+  EXPECT_EQ(grid_components(t, tmask, 0.02, 1, nullptr, true).size(), 2u);
+  // A run of 12 pixels: longer than max_gap spans (10 px), two.
+  PointCloud l = row(30);
+  hole(l, 5, 17);
+  std::vector<std::uint8_t> lmask(30, 0);
+  for (int i : l.valid) lmask[i] = 1;
+  EXPECT_EQ(grid_components(l, lmask, 0.02, 1, nullptr, true).size(), 2u);
+}
+
 // Renders a noise-free scene with the simulator and runs the tabletop analysis.
 // A bowl (a ring of wall around a hollow) on a table, seen from 50 cm straight
 // above by a 320x240 camera (f = 300 px), with a rod leaning against its inner

@@ -17,9 +17,13 @@ using Eigen::Vector3d;
 using detail::arr;
 using detail::at;
 
+namespace {
+constexpr int kMaxHolePx = 16;  ///< grid_components' bridge_holes looks at most this far
+}  // namespace
+
 std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::vector<std::uint8_t>& mask,
                                               double max_gap, std::size_t min_points,
-                                              const std::vector<int>* seeds) {
+                                              const std::vector<int>* seeds, bool bridge_holes) {
   if (c.width <= 0 || c.height <= 0 || c.points.size() != static_cast<std::size_t>(c.width) * c.height)
     throw std::invalid_argument("grid_components: the cloud is not organized (width x height points)");
   std::vector<int> label(c.points.size(), -1);
@@ -48,6 +52,31 @@ std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::ve
           if (dx * dx + dy * dy + dz * dz > gap2) continue;
           label[j] = label[seed];
           stack.push_back(j);
+        }
+      }
+      if (!bridge_holes) continue;
+      // Across a run of pixels without depth: the first pixel with depth along
+      // each direction, no farther than max_gap spans in pixels here.
+      const double f = std::max(c.camera.fx, c.camera.fy);
+      const int reach = f > 0 && p[2] > 0 ? std::min(kMaxHolePx, static_cast<int>(max_gap * f / p[2])) : 0;
+      for (int dv = -1; dv <= 1; ++dv) {
+        for (int du = -1; du <= 1; ++du) {
+          if (du == 0 && dv == 0) continue;
+          for (int k = 1; k <= reach; ++k) {
+            const int uu = u + du * k, vv = v + dv * k;
+            if (uu < 0 || vv < 0 || uu >= c.width || vv >= c.height) break;
+            const int j = vv * c.width + uu;
+            const auto& q = c.points[j];
+            if (!std::isfinite(q[2])) continue;  // no depth: look past it
+            if (k > 1 && mask[j] && label[j] < 0) {
+              const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+              if (dx * dx + dy * dy + dz * dz <= gap2) {
+                label[j] = label[seed];
+                stack.push_back(j);
+              }
+            }
+            break;  // the first pixel with depth ends the look
+          }
         }
       }
     }

@@ -306,7 +306,8 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
     std::optional<double> top;  ///< level of a flat top face above the plane
   };
   std::vector<Found> found;
-  for (auto& comp : grid_components(c, mask, o.max_gap, static_cast<std::size_t>(o.min_points))) {
+  for (auto& comp : grid_components(c, mask, o.max_gap, static_cast<std::size_t>(o.min_points), nullptr,
+                                          o.bridge_holes)) {
     if (visible_area(c, comp) < o.min_area) continue;
     TopFace face = top_face(c, comp, n, plane.d, o);
     if (face.plane.found && o.stack_min_height > 0 && face.plane.span[1] >= o.stack_min_span &&
@@ -318,7 +319,7 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
         const double h = tn.dot(at(c, i)) + top.d;
         on[i] = !top.inlier_mask[i] && h >= min_height && h <= o.max_height;
       }
-      auto parts = grid_components(c, on, o.max_gap, static_cast<std::size_t>(o.min_points), &comp);
+      auto parts = grid_components(c, on, o.max_gap, static_cast<std::size_t>(o.min_points), &comp, o.bridge_holes);
       std::erase_if(parts, [&](const std::vector<int>& part) { return visible_area(c, part) < o.min_area; });
       if (!parts.empty()) {
         for (auto& part : parts) {
@@ -353,6 +354,9 @@ void PlaneObjectsOptions::visit(ParamVisitor& v) {
   v.field("max_height", max_height, "ignore points farther above the plane (m)", Limits::at_least(0));
   v.field("max_gap", max_gap, "grid neighbours farther apart belong to different objects (m)",
           Limits::at_least(1e-4));
+  v.field("bridge_holes", bridge_holes,
+          "pixels without depth (dropouts, shadows, dropped mixed pixels) between two parts do not "
+          "split them: a part joins the first pixel with depth past such a run, under max_gap");
   v.field("min_points", min_points, "smaller clusters are dropped", Limits::at_least(1));
   v.field("min_area", min_area,
           "clusters that show less area to the camera are dropped (m^2; each point counts its "

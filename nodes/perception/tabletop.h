@@ -18,6 +18,8 @@ struct PlaneObjectsOptions {
   double min_height = 0.012;   ///< above the plane (m): lower points are plane noise
   double max_height = 0.35;
   double max_gap = 0.02;       ///< grid neighbours farther apart split objects
+  /// Pixels without depth between two parts do not split them (grid_components' bridge_holes).
+  bool bridge_holes = false;
   std::int64_t min_points = 25;
   /// Smaller clusters are dropped: their visible area, each point counted
   /// with its pixel's footprint z^2 / (fx fy) (m^2), so the limit means the
