@@ -503,8 +503,9 @@ TEST(GroundTruth, GraspPointsAlongTheMinorAxisParallelToTheSupport) {
 
 TEST(GroundTruth, LeverIsGraspedTopAndBottom) {
   const Scene s = load_scene(kConfigs + "/scenes/door_lever.yaml");
-  ASSERT_EQ(s.objects.size(), 1u);
-  const auto g = grasp_points(s.objects[0], Vector3d::UnitY());
+  ASSERT_EQ(s.objects.size(), 2u);  // the rosette (a thing) and the bar
+  ASSERT_EQ(s.objects[1].name, "lever");
+  const auto g = grasp_points(s.objects[1], Vector3d::UnitY());
   const Vector3d d = g[1] - g[0];
   EXPECT_NEAR(d.norm(), 0.022, 1e-9);  // the lever's vertical width
   EXPECT_NEAR(std::abs(d.normalized().z()), 1.0, 1e-9);
@@ -557,6 +558,18 @@ TEST(GroundTruth, UngradedThingsAreBoxesInTheCameraFrame) {
   const Scene k = load_scene(kConfigs + "/scenes/keypad.yaml");
   EXPECT_EQ(std::count_if(k.objects.begin(), k.objects.end(), [](const SceneObject& o) { return o.graded; }), 0);
   EXPECT_EQ(k.objects.size(), 12u);
+  // A lever's rosette is a thing, its bar the graded handle; a cabinet's pull
+  // is graded, its box 7 mm proud of the door (2 mm feet, a 5 mm bar).
+  const Scene lv = load_scene(kConfigs + "/scenes/door_lever.yaml");
+  ASSERT_EQ(lv.objects.size(), 2u);
+  EXPECT_TRUE(lv.objects[0].name == "lever_rosette" && !lv.objects[0].graded);
+  EXPECT_TRUE(lv.objects[1].name == "lever" && lv.objects[1].graded);
+  const Scene pull = load_scene(kConfigs + "/scenes/cabinet_pull.yaml");
+  ASSERT_EQ(pull.objects.size(), 1u);
+  EXPECT_TRUE(pull.objects[0].graded);
+  EXPECT_NEAR(pull.objects[0].centroid.y(), -(0.002 + 0.0025), 1e-12);  // the door's face is y = 0, its normal -y
+  EXPECT_NEAR(pull.objects[0].half_extents.x(), 0.08, 1e-12);
+  EXPECT_NEAR(pull.objects[0].half_extents.z(), 0.0025, 1e-12);
   // A scene's target must be a graded object; the truth names it.
   const Scene pt = load_scene(kConfigs + "/scenes/pass_and_take.yaml");
   EXPECT_EQ(pt.target, "taken");

@@ -28,6 +28,7 @@ sequences:
   - {name: eraser, scene: ../scenes/eraser_topdown.yaml, every: 2}
   - {name: door knob, scene: ../scenes/door_knob.yaml, every: 2}
   - {name: door lever, scene: ../scenes/door_lever.yaml, every: 2}
+  - {name: cabinet pull, scene: ../scenes/cabinet_pull.yaml, every: 2}
   - {name: keypad, scene: ../scenes/keypad.yaml, every: 2}
   - {name: pot on a counter, scene: ../scenes/pot_on_counter.yaml, every: 2}
   - {name: pot handle, scene: ../scenes/pot_handle.yaml, every: 2}

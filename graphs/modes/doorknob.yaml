@@ -16,7 +16,12 @@ nodes:
     # door is wide (a panic bar spans ~0.9 m); a wide camera sees the floor
     # in front of the door as a strip 2-2.6 m long, 1 cm thick, within the
     # analysed 15 cm.
-    params: {min_height: 0.015, max_height: 0.15, max_gap: 0.02, min_points: 20,
+    # min_height 0: the plane's inlier band (2.5 sigma of the camera's noise at
+    # the door's depth, or measured), not a fixed 1.5 cm: a cabinet's pull 7 mm
+    # proud is found by an active-stereo camera at 30 cm (cross-sensor suite,
+    # cabinet pull: RealSense D435 0 -> 88.9 % recall) and stays inside a ToF
+    # camera's band (CamBoard: 12-20 mm), as it must
+    params: {min_height: 0, max_height: 0.15, max_gap: 0.02, min_points: 20,
              outer: true, surface_share: 0.8, max_extent: 1.0, max_distance: 1.0}   # within reach
   - id: track
     type: track_objects                 # stable ids across frames ('id' in the JSONL)

@@ -94,7 +94,7 @@ struct ObjectFields {
 
   static const std::vector<std::string>& types() {
     static const std::vector<std::string> t = {"plane", "box",  "cylinder", "sphere", "table", "door",
-                                               "knob",  "lever", "pot",      "shelf",  "keypad"};
+                                               "knob",  "lever", "pot",      "shelf",  "keypad", "pull"};
     return t;
   }
   explicit ObjectFields(std::string t) : type(std::move(t)) {
@@ -104,7 +104,8 @@ struct ObjectFields {
     if (type == "table") size = {1.2, 0.8}, height = 0.0;
     if (type == "door") size = {0.9, 2.0}, thickness = 0.04;
     if (type == "shelf") size = {0.8, 0.3, 1.0};
-    if (type == "door" || type == "knob" || type == "lever" || type == "keypad") normal = {0, -1, 0};
+    if (type == "door" || type == "knob" || type == "lever" || type == "keypad" || type == "pull") normal = {0, -1, 0};
+    if (type == "pull") length = 0.16, width = 0.012, depth = 0.005, offset = 0.002;
     if (type == "knob") radius = 0.028;
     if (type == "pot") radius = 0.1, height = 0.12;
   }
@@ -120,7 +121,8 @@ struct ObjectFields {
     v.field("pitch_deg", pitch_deg, "rotation about y (deg)");
     v.field("roll_deg", roll_deg, "rotation about x (deg)");
     v.field("support_normal", support_normal, "normal of the plane it stands on");
-    const bool has_normal = type == "plane" || type == "door" || type == "knob" || type == "lever" || type == "keypad";
+    const bool has_normal =
+        type == "plane" || type == "door" || type == "knob" || type == "lever" || type == "keypad" || type == "pull";
     if (has_normal) v.field("normal", normal, "the face's normal (world)");
     if (type == "plane" || type == "box" || type == "table" || type == "door" || type == "shelf")
       v.field("size", size, "sizes (m): plane/door [width, height], table [length, width], box/shelf [x, y, z]",
@@ -140,6 +142,12 @@ struct ObjectFields {
       v.field("depth", depth, "bar depth (m)", positive);
       v.field("offset", offset, "stand-off from the door (m)", positive);
       v.field("side", side, "bar points right (>= 0) or left (< 0)");
+    }
+    if (type == "pull") {
+      v.field("length", length, "bar length (m)", positive);
+      v.field("width", width, "bar width (m)", positive);
+      v.field("depth", depth, "bar thickness (m)", positive);
+      v.field("offset", offset, "gap between the door and the bar, bridged by its two feet (m)", positive);
     }
     if (type == "pot") {
       v.field("handle_length", handle_length, "handle length (m)", positive);
@@ -293,7 +301,10 @@ class SceneReader {
       const double length = f.length, width = f.width, depth = f.depth, offset = f.offset;
       const double side = f.side >= 0 ? 1.0 : -1.0;
       const Matrix3d fr = frame_from_normal(n);
-      add(Shape::kCylinder, fr, pos + n * 0.005, {0.025, 0.025, 0.005}, -1, reflective,
+      // The rosette is a real thing the truth does not grade (a detection on
+      // it is not debris); the bar is the graded handle.
+      const int rosette = add_object(name + "_rosette", pos + n * 0.005, fr, {0.025, 0.025, 0.005}, n, 2, false);
+      add(Shape::kCylinder, fr, pos + n * 0.005, {0.025, 0.025, 0.005}, rosette, reflective,
           name + "_rosette");
       add(Shape::kCylinder, fr, pos + n * offset / 2, {0.008, 0.008, offset / 2}, -1, reflective,
           name + "_stem");
@@ -328,6 +339,20 @@ class SceneReader {
         add(Shape::kBox, rot, pos + rot * Vector3d(0, size.y() / 2, z),
             {size.x() / 2, size.y() / 2, t / 2}, -1, reflective, name + "_board" + std::to_string(b));
       }
+    } else if (type == "pull") {
+      // A cabinet's bar handle, nearly flush: a horizontal bar `offset` off the
+      // door on two feet, its front offset + depth proud; `position` is its
+      // centre on the door's face.
+      const Vector3d n = v3(f.normal).normalized();
+      const double length = f.length, width = f.width, depth = f.depth, offset = f.offset;
+      const Matrix3d fr = frame_from_normal(n);
+      for (const double end : {-1.0, 1.0})
+        add(Shape::kBox, fr, pos + n * offset / 2 + fr.col(0) * end * (length / 2 - width / 2),
+            {width / 2, width / 2, offset / 2}, -1, reflective, name + "_foot");
+      const Vector3d bar = pos + n * (offset + depth / 2);
+      const Vector3d half{length / 2, width / 2, depth / 2};
+      const int obj = add_object(name, bar, fr, half, n, -1);
+      add(Shape::kBox, fr, bar, half, obj, reflective, name);
     } else if (type == "keypad") {
       // A panel on a wall with rows x cols raised keys; `position` is the panel centre.
       const Vector3d n = v3(f.normal).normalized();
