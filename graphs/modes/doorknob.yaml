@@ -21,7 +21,13 @@ nodes:
     # proud is found by an active-stereo camera at 30 cm (cross-sensor suite,
     # cabinet pull: RealSense D435 0 -> 88.9 % recall) and stays inside a ToF
     # camera's band (CamBoard: 12-20 mm), as it must
-    params: {min_height: 0, max_height: 0.15, max_gap: 0.02, min_points: 20,
+    # min_points 8: enough for a box; the smallest handle is an area
+    # (plane_objects min_area, 3.5 cm^2 of pixel footprint, the same at any
+    # resolution and range): a knob 80 cm away is 15-25 points at 160x120
+    # (paper suite: knob recall 72.5 -> 100 %, lever 60.8 -> 85 %). The
+    # tabletop keeps 25: there, 8 lets pieces of occluded clutter through
+    # (crowded table precision 91 -> 72 %)
+    params: {min_height: 0, max_height: 0.15, max_gap: 0.02, min_points: 8,
              outer: true, surface_share: 0.8, max_extent: 1.0, max_distance: 1.0}   # within reach
   - id: track
     type: track_objects                 # stable ids across frames ('id' in the JSONL)
