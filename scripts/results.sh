@@ -63,7 +63,11 @@ The same graph on real recordings from four sensors (Kinect v1, RealSense
 SR300 and F200; tests/data/real_devset/README.md gives sources, licences and
 how accurate the hand-made labels are). Precision: the share of detections
 matched one to one to a labelled object (a second fragment of one object is a
-false detection). Raw figures: docs/results/real/report.json.
+false detection). Objects are graded within 1 m of the camera, the paper's
+working range, as the set's own scorer does (`eval --object-range`): a
+labelled object or a detection farther away counts neither way, and the
+bottles on the floor at 1.3-1.6 m are scored for the mode only. Raw figures:
+docs/results/real/report.json.
 
 REAL
   sed '1,2d' docs/results/real/report.md | sed '/^### Grasp error against distance/,$d'
