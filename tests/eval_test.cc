@@ -46,6 +46,13 @@ FrameRecord frame(std::uint64_t i, const std::string& mode) {
   return f;
 }
 
+// A detection that is only a centre (what object matching looks at).
+DetectedObject det(const Vec3& centroid) {
+  DetectedObject o;
+  o.centroid = centroid;
+  return o;
+}
+
 TEST(Evaluator, ConfusionRecallGraspAndWidthErrorsAndDelay) {
   Evaluator ev("synthetic");
   GroundTruth truth;
@@ -141,11 +148,6 @@ TEST(Evaluator, PrecisionMatchesDetectionsToTrueObjectsOneToOne) {
   a.centroid = {0, 0, 0.5};
   b.centroid = {0.2, 0, 0.5};
   truth.objects = {a, b};
-  auto det = [](Vec3 c) {
-    DetectedObject o;
-    o.centroid = c;
-    return o;
-  };
   Objects est;
   // Two fragments near a (the nearer one matches), one near b, one on nothing.
   est.objects = {det({0.03, 0, 0.5}), det({0.01, 0, 0.5}), det({0.2, 0.02, 0.5}), det({-0.3, 0, 0.5})};
@@ -199,11 +201,6 @@ TEST(Evaluator, DetectionsOnUngradedThingsAreTrueButFindNothing) {
   box.axes = {{{c, c, 0}, {-c, c, 0}, {0, 0, 1}}};
   box.half = {0.04, 0.04, 0.05};
   truth.others = {box};
-  auto det = [](Vec3 p) {
-    DetectedObject o;
-    o.centroid = p;
-    return o;
-  };
   Objects est;
   // The eraser; two fragments in the box (the nearer one to its centre
   // counts); one 0.04 + 0.008 along the box's first axis (inside the 1 cm
@@ -239,11 +236,6 @@ TEST(Evaluator, DetectionsOnUngradedThingsAreTrueButFindNothing) {
 // it count neither way, and the target keeps pointing at its own detection
 // when farther ones are set aside.
 TEST(Evaluator, ObjectsBeyondTheGradedRangeCountNeitherWay) {
-  auto det = [](Vec3 p) {
-    DetectedObject o;
-    o.centroid = p;
-    return o;
-  };
   GroundTruth truth;
   truth.mode = "tabletop";
   truth.target = "near";

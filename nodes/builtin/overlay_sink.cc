@@ -148,8 +148,9 @@ RgbImage draw_overlay(const PointCloud& c, const PlaneEstimate* plane, const Obj
     const auto g = static_cast<std::uint8_t>(60 + 150 * t);
     std::uint8_t r = g, gg = g, b = g;
     if (label[i] == 1) r = static_cast<std::uint8_t>(120 + g / 2), gg = b = g / 5;  // red
-    if (label[i] >= 2 && !distinct) b = static_cast<std::uint8_t>(120 + g / 2), r = gg = g / 5;  // blue
-    if (label[i] >= 2 && distinct) {
+    if (label[i] >= 2 && !distinct) {
+      b = static_cast<std::uint8_t>(120 + g / 2), r = gg = g / 5;  // blue
+    } else if (label[i] >= 2) {
       const Rgb& h = kHues[static_cast<std::size_t>(label[i] - 2) % kHues.size()];
       const double shade = 0.55 + 0.45 * t;  // nearer brighter, as the grey
       r = static_cast<std::uint8_t>(h[0] * shade), gg = static_cast<std::uint8_t>(h[1] * shade),

@@ -30,6 +30,7 @@ std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::ve
   std::vector<std::vector<int>> out;
   std::vector<int> stack;
   const float gap2 = static_cast<float>(max_gap * max_gap);
+  const double f = std::max(c.camera.fx, c.camera.fy);  // bridge_holes: max_gap in pixels is max_gap f / z
   for (int seed : seeds != nullptr ? *seeds : c.valid) {
     if (!mask[seed] || label[seed] >= 0) continue;
     std::vector<int> comp;
@@ -41,23 +42,26 @@ std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::ve
       comp.push_back(i);
       const int u = i % c.width, v = i / c.width;
       const auto& p = c.points[i];
+      // Pixel j joins when it is in the mask, not yet taken, and within max_gap.
+      auto join = [&](int j) {
+        if (!mask[j] || label[j] >= 0) return;
+        const auto& q = c.points[j];
+        const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+        if (dx * dx + dy * dy + dz * dz > gap2) return;
+        label[j] = label[seed];
+        stack.push_back(j);
+      };
       for (int dv = -1; dv <= 1; ++dv) {
         for (int du = -1; du <= 1; ++du) {
           const int uu = u + du, vv = v + dv;
           if ((du == 0 && dv == 0) || uu < 0 || vv < 0 || uu >= c.width || vv >= c.height) continue;
-          const int j = vv * c.width + uu;
-          if (!mask[j] || label[j] >= 0) continue;
-          const auto& q = c.points[j];
-          const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-          if (dx * dx + dy * dy + dz * dz > gap2) continue;
-          label[j] = label[seed];
-          stack.push_back(j);
+          join(vv * c.width + uu);
         }
       }
       if (!bridge_holes) continue;
       // Across a run of pixels without depth: the first pixel with depth along
-      // each direction, no farther than max_gap spans in pixels here.
-      const double f = std::max(c.camera.fx, c.camera.fy);
+      // each direction, no farther than max_gap spans in pixels here (a
+      // neighbour with depth was tried above; trying it again changes nothing).
       const int reach = f > 0 && p[2] > 0 ? std::min(kMaxHolePx, static_cast<int>(max_gap * f / p[2])) : 0;
       for (int dv = -1; dv <= 1; ++dv) {
         for (int du = -1; du <= 1; ++du) {
@@ -66,15 +70,8 @@ std::vector<std::vector<int>> grid_components(const PointCloud& c, const std::ve
             const int uu = u + du * k, vv = v + dv * k;
             if (uu < 0 || vv < 0 || uu >= c.width || vv >= c.height) break;
             const int j = vv * c.width + uu;
-            const auto& q = c.points[j];
-            if (!std::isfinite(q[2])) continue;  // no depth: look past it
-            if (k > 1 && mask[j] && label[j] < 0) {
-              const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-              if (dx * dx + dy * dy + dz * dz <= gap2) {
-                label[j] = label[seed];
-                stack.push_back(j);
-              }
-            }
+            if (!std::isfinite(c.points[j][2])) continue;  // no depth: look past it
+            join(j);
             break;  // the first pixel with depth ends the look
           }
         }
