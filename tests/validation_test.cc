@@ -286,6 +286,18 @@ TEST(Validation, MissingSubgraphFile) {
   expect_at(d[0], 4, 13);
 }
 
+// A module path the file system cannot look at (a component longer than a
+// file name may be; found by fuzz_graph) is the same clear error, not an
+// uncaught filesystem_error.
+TEST(Validation, SubgraphPathTooLongIsAnErrorNotACrash) {
+  const auto d = diagnostics_of("nodes:\n  - {id: source, type: scalar_source}\n  - id: sub\n    module: " +
+                                std::string(400, 'R') + ".yaml\n    inputs: {value: source/value}\n");
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0].node, "sub");
+  EXPECT_THAT(d[0].message, HasSubstr("not found"));
+  EXPECT_THAT(d[0].message, HasSubstr("File name too long"));
+}
+
 // An include bomb: each of 19 small files includes the next one twice, which
 // would expand to 2^18 nodes. Loading stops at the limit with an error that
 // says why, instead of running for minutes.

@@ -476,10 +476,13 @@ class Reader {
                       const std::map<std::string, Ref>& defaults = {}) {
     const SourceLocation where = location_of(module_path, file);
     const std::string path = resolve_path(module_path.as<std::string>(""), file);
-    if (!fs::exists(path)) {
+    // Not the throwing overload: a path the file system cannot even look at
+    // (a name too long, a bad component) is a clear error, not a crash.
+    std::error_code ec;
+    if (!fs::exists(path, ec)) {
       error(where, instance_id,
-            fmt::format("subgraph file '{}' not found (resolved to {})",
-                        module_path.as<std::string>(""), path));
+            fmt::format("subgraph file '{}' not found (resolved to {}){}", module_path.as<std::string>(""), path,
+                        ec ? ": " + ec.message() : std::string()));
       return;
     }
     const std::string key = canonical(path);
