@@ -156,6 +156,40 @@ TEST(RansacPlane, NormalWithinOneDegreeUnderNoiseAndOutliers) {
   }
 }
 
+// The RANSAC plane is refitted once over the band of its best 3-point
+// sample: that band is the sample's, tilted, and the fit keeps part of the
+// tilt (by another amount each frame). The robust pose iterates, down-weighting
+// the band's edges, to the plane its own weights agree with.
+TEST(RansacPlane, TheRobustPoseConvergesWhereOneRefitStops) {
+  const Vector3d n = Vector3d(0, -0.6, -0.8).normalized();
+  std::vector<double> plain, robust;
+  for (std::uint64_t seed = 1; seed <= 21; ++seed) {
+    const PointCloud c = cloud_from_depth(plane_frame(n, 0.5, 0.006, seed), kNoCrop);
+    RansacOptions o;
+    o.threshold = 0.015;  // 2.5 sigma
+    o.seed = static_cast<std::int64_t>(seed);
+    const PlaneEstimate p = ransac_plane(c, o);
+    ASSERT_TRUE(p.found);
+    const auto pose = perception::robust_plane_pose(c, p);
+    ASSERT_TRUE(pose.has_value());
+    EXPECT_GT(pose->d, 0);  // oriented as the estimate: towards the camera
+    plain.push_back(angle_deg(p.normal, n));
+    robust.push_back(angle_deg(pose->normal, n));
+  }
+  // Measured: 0.031 -> 0.018 deg median over the 21 seeds.
+  EXPECT_LT(median(robust), 0.75 * median(plain)) << median(robust) << " vs " << median(plain);
+}
+
+TEST(RansacPlane, TheRobustPoseNeedsAPlaneOfThisCloud) {
+  const PointCloud c = cloud_from_depth(plane_frame(Vector3d(0, 0, -1), 0.5, 0.005, 1), kNoCrop);
+  EXPECT_FALSE(perception::robust_plane_pose(c, PlaneEstimate{}).has_value());
+  PlaneEstimate p = ransac_plane(c, {});
+  ASSERT_TRUE(p.found);
+  EXPECT_TRUE(perception::robust_plane_pose(c, p).has_value());
+  p.inlier_mask.resize(10);
+  EXPECT_FALSE(perception::robust_plane_pose(c, p).has_value());
+}
+
 TEST(RansacPlane, SeededAndDeterministic) {
   const PointCloud c = cloud_from_depth(plane_frame(Vector3d(0, -1, -1).normalized(), 0.4, 0.006, 5, 0.4), kNoCrop);
   RansacOptions o;

@@ -219,7 +219,9 @@ TEST(Tracking, MeasurementNoiseFollowsTheCamerasModel) {
 struct Reach {
   double bias = 0, raw_jitter = 0, jitter = 0;  ///< m, over the last 40 frames
 };
-Reach accelerating_reach(TrackerOptions o, bool give_plane) {
+// other_layer_every k > 0: every k-th frame the plane found is another one,
+// parallel and 8 cm nearer (the tops of clutter around a table mostly hidden).
+Reach accelerating_reach(TrackerOptions o, bool give_plane, int other_layer_every = 0) {
   o.measurement_std = 0.003;
   ObjectTracker tracker(o);
   std::mt19937 rng(3);
@@ -239,6 +241,7 @@ Reach accelerating_reach(TrackerOptions o, bool give_plane) {
     in.objects = {m};
     std::optional<perception::SupportPlane> plane;
     if (give_plane) plane = perception::SupportPlane{{0, 0, -1}, d, 0.012};
+    if (plane && other_layer_every > 0 && i % other_layer_every == other_layer_every - 1) plane->d -= 0.08;
     const Objects out = tracker.update(in, t, std::nullopt, {}, plane);
     const double raw_err = m.grasp[0][2] - truth.grasp[0][2];
     const double err = out.objects[0].grasp[0][2] - truth.grasp[0][2];
@@ -271,6 +274,47 @@ TEST(Tracking, AnAcceleratingReachIsFollowedByTheAccelerationModelAndThePlane) {
   EXPECT_LT(plane.bias, 0.001);
   EXPECT_LT(plane.jitter * 3, plane.raw_jitter) << plane.jitter << " vs " << plane.raw_jitter;
   EXPECT_DOUBLE_EQ(plane_off.bias, velocity.bias);
+}
+
+// A frame whose plane is another layer (or none) does not stop the plane's
+// motion: the last support goes on at its rate, so the reach is still followed.
+TEST(Tracking, ThePlanesMotionCoastsThroughAFrameWithAnotherPlane) {
+  TrackerOptions pm;
+  pm.plane_motion = true;
+  const Reach every_fourth = accelerating_reach(pm, true, 4);
+  const Reach velocity = accelerating_reach({}, false);
+  EXPECT_LT(every_fourth.bias, 0.001) << "CV alone: " << velocity.bias;
+  EXPECT_LT(every_fourth.jitter * 3, every_fourth.raw_jitter);
+}
+
+// Only a flat support measures the camera's motion: not an oblique plane (the
+// side of a pot found as the largest "plane") nor one that bends.
+TEST(Tracking, OnlyAFlatSupportIsAPlaneForTheMotion) {
+  PlaneEstimate p;
+  p.found = true;
+  p.normal = {0, 0, -1};
+  p.d = 0.5;
+  p.band = 0.012;
+  p.orientation = Orientation::kHorizontal;
+  p.curvature = 1.0;
+  const auto flat = perception::support_plane(nullptr, p, 6.5);
+  ASSERT_TRUE(flat.has_value());
+  EXPECT_DOUBLE_EQ(flat->d, 0.5);
+  EXPECT_DOUBLE_EQ(flat->band, 0.012);
+  p.orientation = Orientation::kVertical;
+  EXPECT_TRUE(perception::support_plane(nullptr, p, 6.5).has_value());
+  p.orientation = Orientation::kUnknown;  // no gravity: cannot tell, take it
+  EXPECT_TRUE(perception::support_plane(nullptr, p, 6.5).has_value());
+  p.orientation = Orientation::kOblique;
+  EXPECT_FALSE(perception::support_plane(nullptr, p, 6.5).has_value());
+  p.orientation = Orientation::kHorizontal;
+  p.curvature = 21.0;  // the pot's side
+  EXPECT_FALSE(perception::support_plane(nullptr, p, 6.5).has_value());
+  p.curvature = std::nan("");
+  EXPECT_FALSE(perception::support_plane(nullptr, p, 6.5).has_value());
+  p.curvature = 1.0;
+  p.found = false;
+  EXPECT_FALSE(perception::support_plane(nullptr, p, 6.5).has_value());
 }
 
 // Intent: the hand moves at 0.3 m/s in a straight line for one of two

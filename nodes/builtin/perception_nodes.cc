@@ -198,8 +198,8 @@ void TrackObjectsNode::process(Context& ctx) {
   }
   const PointCloud* cloud = ctx.get_if(kPorts.cloud);
   std::optional<SupportPlane> support;
-  if (const PlaneEstimate* p = ctx.get_if(kPorts.plane); p != nullptr && p->found)
-    support = SupportPlane{p->normal, p->d, p->band};
+  if (const PlaneEstimate* p = ctx.get_if(kPorts.plane); p != nullptr && tracker_.options().plane_motion)
+    support = support_plane(cloud, *p, tracker_.options().plane_max_curvature);
   ctx.put(kPorts.objects_out, tracker_.update(ctx.get(kPorts.objects), ctx.stamp(), gyro,
                                               cloud != nullptr ? cloud->camera.noise : DepthNoise{}, support));
 }

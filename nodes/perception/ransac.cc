@@ -386,6 +386,46 @@ PlaneEstimate ransac_plane(const PointCloud& c, const std::vector<int>& points, 
   return out;
 }
 
+std::optional<PlanePose> robust_plane_pose(const PointCloud& c, const PlaneEstimate& plane, std::size_t max_points,
+                                           int iterations) {
+  if (!plane.found || plane.band <= 0 || plane.inlier_mask.size() != c.points.size()) return std::nullopt;
+  // Every step-th valid point, those of them that are inliers: about
+  // max_points of the inliers, spread as the valid points are.
+  const std::size_t inliers = static_cast<std::size_t>(std::max<std::int64_t>(plane.inliers, 1));
+  const std::size_t step = std::max<std::size_t>(1, inliers / std::max<std::size_t>(max_points, 1));
+  std::vector<Vector3d> pts;
+  pts.reserve(std::min(inliers, max_points + 1));
+  for (std::size_t k = 0; k < c.valid.size(); k += step)
+    if (const int i = c.valid[k]; plane.inlier_mask[static_cast<std::size_t>(i)]) pts.push_back(at(c, i));
+  if (pts.size() < 3) return std::nullopt;
+  Vector3d n(plane.normal[0], plane.normal[1], plane.normal[2]);
+  double d = plane.d;
+  const Vector3d ref = pts.front();  // moments about a point on the plane: well conditioned
+  for (int it = 0; it < iterations; ++it) {
+    double ws = 0;
+    Vector3d s1 = Vector3d::Zero();
+    Eigen::Matrix3d s2 = Eigen::Matrix3d::Zero();
+    for (const Vector3d& p : pts) {
+      const double u = (n.dot(p) + d) / plane.band;
+      if (std::abs(u) >= 1) continue;
+      const double w = (1 - u * u) * (1 - u * u);
+      const Vector3d q = p - ref;
+      ws += w;
+      s1 += w * q;
+      s2 += w * q * q.transpose();
+    }
+    if (!(ws > 0)) return std::nullopt;
+    const Vector3d mean = s1 / ws;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(s2 / ws - mean * mean.transpose());
+    if (es.info() != Eigen::Success) return std::nullopt;
+    Vector3d m = es.eigenvectors().col(0).normalized();
+    if (m.dot(n) < 0) m = -m;  // the estimate's orientation
+    n = m;
+    d = -n.dot(mean + ref);
+  }
+  return PlanePose{arr(n), d};
+}
+
 PlaneEstimate aimed_plane(const PointCloud& c, PlaneEstimate found, const RansacOptions& o, const AimOptions& aim) {
   if (!found.found || aim.aim_deg <= 0) return found;
   const Vector3d n(found.normal[0], found.normal[1], found.normal[2]);

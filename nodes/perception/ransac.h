@@ -95,6 +95,22 @@ struct AimOptions {
 };
 PlaneEstimate aimed_plane(const PointCloud& cloud, PlaneEstimate found, const RansacOptions& options,
                           const AimOptions& aim);
+/// The plane's pose fitted robustly, for a use that needs where the plane is
+/// more precisely than the segmentation needs which points are on it (the
+/// tracker measures the camera's motion from it): least squares with Tukey
+/// biweights w = (1 - (r/band)^2)^2 of each inlier's residual r, `iterations`
+/// times from the estimate's own plane, over at most about `max_points` of its
+/// inliers taken evenly through the image. The plain refit weighs every point
+/// within the band alike, and what stands in the band (a plate 15 mm high, the
+/// foot of an object, a rim) pulls it, by another amount each frame as RANSAC's
+/// inlier set changes. nullopt: not found, or fewer than 3 points weigh.
+struct PlanePose {
+  Vec3 normal{0, 0, 1};  ///< unit, oriented as the estimate's
+  double d = 0;          ///< n.x + d = 0
+};
+std::optional<PlanePose> robust_plane_pose(const PointCloud& cloud, const PlaneEstimate& plane,
+                                           std::size_t max_points = 2000, int iterations = 3);
+
 /// Refines the plane (normal, d) over `points` and fills `out` (band given in
 /// out.band): least squares over its inliers, inlier mask and counts, span,
 /// curvature.

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "perception/ransac.h"
+
 namespace graspflow::perception {
 
 namespace {
@@ -56,8 +58,24 @@ void TrackerOptions::visit(ParamVisitor& v) {
           "the support plane's change of distance between frames moves every track before the "
           "filter predicts (what the branch grasps is fixed to the plane): an approach that speeds up "
           "is followed, not trailed");
+  v.field("plane_max_curvature", plane_max_curvature,
+          "plane_motion: a plane that bends more than this (1/m) is not a support (a pot's side)",
+          Limits::range(0.0, 1000.0));
   v.field("min_updates", min_updates, "intent: tracks matched this many frames give velocities and may be targets",
           Limits::range(1, 1000));
+}
+
+std::optional<SupportPlane> support_plane(const PointCloud* cloud, const PlaneEstimate& plane, double max_curvature) {
+  if (!plane.found || plane.orientation == Orientation::kOblique || plane.orientation == Orientation::kNone ||
+      !(plane.curvature <= max_curvature))
+    return std::nullopt;
+  SupportPlane s{plane.normal, plane.d, plane.band};
+  if (cloud != nullptr)
+    if (const auto pose = robust_plane_pose(*cloud, plane)) {
+      s.normal = pose->normal;
+      s.d = pose->d;
+    }
+  return s;
 }
 
 void AxisFilter::reset(double z, double r, double velocity_var, double accel_var) {
@@ -156,9 +174,32 @@ Objects ObjectTracker::update(const Objects& detections, double stamp, const std
     last_plane_.reset();
     dt = 0;
   }
-  const bool plane_moved = same_plane(plane, dt);
-  if (plane_moved) plane_rate_ = (plane->d - last_plane_->d) / dt;
-  else if (!plane || !last_plane_ || dt > 0) plane_rate_.reset();
+  // The support this frame: the plane found, when it is the last one moved
+  // on; else, for up to drop_after_s since the last one, the last one moved on
+  // at its rate (turned by the gyroscope): a frame whose plane is another
+  // layer (a crowd of box tops parallel to a table 80 % hidden, found one
+  // frame in four) or none does not stop the motion, nor restart its rate.
+  std::optional<SupportPlane> support = plane;
+  bool plane_moved = same_plane(plane, dt);
+  if (plane_moved) {
+    plane_rate_ = (plane->d - last_plane_->d) / dt;
+    plane_seen_ = stamp;
+  } else if (o_.plane_motion && last_plane_ && plane_rate_ && dt > 0 &&
+             stamp - plane_seen_ <= o_.drop_after_s + kStampResolution) {
+    SupportPlane coast = *last_plane_;
+    if (gyro) {
+      const Vec3 w{(*gyro)[0] * dt, (*gyro)[1] * dt, (*gyro)[2] * dt};
+      const Vec3 n = coast.normal;  // n' = n - w x n: the camera turned by w
+      coast.normal = {n[0] - (w[1] * n[2] - w[2] * n[1]), n[1] - (w[2] * n[0] - w[0] * n[2]),
+                      n[2] - (w[0] * n[1] - w[1] * n[0])};
+    }
+    coast.d += *plane_rate_ * dt;
+    support = coast;
+    plane_moved = true;
+  } else {
+    if (!plane || !last_plane_ || dt > 0) plane_rate_.reset();
+    plane_seen_ = stamp;
+  }
   // A point fixed to the plane keeps its height above it: measured in the
   // last frame (before the turn), restored along the plane's normal now.
   // Taken at each point, where the two fits agree best (near the objects,
@@ -171,8 +212,8 @@ Objects ObjectTracker::update(const Objects& detections, double stamp, const std
   };
   auto restore_height = [&](PointFilter& f, double h) {
     const Vec3 q = f.position();
-    const Vec3& n = plane->normal;
-    const double u = h - (n[0] * q[0] + n[1] * q[1] + n[2] * q[2] + plane->d);
+    const Vec3& n = support->normal;
+    const double u = h - (n[0] * q[0] + n[1] * q[1] + n[2] * q[2] + support->d);
     const Vec3 by{u * n[0], u * n[1], u * n[2]};
     f.move(by);
     return by;
@@ -205,7 +246,7 @@ Objects ObjectTracker::update(const Objects& detections, double stamp, const std
       for (auto& g : t.grasp) g.predict(dt, q);
     }
   }
-  last_plane_ = plane;
+  last_plane_ = support;
   // Nearest pairs first, one to one, within the gate.
   struct Pair {
     double d;

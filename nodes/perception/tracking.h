@@ -62,6 +62,9 @@ struct TrackerOptions {
   /// every track before the filter predicts, so an approach that speeds up
   /// or slows down is followed, not trailed. False: the filter alone.
   bool plane_motion = false;
+  /// plane_motion: a plane that bends more than this (1/m: the gate's
+  /// max_curvature, 6.5; a pot's side measures 7-20) is not a support.
+  double plane_max_curvature = 6.5;
   void visit(ParamVisitor& v);
 };
 
@@ -71,6 +74,15 @@ struct SupportPlane {
   double d = 0;
   double band = 0;  ///< its inlier distance (m): how far a fit may move by noise
 };
+
+/// The support a branch's objects are fixed to, from the frame's plane, for
+/// TrackerOptions::plane_motion: none when the plane was not found, is oblique
+/// to gravity (no table, door or counter: the side of a pot, a slope of
+/// clutter) or bends more than max_curvature. Its pose is refitted robustly
+/// over the cloud (robust_plane_pose) when the cloud is given: the motion is
+/// read from its change between frames, which the plain fit's wander (0.3 deg
+/// median, 1.2 deg p90 on a crowded table) would put into every track.
+std::optional<SupportPlane> support_plane(const PointCloud* cloud, const PlaneEstimate& plane, double max_curvature);
 
 /// Kalman filter of one coordinate: position, velocity and (with
 /// `accelerates`) acceleration; without it the acceleration stays 0.
@@ -114,6 +126,7 @@ class ObjectTracker {
                  const DepthNoise& noise, const std::optional<SupportPlane>& plane = std::nullopt);
 
   std::size_t tracks() const { return tracks_.size(); }
+  const TrackerOptions& options() const { return o_; }
 
  private:
   struct Track {
@@ -137,6 +150,7 @@ class ObjectTracker {
   int target_id_ = -1;  ///< track id of the last approach target
   std::optional<SupportPlane> last_plane_;
   std::optional<double> plane_rate_;  ///< d/dt of the plane's distance, while the same plane is seen (m/s)
+  double plane_seen_ = 0;             ///< stamp of the last frame whose own plane was the support
   bool have_stamp_ = false;
   double last_stamp_ = 0;
 };
