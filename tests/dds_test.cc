@@ -137,12 +137,40 @@ TEST(DdsNodes, BadParametersAreErrorsAtLoad) {
               HasSubstr("publish 'video': valid are camera, imu, cloud, result"));
 }
 
+// Where two JSON records differ: "" when they have the same keys, strings
+// and integers and every other number agrees within `tol`; else the path of
+// the first difference.
+std::string json_difference(const nlohmann::json& a, const nlohmann::json& b, double tol, const std::string& at = "") {
+  if (a.is_number_float() || b.is_number_float()) {
+    if (!a.is_number() || !b.is_number()) return at;
+    return std::abs(a.get<double>() - b.get<double>()) <= tol ? "" : at;
+  }
+  if (a.type() != b.type()) return at;
+  if (a.is_object()) {
+    if (a.size() != b.size()) return at;
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      if (!b.contains(it.key())) return at + "/" + it.key();
+      if (auto d = json_difference(it.value(), b[it.key()], tol, at + "/" + it.key()); !d.empty()) return d;
+    }
+    return "";
+  }
+  if (a.is_array()) {
+    if (a.size() != b.size()) return at;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (auto d = json_difference(a[i], b[i], tol, at + "/" + std::to_string(i)); !d.empty()) return d;
+    return "";
+  }
+  return a == b ? "" : at;
+}
+
 // The paper graph split in two processes (the wrist: sim_source -> dds_sink;
 // the analysis: dds_source -> the rest, `--input dds:/camera`) gives every
 // frame, in order, with the results of the single-process run: same JSONL
 // but for latency, stamps to the nanosecond (the crowded table's tracks once
 // differed: a track's age of exactly its limit flipped with the stamp's last
-// digit).
+// digit), and the tracker's filtered coordinates within a nanometre (their
+// filter steps by the time between frames, which the nanosecond stamps carry
+// with another last digit: they differ by ~1e-11 m).
 TEST(DdsSplit, TwoProcessesGiveTheSameResultsAsOne) {
   const std::string uri = "file://" + loopback_config().string();
   const std::string cli = GRASPFLOW_CLI;
@@ -183,7 +211,7 @@ TEST(DdsSplit, TwoProcessesGiveTheSameResultsAsOne) {
       auto ja = nlohmann::json::parse(la), jb = nlohmann::json::parse(lb);
       EXPECT_NEAR(ja["stamp"].get<double>(), jb["stamp"].get<double>(), 1e-9) << scene << " frame " << lines;
       for (auto* j : {&ja, &jb}) j->erase("latency_ms"), j->erase("stamp");
-      EXPECT_EQ(ja, jb) << scene << " frame " << lines;
+      EXPECT_EQ(json_difference(ja, jb, 1e-9), "") << scene << " frame " << lines << "\n" << ja << "\n" << jb;
       ++lines;
     }
     EXPECT_FALSE(std::getline(b, lb)) << scene << ": the split run has more lines";

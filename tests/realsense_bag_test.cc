@@ -124,8 +124,9 @@ TEST(RealsenseBag, PaperGraphGivesTheTumFiguresOnTheBag) {
   EXPECT_EQ(bag["frames"], tum["frames"]);
   EXPECT_EQ(bag["overall_accuracy"], tum["overall_accuracy"]);
   EXPECT_DOUBLE_EQ(bag["overall_accuracy"].get<double>(), 1.0);
-  // The gyroscope only moves the tracker's predictions (ids, no smoothing in
-  // the paper graph): the grasp figures are the same within a hair.
+  // Both carry the gyroscope (the bag's Gyro stream, the folder's
+  // gyroscope.txt), which the tracker's filter turns its tracks by: the grasp
+  // figures are the same within a hair (the bag's floats).
   EXPECT_NEAR(bag["grasp_error_mm"]["median"].get<double>(), tum["grasp_error_mm"]["median"].get<double>(), 0.05);
 }
 

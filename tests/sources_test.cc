@@ -813,6 +813,36 @@ TEST(TumReader, AccelerometerGapsAndAbsence) {
   EXPECT_NE(dut.output<DepthFrame>("depth"), nullptr);
 }
 
+// gyroscope.txt (graspflow record writes it) gives the frame's IMU sample its
+// angular velocity, nearest in time within the same gap; bad lines are errors
+// naming the file and line, as the accelerometer's.
+TEST(TumReader, TheGyroscopeJoinsTheAccelerometersSample) {
+  const auto dir = small_sequence("gyro");
+  rewrite(dir / "accelerometer.txt", "0.0 0 0 9.81\n0.0166667 0 0 9.81\n");
+  rewrite(dir / "gyroscope.txt", "# timestamp wx wy wz\n0.0 0.1 -0.2 0.3\n");
+  {
+    testing::NodeHarness dut("tum_source", "{path: '" + dir.string() + "', max_accel_gap: 0.01}");
+    ASSERT_TRUE(dut.run());
+    const ImuSample* s = dut.output<ImuSample>("imu");
+    ASSERT_NE(s, nullptr);
+    EXPECT_TRUE(s->has_gyro);
+    EXPECT_DOUBLE_EQ(s->gyro[0], 0.1);
+    EXPECT_DOUBLE_EQ(s->gyro[1], -0.2);
+    EXPECT_DOUBLE_EQ(s->gyro[2], 0.3);
+    dut.clear();
+    ASSERT_TRUE(dut.run());
+    s = dut.output<ImuSample>("imu");
+    ASSERT_NE(s, nullptr);  // its accelerometer sample, but no gyroscope one within 10 ms
+    EXPECT_FALSE(s->has_gyro);
+  }
+  rewrite(dir / "gyroscope.txt", "0.0 0.1 nan 0.3\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("gyroscope.txt:1: value 'nan' is not finite"));
+  rewrite(dir / "gyroscope.txt", "0.0 0.1 0.3\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("gyroscope.txt:1: expected 'timestamp wx wy wz'"));
+  rewrite(dir / "gyroscope.txt", "0.1 0 0 0\n0.0 0 0 0\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("gyroscope.txt:2: timestamp out of order"));
+}
+
 TEST(TumReader, BadPngsFailTheirFrameOnlyAndNameTheFile) {
   const auto dir = small_sequence("png");
   // Frame 1: missing. Frame 2: truncated. Frame 3: 8-bit.

@@ -2,6 +2,7 @@
 // Kalman filter's noise reduction without bias, a moving camera, the gyro.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -285,6 +286,46 @@ TEST(Tracking, ThePlanesMotionCoastsThroughAFrameWithAnotherPlane) {
   const Reach velocity = accelerating_reach({}, false);
   EXPECT_LT(every_fourth.bias, 0.001) << "CV alone: " << velocity.bias;
   EXPECT_LT(every_fourth.jitter * 3, every_fourth.raw_jitter);
+}
+
+// A static object whose detection jumps 3 cm (it slides to another part of
+// the object as the view cuts it): with the maneuver gate the filter takes
+// the jump within a few frames, without it the filter trails it (its
+// velocity has settled near zero) and then overshoots; on white noise alone
+// the gate leaves the smoothing as it was.
+TEST(Tracking, TheManeuverGateFollowsAJumpAndLeavesNoiseSmoothed) {
+  auto run = [](double gate, double step) {
+    TrackerOptions o;
+    o.measurement_std = 0.003;
+    o.maneuver_gate = gate;
+    ObjectTracker tracker(o);
+    std::mt19937 rng(5);
+    std::normal_distribution<double> n(0, 0.003);
+    int settle = -1;  // frames after the jump until the error stays below 6 mm
+    double raw_jitter = 0, jitter = 0, prev_raw = 0, prev = 0;
+    for (int i = 0; i < 120; ++i) {
+      const Vec3 c{0.0, 0.0, 0.4 + (i >= 60 ? step : 0.0)};
+      const DetectedObject m = measured(object_at(c, 0.02), n, rng);
+      Objects in;
+      in.objects = {m};
+      const Objects out = tracker.update(in, i / 60.0, std::nullopt, {});
+      const double err = out.objects[0].centroid[2] - c[2];
+      if (i >= 20 && i < 60) {
+        raw_jitter += std::pow(m.centroid[2] - c[2] - prev_raw, 2);
+        jitter += std::pow(err - prev, 2);
+      }
+      prev_raw = m.centroid[2] - c[2];
+      prev = err;
+      if (i >= 60 && std::abs(err) >= 0.006) settle = i - 60 + 1;
+    }
+    return std::array<double, 2>{static_cast<double>(settle), std::sqrt(raw_jitter / jitter)};
+  };
+  const auto gated = run(11.34, 0.03), plain = run(0.0, 0.03);
+  EXPECT_LE(gated[0], 4) << "frames to follow the jump";
+  EXPECT_GT(plain[0], 2 * gated[0]) << "without the gate: " << plain[0];
+  const auto noise_gated = run(11.34, 0.0), noise_plain = run(0.0, 0.0);
+  EXPECT_GT(noise_gated[1], 3.0) << "jitter reduction on noise alone";
+  EXPECT_GT(noise_gated[1], 0.8 * noise_plain[1]);
 }
 
 // Only a flat support measures the camera's motion: not an oblique plane (the

@@ -31,7 +31,10 @@ nodes:
              outer: true, surface_share: 0.8, max_extent: 1.0, max_distance: 1.0}   # within reach
   - id: track
     type: track_objects                 # stable ids across frames ('id' in the JSONL)
-    # smooth: true filters the grasp points (3x less jitter on the paper suite,
-    # but 0.5-3 mm more error on the precise sequences: README, "Tracking")
-    params: {smooth: false}
+    # smooth: the centroid and grasp points filtered; plane_motion: the camera's
+    # motion along the support's normal read from the plane (a robust refit of
+    # it; not from an oblique or curved plane), so a reach that speeds up is
+    # followed, not trailed. Paper suite: grasp jitter 2.2 -> 0.6 mm, median
+    # error 13.7 -> 13.6 mm (README, "Tracking")
+    params: {smooth: true, plane_motion: true}
     inputs: {objects: segment/objects, cloud: $cloud, imu: $imu, plane: $plane}

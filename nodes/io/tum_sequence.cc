@@ -136,16 +136,18 @@ bool is_tum_folder(const std::string& path) {
   return fs::is_directory(path, ec) && fs::exists(fs::path(path) / "depth.txt", ec);
 }
 
-std::vector<TumAccelEntry> read_tum_accel(const std::string& path) {
-  // "timestamp ax ay az", increasing, finite.
-  std::ifstream accel(path);
-  if (!accel) throw ConfigError(path + ": cannot open");
+namespace {
+
+// "timestamp x y z" lines (`columns` names them for the error), increasing, finite.
+std::vector<TumAccelEntry> read_tum_vectors(const std::string& path, const std::string& columns) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open");
   std::vector<TumAccelEntry> out;
   std::string line;
   std::vector<std::string> f;
-  for (int n = 1; std::getline(accel, line); ++n) {
+  for (int n = 1; std::getline(in, line); ++n) {
     if (!fields_of(line, f)) continue;
-    if (f.size() != 4) throw ConfigError(at_line(path, n) + ": expected 'timestamp ax ay az'");
+    if (f.size() != 4) throw ConfigError(at_line(path, n) + ": expected '" + columns + "'");
     TumAccelEntry e;
     e.stamp = number(f[0], at_line(path, n));
     for (int i = 0; i < 3; ++i) e.accel[i] = number(f[i + 1], at_line(path, n));
@@ -154,6 +156,27 @@ std::vector<TumAccelEntry> read_tum_accel(const std::string& path) {
     out.push_back(e);
   }
   return out;
+}
+
+// The entry nearest to `stamp` within max_gap.
+const TumAccelEntry* nearest(const std::vector<TumAccelEntry>& v, double stamp, double max_gap) {
+  auto it = std::lower_bound(v.begin(), v.end(), stamp, [](const TumAccelEntry& e, double s) { return e.stamp < s; });
+  const TumAccelEntry* best = nullptr;
+  if (it != v.end()) best = &*it;
+  if (it != v.begin() && (best == nullptr || std::abs((it - 1)->stamp - stamp) < std::abs(best->stamp - stamp)))
+    best = &*(it - 1);
+  if (best == nullptr || std::abs(best->stamp - stamp) > max_gap) return nullptr;
+  return best;
+}
+
+}  // namespace
+
+std::vector<TumAccelEntry> read_tum_accel(const std::string& path) {
+  return read_tum_vectors(path, "timestamp ax ay az");
+}
+
+std::vector<TumAccelEntry> read_tum_gyro(const std::string& path) {
+  return read_tum_vectors(path, "timestamp wx wy wz");
 }
 
 TumSequence open_tum(const std::string& dir, const CameraIntrinsics& fallback,
@@ -193,6 +216,8 @@ TumSequence open_tum(const std::string& dir, const CameraIntrinsics& fallback,
 
   const std::string accel_txt = (fs::path(dir) / "accelerometer.txt").string();
   if (fs::exists(accel_txt)) seq.accel = read_tum_accel(accel_txt);
+  const std::string gyro_txt = (fs::path(dir) / "gyroscope.txt").string();
+  if (fs::exists(gyro_txt)) seq.gyro = read_tum_gyro(gyro_txt);
 
   // groundtruth.jsonl: one line per depth frame.
   const std::string gt = (fs::path(dir) / "groundtruth.jsonl").string();
@@ -230,19 +255,16 @@ DepthFrame read_tum_depth(const TumSequence& seq, std::size_t i) {
 }
 
 std::optional<ImuSample> tum_imu_at(const TumSequence& seq, double stamp, double max_gap) {
-  if (seq.accel.empty()) return std::nullopt;
-  auto it = std::lower_bound(seq.accel.begin(), seq.accel.end(), stamp,
-                             [](const TumAccelEntry& e, double s) { return e.stamp < s; });
-  const TumAccelEntry* best = nullptr;
-  if (it != seq.accel.end()) best = &*it;
-  if (it != seq.accel.begin() &&
-      (best == nullptr || std::abs((it - 1)->stamp - stamp) < std::abs(best->stamp - stamp)))
-    best = &*(it - 1);
-  if (best == nullptr || std::abs(best->stamp - stamp) > max_gap) return std::nullopt;
+  const TumAccelEntry* best = nearest(seq.accel, stamp, max_gap);
+  if (best == nullptr) return std::nullopt;
   ImuSample s;
   s.stamp = best->stamp;
   s.accel = best->accel;
   s.imu_to_camera = seq.imu_to_camera;
+  if (const TumAccelEntry* w = nearest(seq.gyro, stamp, max_gap)) {
+    s.gyro = w->accel;
+    s.has_gyro = true;
+  }
   return s;
 }
 

@@ -17,6 +17,7 @@ struct TumDepthEntry {
   int line = 0;     ///< line in depth.txt
 };
 
+/// A timestamped IMU vector: an accelerometer.txt or gyroscope.txt line.
 struct TumAccelEntry {
   double stamp = 0.0;
   Vec3 accel{0, 0, 0};
@@ -30,6 +31,7 @@ struct TumSequence {
   bool has_camera_file = false;
   std::vector<TumDepthEntry> depth;
   std::vector<TumAccelEntry> accel;  ///< empty: no accelerometer.txt
+  std::vector<TumAccelEntry> gyro;   ///< angular velocity (rad/s, IMU frame); empty: no gyroscope.txt
   std::vector<GroundTruth> truth;    ///< per depth frame; empty: no groundtruth.jsonl
 };
 
@@ -49,6 +51,8 @@ SequenceCameraFile read_sequence_camera(const std::string& path, const CameraInt
 /// Reads an accelerometer.txt ("timestamp ax ay az" per line, increasing,
 /// finite; # comments). Throws ConfigError naming the file and line.
 std::vector<TumAccelEntry> read_tum_accel(const std::string& path);
+/// The same for a gyroscope.txt ("timestamp wx wy wz", rad/s).
+std::vector<TumAccelEntry> read_tum_gyro(const std::string& path);
 
 /// Opens a sequence folder: parses depth.txt, accelerometer.txt, camera.yaml
 /// and groundtruth.jsonl, checking order, duplicates and values. Throws
@@ -62,7 +66,8 @@ TumSequence open_tum(const std::string& dir, const CameraIntrinsics& fallback,
 DepthFrame read_tum_depth(const TumSequence& seq, std::size_t i);
 
 /// The accelerometer sample nearest to `stamp`, or nullopt when there is none
-/// within `max_gap` seconds.
+/// within `max_gap` seconds; with the gyroscope sample nearest to it when
+/// one is within `max_gap` too (has_gyro).
 std::optional<ImuSample> tum_imu_at(const TumSequence& seq, double stamp, double max_gap);
 
 /// Ground truth as one JSON line (docs/formats.md §3) and back.

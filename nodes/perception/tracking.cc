@@ -61,6 +61,11 @@ void TrackerOptions::visit(ParamVisitor& v) {
   v.field("plane_max_curvature", plane_max_curvature,
           "plane_motion: a plane that bends more than this (1/m) is not a support (a pot's side)",
           Limits::range(0.0, 1000.0));
+  v.field("maneuver_gate", maneuver_gate,
+          "a measured point this improbable under the filter (normalized innovation squared over its 3 "
+          "axes above this; 11.34: 1 in 100) scales the filter's covariance by NIS/3 before the update, "
+          "which then follows it (0: never)",
+          Limits::range(0.0, 1000.0));
   v.field("min_updates", min_updates, "intent: tracks matched this many frames give velocities and may be targets",
           Limits::range(1, 1000));
 }
@@ -115,7 +120,20 @@ void PointFilter::predict(double dt, double q) {
   for (auto& a : axis) a.predict(dt, q);
 }
 
-void PointFilter::update(const Vec3& z, double r) {
+void PointFilter::update(const Vec3& z, double r, double gate) {
+  // A maneuver: the measurement is improbable under the filter's own
+  // uncertainty (the object moved unlike the model, or its detection jumped
+  // from one part of it to another); fading memory: the covariance grows so
+  // the filter follows rather than trails or overshoots.
+  if (gate > 0) {
+    double nis = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double v = z[k] - axis[k].x();
+      nis += v * v / (axis[k].p(0, 0) + r);
+    }
+    if (nis > gate)
+      for (auto& a : axis) a.p *= nis / 3.0;
+  }
   for (int k = 0; k < 3; ++k) axis[k].update(z[k], r);
 }
 
@@ -287,9 +305,9 @@ Objects ObjectTracker::update(const Objects& detections, double stamp, const std
     const Vec3 p0 = t.grasp[0].position(), p1 = t.grasp[1].position();
     const bool swap = dist(m.grasp[0], p1) + dist(m.grasp[1], p0) <
                       dist(m.grasp[0], p0) + dist(m.grasp[1], p1);
-    t.centroid.update(m.centroid, r);
-    t.grasp[0].update(swap ? m.grasp[1] : m.grasp[0], r);
-    t.grasp[1].update(swap ? m.grasp[0] : m.grasp[1], r);
+    t.centroid.update(m.centroid, r, o_.maneuver_gate);
+    t.grasp[0].update(swap ? m.grasp[1] : m.grasp[0], r, o_.maneuver_gate);
+    t.grasp[1].update(swap ? m.grasp[0] : m.grasp[1], r, o_.maneuver_gate);
     t.last_seen = stamp;
     ++t.updates;
     o.track = t.id;

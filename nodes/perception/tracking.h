@@ -65,6 +65,14 @@ struct TrackerOptions {
   /// plane_motion: a plane that bends more than this (1/m: the gate's
   /// max_curvature, 6.5; a pot's side measures 7-20) is not a support.
   double plane_max_curvature = 6.5;
+  /// Maneuver detection: when a measured point's normalized innovation
+  /// squared (over its 3 axes) exceeds this, its filter's covariance is
+  /// scaled by NIS/3 before the update (fading memory), so that the filter
+  /// follows a change its motion model did not foresee: a reach's turn, a
+  /// detection that slides as the object leaves the view. 11.34: the 99 %
+  /// point of chi-squared with 3 degrees of freedom (1 in 100 frames of a
+  /// well-modelled track). 0: never.
+  double maneuver_gate = 11.34;
   void visit(ParamVisitor& v);
 };
 
@@ -104,7 +112,9 @@ struct PointFilter {
   std::array<AxisFilter, 3> axis;
   void reset(const Vec3& z, double r, double velocity_var, double accel_var);
   void predict(double dt, double q);
-  void update(const Vec3& z, double r);
+  /// gate > 0: a measurement whose NIS exceeds it first scales the
+  /// covariance by NIS/3 (TrackerOptions::maneuver_gate).
+  void update(const Vec3& z, double r, double gate = 0.0);
   /// Moves the point (and its velocity and acceleration) by a small camera
   /// rotation `w_dt` (rad, camera frame): p' = p - w_dt x p.
   void rotate(const Vec3& w_dt);
