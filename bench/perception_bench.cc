@@ -86,10 +86,11 @@ void BM_TabletopObjects(benchmark::State& state) {
 }
 BENCHMARK(BM_TabletopObjects)->ArgsProduct({{1, 4, 9, 16}, {0, 3}})->Unit(benchmark::kMicrosecond);
 
-// Tracking and intent per frame (track_objects: association, the filters,
-// the closing speeds), for a tabletop frame's 1-16 boxes at 160x120, with
-// smoothing, the plane's motion and the gyro on (its most work): compare with
-// BM_TabletopFrame/0, the frame it follows.
+// Tracking and intent per frame (track_objects: the support's robust refit,
+// association, the filters, the closing speeds), for a tabletop frame's 1-16
+// boxes at 160x120, with smoothing, the plane's motion and the gyro on (its
+// most work, as in graphs/paper.yaml): compare with BM_TabletopFrame/0, the
+// frame it follows.
 void BM_TrackObjects(benchmark::State& state) {
   const DepthFrame f = graspflow::bench::table_with_boxes(static_cast<int>(state.range(0)), 0);
   const PointCloud c = cloud_from_depth(f, {0.05, 1.0, 1});
@@ -98,7 +99,6 @@ void BM_TrackObjects(benchmark::State& state) {
   TrackerOptions o;
   o.plane_motion = true;
   ObjectTracker tracker(o);
-  const SupportPlane support{p.normal, p.d, p.band};
   const Vec3 gyro{0.01, -0.02, 0.005};
   int frame = 0;
   for (auto _ : state) {
@@ -109,8 +109,8 @@ void BM_TrackObjects(benchmark::State& state) {
       obj.centroid[2] -= shift;
       for (auto& g : obj.grasp) g[2] -= shift;
     }
-    SupportPlane now = support;
-    now.d -= shift;
+    auto now = support_plane(&c, p, o.plane_max_curvature);  // the refit's work (the cloud stays)
+    if (now) now->d -= shift;
     benchmark::DoNotOptimize(tracker.update(in, frame / 60.0, gyro, c.camera.noise, now).target);
     ++frame;
   }

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -393,29 +394,40 @@ std::optional<PlanePose> robust_plane_pose(const PointCloud& c, const PlaneEstim
   // max_points of the inliers, spread as the valid points are.
   const std::size_t inliers = static_cast<std::size_t>(std::max<std::int64_t>(plane.inliers, 1));
   const std::size_t step = std::max<std::size_t>(1, inliers / std::max<std::size_t>(max_points, 1));
-  std::vector<Vector3d> pts;
+  // Relative to a point on the plane (well-conditioned moments), as floats
+  // of the cloud's own precision.
+  std::vector<std::array<double, 3>> pts;
   pts.reserve(std::min(inliers, max_points + 1));
+  Vector3d ref = Vector3d::Zero();
   for (std::size_t k = 0; k < c.valid.size(); k += step)
-    if (const int i = c.valid[k]; plane.inlier_mask[static_cast<std::size_t>(i)]) pts.push_back(at(c, i));
+    if (const int i = c.valid[k]; plane.inlier_mask[static_cast<std::size_t>(i)]) {
+      if (pts.empty()) ref = at(c, i);
+      const Vector3d q = at(c, i) - ref;
+      pts.push_back({q.x(), q.y(), q.z()});
+    }
   if (pts.size() < 3) return std::nullopt;
   Vector3d n(plane.normal[0], plane.normal[1], plane.normal[2]);
   double d = plane.d;
-  const Vector3d ref = pts.front();  // moments about a point on the plane: well conditioned
+  const double inv_band = 1.0 / plane.band;
   for (int it = 0; it < iterations; ++it) {
-    double ws = 0;
-    Vector3d s1 = Vector3d::Zero();
-    Eigen::Matrix3d s2 = Eigen::Matrix3d::Zero();
-    for (const Vector3d& p : pts) {
-      const double u = (n.dot(p) + d) / plane.band;
-      if (std::abs(u) >= 1) continue;
-      const double w = (1 - u * u) * (1 - u * u);
-      const Vector3d q = p - ref;
+    // The weighted moments, the six distinct second ones, in scalars.
+    const double dr = (n.dot(ref) + d) * inv_band, nx = n.x() * inv_band, ny = n.y() * inv_band,
+                 nz = n.z() * inv_band;
+    double ws = 0, sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
+    for (const auto& q : pts) {
+      const double u = nx * q[0] + ny * q[1] + nz * q[2] + dr;
+      if (u >= 1 || u <= -1) continue;
+      const double a = 1 - u * u, w = a * a;
+      const double wx = w * q[0], wy = w * q[1], wz = w * q[2];
       ws += w;
-      s1 += w * q;
-      s2 += w * q * q.transpose();
+      sx += wx, sy += wy, sz += wz;
+      sxx += wx * q[0], sxy += wx * q[1], sxz += wx * q[2];
+      syy += wy * q[1], syz += wy * q[2], szz += wz * q[2];
     }
     if (!(ws > 0)) return std::nullopt;
-    const Vector3d mean = s1 / ws;
+    const Vector3d mean(sx / ws, sy / ws, sz / ws);
+    Eigen::Matrix3d s2;
+    s2 << sxx, sxy, sxz, sxy, syy, syz, sxz, syz, szz;
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(s2 / ws - mean * mean.transpose());
     if (es.info() != Eigen::Success) return std::nullopt;
     Vector3d m = es.eigenvectors().col(0).normalized();
