@@ -18,6 +18,6 @@ nodes:
     # motion along the support's normal read from the plane (a robust refit of
     # it; not from an oblique or curved plane), so a reach that speeds up is
     # followed, not trailed. Paper suite: grasp jitter 2.2 -> 0.6 mm, median
-    # error 13.7 -> 13.6 mm (README, "Tracking")
+    # error 13.7 -> 13.5 mm (README, "Tracking")
     params: {smooth: true, plane_motion: true}
     inputs: {objects: handle/objects, cloud: $cloud, imu: $imu, plane: $plane}

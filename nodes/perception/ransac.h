@@ -109,7 +109,7 @@ struct PlanePose {
   double d = 0;          ///< n.x + d = 0
 };
 std::optional<PlanePose> robust_plane_pose(const PointCloud& cloud, const PlaneEstimate& plane,
-                                           std::size_t max_points = 1000, int iterations = 3);
+                                           std::size_t max_points = 2000, int iterations = 3);
 
 /// Refines the plane (normal, d) over `points` and fills `out` (band given in
 /// out.band): least squares over its inliers, inlier mask and counts, span,
