@@ -396,6 +396,10 @@ TEST(EvalSuite, ReadsSequencesAndRejectsBadFilesByPlace) {
 
   EXPECT_NE(load_error("graph: g.yaml\nsequences:\n  - {scene: nowhere.yaml}\n").find(":3:13: no scene file"),
             std::string::npos);
+  // A name the file system cannot look at: the same error, with the reason.
+  const std::string too_long = load_error("graph: g.yaml\nsequences:\n  - {scene: " + std::string(400, 'R') + "}\n");
+  EXPECT_NE(too_long.find(":3:13: no scene file"), std::string::npos) << too_long;
+  EXPECT_NE(too_long.find("File name too long"), std::string::npos) << too_long;
   EXPECT_NE(load_error("graph: g.yaml\nsequencs: []\n").find(":2:1: unknown key 'sequencs'"),
             std::string::npos);
   EXPECT_NE(load_error("graph: g.yaml\nsequences:\n  - {scene: " + scenes +

@@ -744,6 +744,22 @@ TEST(Record, ThenAppendsScenesWithContinuingFramesStampsAndModes) {
   EXPECT_THROW(record_sequence(o), ConfigError);
 }
 
+// An --out the file system cannot look at (a name longer than NAME_MAX) is
+// the --out error, not an uncaught filesystem_error.
+TEST(Record, AnOutPathTooLongIsAConfigError) {
+  RecordOptions o;
+  o.scene = kConfigs + "/scenes/table_objects.yaml";
+  o.out_dir = (fresh_dir("long") / std::string(400, 'R')).string();
+  o.frames = 2;
+  try {
+    record_sequence(o);
+    ADD_FAILURE() << "recorded into a 400-character name";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--out"));
+    EXPECT_THAT(e.what(), HasSubstr("File name too long"));
+  }
+}
+
 // ---------------------------------------------------------------- bad input
 
 // A small valid sequence to break in different ways.

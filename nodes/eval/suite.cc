@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -17,6 +18,16 @@ namespace graspflow::eval {
 namespace fs = std::filesystem;
 
 namespace {
+
+// nullopt when `path` exists; else why not: "" (it does not), or ": " and
+// the reason when the file system cannot even look (a name too long, a
+// component that is a file), which the throwing fs::exists would have made
+// an exception instead of the file's error.
+std::optional<std::string> why_missing(const std::string& path) {
+  std::error_code ec;
+  if (fs::exists(path, ec)) return std::nullopt;
+  return ec ? ": " + ec.message() : std::string();
+}
 
 std::string relative_to(const std::string& file, const std::string& path) {
   if (path.empty() || fs::path(path).is_absolute()) return path;
@@ -118,13 +129,13 @@ Suite load_suite(const std::string& path) {
   if (f.graph.empty()) root.error("", "'graph' is required");
   auto scene_file = [&](const ConfigSection& at, const char* key, const std::string& given) {
     const std::string abs = relative_to(path, given);
-    if (!fs::exists(abs)) at.error(key, "no scene file " + abs);
+    if (const auto why = why_missing(abs)) at.error(key, "no scene file " + abs + *why);
     return abs;
   };
   std::vector<std::pair<std::string, std::string>> cameras;  // (absolute path, stem)
   for (const auto& c : f.cameras) {
     const std::string abs = relative_to(path, c);
-    if (!fs::exists(abs)) root.error("cameras", "no camera file " + abs);
+    if (const auto why = why_missing(abs)) root.error("cameras", "no camera file " + abs + *why);
     cameras.emplace_back(abs, fs::path(abs).stem().string());
   }
   const std::vector<ConfigSection> seqs = root.list("sequences");
@@ -141,8 +152,8 @@ Suite load_suite(const std::string& path) {
     }
     if (!q.input.empty()) {
       out.input = relative_to(path, q.input);
-      if (!fs::exists(fs::path(out.input) / "groundtruth.jsonl"))
-        n.error("input", "no recording with ground truth at " + out.input + " (no groundtruth.jsonl)");
+      if (const auto why = why_missing((fs::path(out.input) / "groundtruth.jsonl").string()))
+        n.error("input", "no recording with ground truth at " + out.input + " (no groundtruth.jsonl" + *why + ")");
       if (!q.then.empty()) n.error("then", "'then' records scenes; a recording is evaluated as it is");
       out.name = q.name.empty() ? fs::path(out.input).filename().string() : q.name;
     } else {
@@ -152,7 +163,7 @@ Suite load_suite(const std::string& path) {
     if (!q.camera.empty()) {
       if (!q.input.empty()) n.error("camera", "'camera' records a scene; a recording has its own camera.yaml");
       out.camera = relative_to(path, q.camera);
-      if (!fs::exists(out.camera)) n.error("camera", "no camera file " + out.camera);
+      if (const auto why = why_missing(out.camera)) n.error("camera", "no camera file " + out.camera + *why);
     }
     out.seed = static_cast<std::uint64_t>(q.seed);
     out.frames = q.frames;
@@ -191,7 +202,7 @@ Suite load_suite(const std::string& path) {
     NoiseFields x;
     nz->read(x);
     s.noise.camera = relative_to(path, x.camera);
-    if (!fs::exists(s.noise.camera)) nz->error("camera", "no camera file " + s.noise.camera);
+    if (const auto why = why_missing(s.noise.camera)) nz->error("camera", "no camera file " + s.noise.camera + *why);
     s.noise.distances = x.distances;
     s.noise.frames = x.frames;
   }

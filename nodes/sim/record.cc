@@ -167,11 +167,21 @@ int record_sequence(const RecordOptions& o) {
   // complete: a failed or interrupted record leaves no half recording, and an
   // existing one is replaced only when asked (overwrite) and only by a whole one.
   const fs::path final_dir = fs::path(o.out_dir);
-  if (fs::exists(final_dir) && !fs::is_directory(final_dir))
-    throw ConfigError(o.out_dir + ": exists and is not a folder");
-  if (fs::exists(final_dir) && !fs::is_empty(final_dir) && !o.overwrite)
-    throw ConfigError(o.out_dir + ": exists and is not empty; record into a new folder, or --overwrite to "
-                                  "replace it");
+  // The error_code overloads: a path the file system cannot look at (a name
+  // too long) is the --out error, not an uncaught filesystem_error.
+  std::error_code out_ec;
+  const bool there = fs::exists(final_dir, out_ec);
+  if (!out_ec && there) {
+    const bool folder = fs::is_directory(final_dir, out_ec);
+    if (!out_ec && !folder) throw ConfigError(o.out_dir + ": exists and is not a folder");
+  }
+  if (!out_ec && there && !o.overwrite) {
+    const bool empty = fs::is_empty(final_dir, out_ec);
+    if (!out_ec && !empty)
+      throw ConfigError(o.out_dir + ": exists and is not empty; record into a new folder, or --overwrite to "
+                                    "replace it");
+  }
+  if (out_ec) throw ConfigError("--out " + o.out_dir + ": " + out_ec.message());
   const fs::path parent = final_dir.has_parent_path() ? final_dir.parent_path() : fs::path(".");
   try {
     check_folder_creatable(parent.string());
