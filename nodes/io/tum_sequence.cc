@@ -139,18 +139,18 @@ bool is_tum_folder(const std::string& path) {
 namespace {
 
 // "timestamp x y z" lines (`columns` names them for the error), increasing, finite.
-std::vector<TumAccelEntry> read_tum_vectors(const std::string& path, const std::string& columns) {
+std::vector<TumImuEntry> read_tum_vectors(const std::string& path, const std::string& columns) {
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open");
-  std::vector<TumAccelEntry> out;
+  std::vector<TumImuEntry> out;
   std::string line;
   std::vector<std::string> f;
   for (int n = 1; std::getline(in, line); ++n) {
     if (!fields_of(line, f)) continue;
     if (f.size() != 4) throw ConfigError(at_line(path, n) + ": expected '" + columns + "'");
-    TumAccelEntry e;
+    TumImuEntry e;
     e.stamp = number(f[0], at_line(path, n));
-    for (int i = 0; i < 3; ++i) e.accel[i] = number(f[i + 1], at_line(path, n));
+    for (int i = 0; i < 3; ++i) e.value[i] = number(f[i + 1], at_line(path, n));
     if (!out.empty() && e.stamp <= out.back().stamp)
       throw ConfigError(at_line(path, n) + ": timestamp out of order or duplicated");
     out.push_back(e);
@@ -159,9 +159,9 @@ std::vector<TumAccelEntry> read_tum_vectors(const std::string& path, const std::
 }
 
 // The entry nearest to `stamp` within max_gap.
-const TumAccelEntry* nearest(const std::vector<TumAccelEntry>& v, double stamp, double max_gap) {
-  auto it = std::lower_bound(v.begin(), v.end(), stamp, [](const TumAccelEntry& e, double s) { return e.stamp < s; });
-  const TumAccelEntry* best = nullptr;
+const TumImuEntry* nearest(const std::vector<TumImuEntry>& v, double stamp, double max_gap) {
+  auto it = std::lower_bound(v.begin(), v.end(), stamp, [](const TumImuEntry& e, double s) { return e.stamp < s; });
+  const TumImuEntry* best = nullptr;
   if (it != v.end()) best = &*it;
   if (it != v.begin() && (best == nullptr || std::abs((it - 1)->stamp - stamp) < std::abs(best->stamp - stamp)))
     best = &*(it - 1);
@@ -171,11 +171,11 @@ const TumAccelEntry* nearest(const std::vector<TumAccelEntry>& v, double stamp, 
 
 }  // namespace
 
-std::vector<TumAccelEntry> read_tum_accel(const std::string& path) {
+std::vector<TumImuEntry> read_tum_accel(const std::string& path) {
   return read_tum_vectors(path, "timestamp ax ay az");
 }
 
-std::vector<TumAccelEntry> read_tum_gyro(const std::string& path) {
+std::vector<TumImuEntry> read_tum_gyro(const std::string& path) {
   return read_tum_vectors(path, "timestamp wx wy wz");
 }
 
@@ -255,14 +255,14 @@ DepthFrame read_tum_depth(const TumSequence& seq, std::size_t i) {
 }
 
 std::optional<ImuSample> tum_imu_at(const TumSequence& seq, double stamp, double max_gap) {
-  const TumAccelEntry* best = nearest(seq.accel, stamp, max_gap);
+  const TumImuEntry* best = nearest(seq.accel, stamp, max_gap);
   if (best == nullptr) return std::nullopt;
   ImuSample s;
   s.stamp = best->stamp;
-  s.accel = best->accel;
+  s.accel = best->value;
   s.imu_to_camera = seq.imu_to_camera;
-  if (const TumAccelEntry* w = nearest(seq.gyro, stamp, max_gap)) {
-    s.gyro = w->accel;
+  if (const TumImuEntry* w = nearest(seq.gyro, stamp, max_gap)) {
+    s.gyro = w->value;
     s.has_gyro = true;
   }
   return s;

@@ -18,9 +18,9 @@ struct TumDepthEntry {
 };
 
 /// A timestamped IMU vector: an accelerometer.txt or gyroscope.txt line.
-struct TumAccelEntry {
+struct TumImuEntry {
   double stamp = 0.0;
-  Vec3 accel{0, 0, 0};
+  Vec3 value{0, 0, 0};  ///< specific force (m/s^2) or angular velocity (rad/s), IMU frame
 };
 
 struct TumSequence {
@@ -30,8 +30,8 @@ struct TumSequence {
   Mat3 imu_to_camera{1, 0, 0, 0, 1, 0, 0, 0, 1};
   bool has_camera_file = false;
   std::vector<TumDepthEntry> depth;
-  std::vector<TumAccelEntry> accel;  ///< empty: no accelerometer.txt
-  std::vector<TumAccelEntry> gyro;   ///< angular velocity (rad/s, IMU frame); empty: no gyroscope.txt
+  std::vector<TumImuEntry> accel;  ///< empty: no accelerometer.txt
+  std::vector<TumImuEntry> gyro;   ///< angular velocity (rad/s, IMU frame); empty: no gyroscope.txt
   std::vector<GroundTruth> truth;    ///< per depth frame; empty: no groundtruth.jsonl
 };
 
@@ -50,9 +50,9 @@ SequenceCameraFile read_sequence_camera(const std::string& path, const CameraInt
 
 /// Reads an accelerometer.txt ("timestamp ax ay az" per line, increasing,
 /// finite; # comments). Throws ConfigError naming the file and line.
-std::vector<TumAccelEntry> read_tum_accel(const std::string& path);
+std::vector<TumImuEntry> read_tum_accel(const std::string& path);
 /// The same for a gyroscope.txt ("timestamp wx wy wz", rad/s).
-std::vector<TumAccelEntry> read_tum_gyro(const std::string& path);
+std::vector<TumImuEntry> read_tum_gyro(const std::string& path);
 
 /// Opens a sequence folder: parses depth.txt, accelerometer.txt, camera.yaml
 /// and groundtruth.jsonl, checking order, duplicates and values. Throws

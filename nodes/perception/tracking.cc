@@ -14,6 +14,12 @@ double dist(const Vec3& a, const Vec3& b) {
                    (a[2] - b[2]) * (a[2] - b[2]));
 }
 
+/// A vector in the camera frame after the camera turned by the small rotation
+/// `w` (rad): p' = p - w x p.
+Vec3 turned_by(const Vec3& p, const Vec3& w) {
+  return {p[0] - (w[1] * p[2] - w[2] * p[1]), p[1] - (w[2] * p[0] - w[0] * p[2]), p[2] - (w[0] * p[1] - w[1] * p[0])};
+}
+
 /// Velocity uncertainty of a new track: a hand reaches at up to ~1 m/s.
 constexpr double kNewTrackVelocityVar = 1.0;
 /// Acceleration uncertainty of a new track (motion "acceleration"): a reach
@@ -142,12 +148,8 @@ void PointFilter::move(const Vec3& by) {
 }
 
 void PointFilter::rotate(const Vec3& w) {
-  auto turn = [&](const Vec3& p) {
-    return Vec3{p[0] - (w[1] * p[2] - w[2] * p[1]), p[1] - (w[2] * p[0] - w[0] * p[2]),
-                p[2] - (w[0] * p[1] - w[1] * p[0])};
-  };
   for (int d = 0; d < 3; ++d) {
-    const Vec3 turned = turn({axis[0].s[d], axis[1].s[d], axis[2].s[d]});
+    const Vec3 turned = turned_by({axis[0].s[d], axis[1].s[d], axis[2].s[d]}, w);
     for (int k = 0; k < 3; ++k) axis[k].s[d] = turned[k];
   }
 }
@@ -205,12 +207,7 @@ Objects ObjectTracker::update(const Objects& detections, double stamp, const std
   } else if (o_.plane_motion && last_plane_ && plane_rate_ && dt > 0 &&
              stamp - plane_seen_ <= o_.drop_after_s + kStampResolution) {
     SupportPlane coast = *last_plane_;
-    if (gyro) {
-      const Vec3 w{(*gyro)[0] * dt, (*gyro)[1] * dt, (*gyro)[2] * dt};
-      const Vec3 n = coast.normal;  // n' = n - w x n: the camera turned by w
-      coast.normal = {n[0] - (w[1] * n[2] - w[2] * n[1]), n[1] - (w[2] * n[0] - w[0] * n[2]),
-                      n[2] - (w[0] * n[1] - w[1] * n[0])};
-    }
+    if (gyro) coast.normal = turned_by(coast.normal, {(*gyro)[0] * dt, (*gyro)[1] * dt, (*gyro)[2] * dt});
     coast.d += *plane_rate_ * dt;
     support = coast;
     plane_moved = true;
