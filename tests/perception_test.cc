@@ -438,6 +438,118 @@ sources::Primitive bounded_plane(const Vector3d& centre, const Vector3d& normal,
           centre, {half_x, half_y, 0}, -1, false, ""};
 }
 
+// A shelf at eye level: a back wall (y = 0.3), a board whose top is at
+// z = 0.60 seen nearly edge-on from 6 cm above it, and what the test puts on
+// or near it. World z is up.
+struct ShelfView {
+  sources::Scene scene;
+  CameraIntrinsics cam{160, 120, 80.0, 80.0, 79.5, 59.5, 0.05, 10.0, {}};
+  sources::CameraPose pose;
+  ShelfView(bool board = true) {
+    scene.primitives.push_back(bounded_plane({0, 0.3, 0.6}, Vector3d(0, -1, 0), 0.5, 0.5));
+    if (board) scene.primitives.push_back({sources::Shape::kBox, Eigen::Matrix3d::Identity(), {0, 0.15, 0.59},
+                                           {0.4, 0.15, 0.01}, -1, false, "board"});
+    const Vector3d eye(0, -0.4, 0.66);
+    pose = {sources::look_at(eye, {0, 0.15, 0.6}), eye};
+  }
+  void add_box(const Vector3d& centre, const Vector3d& half, const std::string& name) {
+    scene.primitives.push_back({sources::Shape::kBox, Eigen::Matrix3d::Identity(), centre, half, 0, false, name});
+  }
+  Vector3d camera(const Vector3d& world) const { return pose.rotation.transpose() * (world - pose.position); }
+  Vector3d up() const { return pose.rotation.transpose() * Vector3d::UnitZ(); }
+  PointCloud cloud() const { return cloud_from_depth(rendered_frame(scene, cam, pose), kNoCrop); }
+};
+
+PlaneEstimate wall_of(const PointCloud& c) {
+  RansacOptions o;
+  o.threshold = 0.01;
+  return ransac_plane(c, o);
+}
+
+TEST(BaseSupport, AShelfsBoardSeenEdgeOnIsFoundFromWhatStandsOnIt) {
+  ShelfView v;
+  v.add_box({-0.1, 0.15, 0.66}, {0.04, 0.04, 0.06}, "jar");  // base on the board's top
+  const PointCloud c = v.cloud();
+  const PlaneEstimate wall = wall_of(c);
+  ASSERT_TRUE(wall.found);
+  ASSERT_LT(angle_deg(wall.normal, v.pose.rotation.transpose() * Vector3d::UnitY()), 2.0);  // the wall is the plane
+  const auto s = find_base_support(c, wall, v.up(), BaseSupportOptions{});
+  ASSERT_TRUE(s.has_value());
+  EXPECT_EQ(s->objects, 1u);
+  EXPECT_TRUE(s->plane.from_bases);
+  EXPECT_EQ(s->plane.orientation, Orientation::kHorizontal);
+  EXPECT_LT(angle_deg(s->plane.normal, v.up()), 1.0);
+  // The board's top is its level: the jar's base lies on it.
+  const Vector3d n(s->plane.normal[0], s->plane.normal[1], s->plane.normal[2]);
+  EXPECT_NEAR(n.dot(v.camera({-0.1, 0.15, 0.60})) + s->plane.d, 0.0, 0.006);
+  EXPECT_GT(s->explained, wall.inliers + s->supported_points);  // the board's own points too
+  // The jar seen from the side: its centre is behind its front face (the
+  // visible face alone puts it 4 cm nearer), grasped across the view.
+  PlaneObjectsOptions o;
+  o.min_height = 0.01;
+  const Objects found = objects_on_plane(c, s->plane, o);
+  ASSERT_EQ(found.objects.size(), 1u);
+  const DetectedObject& jar = found.objects[0];
+  const Vector3d centre(jar.centroid[0], jar.centroid[1], jar.centroid[2]);
+  EXPECT_LT((centre - v.camera({-0.1, 0.15, 0.66})).norm(), 0.015);
+  const Vector3d g0(jar.grasp[0][0], jar.grasp[0][1], jar.grasp[0][2]), g1(jar.grasp[1][0], jar.grasp[1][1], jar.grasp[1][2]);
+  EXPECT_LT(std::abs((g1 - g0).normalized().dot(centre.normalized())), 0.1);  // across the view
+  EXPECT_NEAR((g1 - g0).norm(), 0.08, 0.015);
+}
+
+TEST(BaseSupport, GravitysTiltDoesNotTiltTheSupport) {
+  // A hand's tremor tilts the accelerometer's gravity by several degrees; the
+  // support's plane comes from its top line and the wall, so it stays level.
+  ShelfView v;
+  v.add_box({-0.1, 0.15, 0.66}, {0.04, 0.04, 0.06}, "jar");
+  v.add_box({0.15, 0.12, 0.655}, {0.035, 0.035, 0.055}, "can");
+  const PointCloud c = v.cloud();
+  const PlaneEstimate wall = wall_of(c);
+  for (double roll_deg : {-8.0, 8.0}) {
+    const Vector3d tilted = Eigen::AngleAxisd(roll_deg * M_PI / 180, Vector3d::UnitZ()) * v.up();
+    const auto s = find_base_support(c, wall, tilted, BaseSupportOptions{});
+    ASSERT_TRUE(s.has_value()) << roll_deg;
+    EXPECT_EQ(s->objects, 2u) << roll_deg;
+    EXPECT_LT(angle_deg(s->plane.normal, v.up()), 1.5) << roll_deg;
+  }
+  // Beyond the tilt it allows, no support is claimed.
+  BaseSupportOptions strict;
+  strict.max_tilt_deg = 3;
+  EXPECT_FALSE(find_base_support(c, wall, Eigen::AngleAxisd(8 * M_PI / 180, Vector3d::UnitZ()) * v.up(), strict));
+}
+
+TEST(BaseSupport, NothingStandsOnAHandleAnEmptyBoardOrAir) {
+  {  // a door's lever: a bar in front of the wall, on nothing
+    ShelfView v(false);
+    v.add_box({0, 0.25, 0.62}, {0.06, 0.03, 0.01}, "lever");
+    const PointCloud c = v.cloud();
+    EXPECT_FALSE(find_base_support(c, wall_of(c), v.up(), BaseSupportOptions{}));
+  }
+  {  // an empty board
+    ShelfView v;
+    const PointCloud c = v.cloud();
+    EXPECT_FALSE(find_base_support(c, wall_of(c), v.up(), BaseSupportOptions{}));
+  }
+  {  // a box hanging 4 cm above the board
+    ShelfView v;
+    v.add_box({-0.1, 0.15, 0.70}, {0.04, 0.04, 0.06}, "hanging");
+    const PointCloud c = v.cloud();
+    EXPECT_FALSE(find_base_support(c, wall_of(c), v.up(), BaseSupportOptions{}));
+  }
+  {  // switched off
+    ShelfView v;
+    v.add_box({-0.1, 0.15, 0.66}, {0.04, 0.04, 0.06}, "jar");
+    const PointCloud c = v.cloud();
+    BaseSupportOptions off;
+    off.enabled = false;
+    EXPECT_FALSE(find_base_support(c, wall_of(c), v.up(), off));
+    // A plane that is not a wall (its normal is up) holds no edge-on support.
+    PlaneEstimate floor = wall_of(c);
+    floor.normal = {v.up().x(), v.up().y(), v.up().z()};
+    EXPECT_FALSE(find_base_support(c, floor, v.up(), BaseSupportOptions{}));
+  }
+}
+
 // A wide view from above a table sees more floor than table: the floor is the
 // largest plane, the table the one the hand heads for.
 TEST(AimedPlane, TheTableTheHandHeadsForBeatsTheLargerFloorAroundIt) {

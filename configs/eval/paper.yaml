@@ -29,7 +29,9 @@ sequences:
   # goes for the handle (the gate's `policy: confidence`).
   - {name: pot on a counter, scene: ../scenes/pot_on_counter.yaml, expect: {accuracy: 0.65},
      paper: "– (tabletop by the paper's rule)"}
-  - {name: shelf, scene: ../scenes/shelf.yaml, paper: "–"}
+  # A shelf at eye level: the back wall is the prominent plane, the board the
+  # jar and can stand on is seen edge-on (the tabletop rule's support from bases).
+  - {name: shelf, scene: ../scenes/shelf.yaml, expect: {accuracy: 0.99, recall: 0.95}, paper: "–"}
   # Grasp accuracy against distance (III.B, Fig. 7): an eraser from above, 80 to 20 cm.
   - {name: eraser from above, scene: ../scenes/eraser_topdown.yaml,
      expect: {accuracy: 0.99, grasp_median_mm: 5.0}, paper: "grasp points within 5-6 mm"}

@@ -15,6 +15,7 @@ sequences:
   - {name: knob, scene: ../scenes/door_knob.yaml, every: 6, expect: {accuracy: 1.0, grasp_median_mm: 15}}
   - {name: pot, scene: ../scenes/pot_handle.yaml, every: 6, expect: {accuracy: 0.9, grasp_median_mm: 20}}
   - {name: occlusion80, scene: ../scenes/sweeps/occlusion_80.yaml, every: 3, expect: {accuracy: 0.9}}
+  - {name: shelf, scene: ../scenes/shelf.yaml, every: 6, expect: {accuracy: 1.0, recall: 0.9}}
   - {name: book25, scene: ../scenes/sweeps/book_25mm.yaml, every: 2, expect: {accuracy: 1.0, grasp_median_mm: 10}}
   - {name: changes, scene: ../scenes/table_objects.yaml, then: [../scenes/door_lever.yaml, ../scenes/pot_handle.yaml],
      every: 6, expect: {accuracy: 0.85}}

@@ -23,8 +23,53 @@ bool ProminenceParams::prominent(const PlaneEstimate& p) const {
          p.curvature <= max_curvature;
 }
 
-GRASPFLOW_REGISTER_MODE(TabletopMode);
+namespace {
+double plane_confidence(const PlaneEstimate& p) { return 1.0 / (1.0 + p.ratio()); }
+}  // namespace
+
+ModeSpec DoorknobMode::spec() {
+  return ModeSpec("doorknob", "A prominent vertical plane: a knob or handle protrudes from it.");
+}
+std::optional<double> DoorknobMode::score(Context& ctx) const {
+  const PlaneEstimate& p = ctx.get(kPorts.plane);
+  if (!p_.prominent(p) || p.orientation != Orientation::kVertical) return std::nullopt;
+  return plane_confidence(p);
+}
+bool DoorknobMode::judges(Context& ctx) const { return ctx.get(kPorts.plane).enough_points; }
 GRASPFLOW_REGISTER_MODE(DoorknobMode);
+
+void TabletopMode::Params::visit(ParamVisitor& v) {
+  prominence.visit(v);
+  bases.visit(v);
+}
+ModeSpec TabletopMode::spec() {
+  return ModeSpec("tabletop",
+                  "A prominent horizontal plane: objects rest on a table. Or a prominent vertical "
+                  "plane with a support seen edge-on in front of it that objects stand on (a "
+                  "shelf's board at eye level); confidence: the share of the points explained. "
+                  "Hands the support to its branch as `plane`.");
+}
+std::optional<double> TabletopMode::score(Context& ctx) const {
+  const PlaneEstimate& p = ctx.get(kPorts.plane);
+  if (!p_.prominence.prominent(p)) return std::nullopt;
+  if (p.orientation == Orientation::kHorizontal) {
+    ctx.put(kPorts.support, ctx.share(kPorts.plane));
+    return plane_confidence(p);
+  }
+  const PointCloud* cloud = ctx.get_if(kPorts.cloud);
+  const Gravity* g = ctx.get_if(kPorts.gravity);
+  if (p.orientation != Orientation::kVertical || cloud == nullptr || g == nullptr || !g->known)
+    return std::nullopt;
+  const Vector3d up = -Vector3d(g->down[0], g->down[1], g->down[2]).normalized();
+  auto found = find_base_support(*cloud, p, up, p_.bases);
+  if (!found) return std::nullopt;
+  const double total = static_cast<double>(p.inliers + p.outliers);
+  const double confidence = static_cast<double>(found->explained) / std::max(1.0, total);
+  ctx.put(kPorts.support, std::move(found->plane));
+  return confidence;
+}
+bool TabletopMode::judges(Context& ctx) const { return ctx.get(kPorts.plane).enough_points; }
+GRASPFLOW_REGISTER_MODE(TabletopMode);
 
 void PotHandleMode::Params::visit(ParamVisitor& v) {
   handle.visit(v);

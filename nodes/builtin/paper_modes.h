@@ -1,6 +1,8 @@
 // The paper's modes as plug-in mode rules, and the pot-handle analysis.
 //
-//   tabletop:   a prominent horizontal plane (outliers/inliers below max_ratio)
+//   tabletop:   a prominent horizontal plane (outliers/inliers below max_ratio),
+//               or a support seen edge-on in front of a prominent vertical
+//               plane with objects standing on it (a shelf's board)
 //   doorknob:   a prominent vertical plane
 //   pot_handle: no prominent plane, and a prominent elongated cluster with a
 //               small minor axis, more than min_height above the plane and not
@@ -33,6 +35,7 @@
 
 #include "perception/handle.h"
 #include "perception/ransac.h"
+#include "perception/support.h"
 #include "graspflow/mode.h"
 
 namespace graspflow::perception {
@@ -51,38 +54,51 @@ struct PlaneModePorts {
   Input<PlaneEstimate> plane{"plane", "most prominent plane, classified"};
 };
 
-/// A prominent plane of one orientation (tabletop: horizontal; doorknob: vertical).
-template <class Kind>
-class PlaneModeRule final : public ModeRule, public WithPorts<PlaneModePorts> {
+/// A prominent vertical plane: a knob or handle protrudes from it.
+class DoorknobMode final : public ModeRule, public WithPorts<PlaneModePorts> {
  public:
   using Params = ProminenceParams;
-  static ModeSpec spec() { return ModeSpec(Kind::kName, Kind::kDoc); }
-  explicit PlaneModeRule(const Params& p) : p_(p) {}
-  std::optional<double> score(Context& ctx) const override {
-    const PlaneEstimate& p = ctx.get(kPorts.plane);
-    if (!p_.prominent(p) || p.orientation != Kind::kOrientation) return std::nullopt;
-    return 1.0 / (1.0 + p.ratio());
-  }
+  static ModeSpec spec();
+  explicit DoorknobMode(const Params& p) : p_(p) {}
+  std::optional<double> score(Context& ctx) const override;
   /// No plane can be judged in a cloud with fewer valid points than RANSAC's min_inliers.
-  bool judges(Context& ctx) const override { return ctx.get(kPorts.plane).enough_points; }
+  bool judges(Context& ctx) const override;
 
  private:
   Params p_;
 };
 
-struct TabletopKind {
-  static constexpr const char* kName = "tabletop";
-  static constexpr Orientation kOrientation = Orientation::kHorizontal;
-  static constexpr const char* kDoc = "A prominent horizontal plane: objects rest on a table.";
+/// Ports of TabletopMode.
+struct TabletopModePorts {
+  Input<PlaneEstimate> plane{"plane", "most prominent plane, classified"};
+  OptionalInput<PointCloud> cloud{"cloud", "organized cloud (for a support seen edge-on)"};
+  OptionalInput<Gravity> gravity{"gravity", "gravity (for a support seen edge-on)"};
+  Output<PlaneEstimate> support{"plane",
+                                "the support the objects rest on: the prominent horizontal plane, or "
+                                "one inferred from their bases in front of a wall"};
 };
-struct DoorknobKind {
-  static constexpr const char* kName = "doorknob";
-  static constexpr Orientation kOrientation = Orientation::kVertical;
-  static constexpr const char* kDoc =
-      "A prominent vertical plane: a knob or handle protrudes from it.";
+/// A prominent horizontal plane; or, in front of a prominent vertical one, a
+/// support seen edge-on with objects standing on it (find_base_support: a
+/// shelf's board at eye level, where a door's handle stands on nothing).
+/// Confidence: the share of the cloud the scene explains, as for the plane
+/// (the paper's inliers / all); for the inferred support, the wall's inliers
+/// plus the support's and its objects' points, which is more than the
+/// doorknob rule's wall alone by exactly what stands on the board.
+class TabletopMode final : public ModeRule, public WithPorts<TabletopModePorts> {
+ public:
+  struct Params {
+    ProminenceParams prominence;
+    BaseSupportOptions bases;
+    void visit(ParamVisitor& v);
+  };
+  static ModeSpec spec();
+  explicit TabletopMode(const Params& p) : p_(p) {}
+  std::optional<double> score(Context& ctx) const override;
+  bool judges(Context& ctx) const override;
+
+ private:
+  Params p_;
 };
-using TabletopMode = PlaneModeRule<TabletopKind>;
-using DoorknobMode = PlaneModeRule<DoorknobKind>;
 
 /// Ports of PotHandleMode.
 struct PotHandleModePorts {

@@ -144,6 +144,11 @@ struct PlaneEstimate {
   double curvature = 0.0;                  ///< largest principal curvature of the inliers (1/m)
   double band = 0.0;                       ///< the inlier distance used (m): fixed, from the noise model, or from the plane's residuals
   bool aimed = false;                      ///< a nearer plane where the hand is heading replaced the largest (ransac_plane aim_deg)
+  /// Inferred, not fitted: a support seen edge-on in front of a wall, placed
+  /// at the base of what stands on it (perception::find_base_support; the
+  /// tabletop rule's evidence). Its inlier_mask also holds the wall's inliers,
+  /// so it has no points of its own to refit.
+  bool from_bases = false;
   /// The cloud held at least min_inliers valid points: a plane could have
   /// been found. False on a frame without depth (the plane modes cannot judge it).
   bool enough_points = true;

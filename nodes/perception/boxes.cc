@@ -34,9 +34,18 @@ void plane_basis(const Vector3d& n, Vector3d& e1, Vector3d& e2) {
 
 DetectedObject object_on_plane(const PointCloud& c, const std::vector<int>& pixels,
                                const Vector3d& n, double d, double top_q, double isotropy,
-                               bool outer, std::optional<double> top_level) {
+                               bool outer, std::optional<double> top_level, bool side_view) {
   Vector3d e1, e2;
   plane_basis(n, e1, e2);
+  if (side_view) {
+    // Seen from the side: the axes are across the view and along it (the
+    // viewing ray laid on the plane), so the hidden depth is one axis.
+    Vector3d m = Vector3d::Zero();
+    for (int i : pixels) m += at(c, i);
+    const Vector3d ray = m.normalized();
+    const Vector3d view = ray - ray.dot(n) * n;
+    if (view.norm() > 1e-6) e2 = view.normalized(), e1 = e2.cross(n).normalized();
+  }
   std::vector<Vector2d> uv;
   std::vector<double> heights;
   uv.reserve(pixels.size());
@@ -46,7 +55,8 @@ DetectedObject object_on_plane(const PointCloud& c, const std::vector<int>& pixe
     uv.emplace_back(e1.dot(p), e2.dot(p));
     heights.push_back(n.dot(p) + d);
   }
-  const auto [a_major, a_minor] = principal_axes_2d(uv);
+  auto [a_major, a_minor] = principal_axes_2d(uv);
+  if (side_view) a_major = {1, 0}, a_minor = {0, 1};  // across the view, along it
   // Extents from the kFootprintTrim and 1 - kFootprintTrim quantiles: robust to
   // flying pixels at the rim.
   std::vector<double> s1, s2;
@@ -57,7 +67,13 @@ DetectedObject object_on_plane(const PointCloud& c, const std::vector<int>& pixe
     s2.push_back(a_minor.dot(q));
   }
   const double lo1 = quantile(s1, kFootprintTrim), hi1 = quantile(s1, 1 - kFootprintTrim);
-  const double lo2 = quantile(s2, kFootprintTrim), hi2 = quantile(s2, 1 - kFootprintTrim);
+  double lo2 = quantile(s2, kFootprintTrim), hi2 = quantile(s2, 1 - kFootprintTrim);
+  // Seen from the side, only the front shows: the footprint runs from it
+  // away from the camera as deep as it is wide (a square or round base). The
+  // front is the median of the visible surface along the view (a low quantile
+  // would sit the depth noise's tail nearer; a round side's median lies
+  // only ~0.13 radius behind its front).
+  if (side_view) lo2 = quantile(s2, 0.5), hi2 = lo2 + (hi1 - lo1);
   // The top: a flat top face's fitted level when there is one (unbiased), else
   // a high quantile of the heights (biased up by ~1.6 noise std at 0.95).
   const double top = std::max(top_level ? *top_level : quantile(heights, top_q), 1e-3);
@@ -71,7 +87,11 @@ DetectedObject object_on_plane(const PointCloud& c, const std::vector<int>& pixe
   const Vector3d major = (e1 * a_major.x() + e2 * a_major.y()).normalized();
   Vector3d minor = (e1 * a_minor.x() + e2 * a_minor.y()).normalized();
   double grasp_width = len_minor;
-  if (len_major > 0 && len_minor / len_major > isotropy) {
+  if (side_view) {
+    // The hand approaches along the view and closes across it.
+    minor = major;
+    grasp_width = len_major;
+  } else if (len_major > 0 && len_minor / len_major > isotropy) {
     // Round: every in-plane axis is a minor axis; grasp across the view
     // (perpendicular to the plane normal and the optical axis).
     const Vector3d across = n.cross(Vector3d::UnitZ());

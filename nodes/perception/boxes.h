@@ -24,10 +24,16 @@ void plane_basis(const Eigen::Vector3d& n, Eigen::Vector3d& e1, Eigen::Vector3d&
 /// of the middle of an object standing on the plane (top/2).
 /// `top_level`: the height of the object's flat top face when known (fitted);
 /// otherwise the top_quantile of its heights is taken.
+/// `side_view`: the plane is a support seen edge-on (PlaneEstimate::from_bases),
+/// so the object is seen from its side: only its front shows. Its footprint
+/// runs across the view as seen and, from the front away from the camera, as
+/// deep as it is wide (a square or round base; the unseen depth otherwise
+/// pulls the centre onto the front face); it is grasped across the view, as
+/// the hand approaches along it.
 DetectedObject object_on_plane(const PointCloud& cloud, const std::vector<int>& pixels,
                                const Eigen::Vector3d& normal, double d, double top_quantile,
                                double isotropy = 0.75, bool outer = false,
-                               std::optional<double> top_level = std::nullopt);
+                               std::optional<double> top_level = std::nullopt, bool side_view = false);
 
 /// Box of a free object by 3D PCA; grasp points along its minor axis taken
 /// perpendicular to `up` (parallel to a horizontal support). `hidden_depth`:

@@ -304,6 +304,7 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
     Vector3d n;
     double d;
     std::optional<double> top;  ///< level of a flat top face above the plane
+    bool side = false;          ///< on a support seen edge-on (from_bases): seen from its side
   };
   std::vector<Found> found;
   for (auto& comp : grid_components(c, mask, o.max_gap, static_cast<std::size_t>(o.min_points), nullptr,
@@ -324,19 +325,19 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
       if (!parts.empty()) {
         for (auto& part : parts) {
           const TopFace pf = top_face(c, part, tn, top.d, o);
-          found.push_back({std::move(part), tn, top.d, pf.share_ok ? std::optional(pf.level) : std::nullopt});
+          found.push_back({std::move(part), tn, top.d, pf.share_ok ? std::optional(pf.level) : std::nullopt, false});
         }
         continue;
       }
     }
     const std::optional<double> top_level = face.share_ok ? std::optional(face.level) : std::nullopt;
-    found.push_back({std::move(comp), n, plane.d, top_level});
+    found.push_back({std::move(comp), n, plane.d, top_level, plane.from_bases});
   }
-  for (const auto& [comp, fn, fd, ftop] : found) {
+  for (const auto& [comp, fn, fd, ftop, side] : found) {
     if (o.border_margin > 0 && cut(comp)) continue;
     if (o.surface_share > 0 && piece_of_surface(c, comp, mask, plane.inlier_mask, min_height, o)) continue;
     if (o.wall_flatness > 0 && vertical_sheet(c, comp, fn, o, hull, e1, e2)) continue;
-    DetectedObject obj = object_on_plane(c, comp, fn, fd, o.top_quantile, o.isotropy, o.outer, ftop);
+    DetectedObject obj = object_on_plane(c, comp, fn, fd, o.top_quantile, o.isotropy, o.outer, ftop, side);
     if (o.max_extent > 0 && obj.extent[0] > o.max_extent) continue;
     if (o.max_distance > 0 && Vector3d(obj.centroid[0], obj.centroid[1], obj.centroid[2]).norm() > o.max_distance)
       continue;

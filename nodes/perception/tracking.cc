@@ -81,7 +81,9 @@ std::optional<SupportPlane> support_plane(const PointCloud* cloud, const PlaneEs
       !(plane.curvature <= max_curvature))
     return std::nullopt;
   SupportPlane s{plane.normal, plane.d, plane.band};
-  if (cloud != nullptr)
+  // A support inferred from the bases of what stands on it has no points of
+  // its own to refit (its mask also holds the wall's): its pose is as found.
+  if (cloud != nullptr && !plane.from_bases)
     if (const auto pose = robust_plane_pose(*cloud, plane)) {
       s.normal = pose->normal;
       s.d = pose->d;

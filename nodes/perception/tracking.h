@@ -89,7 +89,9 @@ struct SupportPlane {
 /// clutter) or bends more than max_curvature. Its pose is refitted robustly
 /// over the cloud (robust_plane_pose) when the cloud is given: the motion is
 /// read from its change between frames, which the plain fit's wander (0.3 deg
-/// median, 1.2 deg p90 on a crowded table) would put into every track.
+/// median, 1.2 deg p90 on a crowded table) would put into every track; not
+/// a support inferred from bases (PlaneEstimate::from_bases), which has no
+/// points of its own.
 std::optional<SupportPlane> support_plane(const PointCloud* cloud, const PlaneEstimate& plane, double max_curvature);
 
 /// Kalman filter of one coordinate: position, velocity and (with
