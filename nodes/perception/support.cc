@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -141,6 +142,10 @@ double offset_quantile(const std::vector<Vector2d>& th, const Band& band, const 
   return detail::quantile(v, q);
 }
 
+// Bins along a support for its top (m): a few centimetres, so that a board
+// of min_span has several and an object's foot covers few.
+constexpr double kTopBin = 0.02;
+
 // A support: collinear thin pieces (a board's edge breaks at dropouts),
 // their band, its extent along it and its top (offset along b).
 struct Support {
@@ -152,11 +157,19 @@ struct Support {
   void refit() {
     band = band_of(th);
     lo = offset_quantile(th, band, band.a, 0.02), hi = offset_quantile(th, band, band.a, 0.98);
-    // The top: median plus the interquartile range of the offsets (the top
-    // of a uniform band; 1.35 sigma of a noisy line), not a high quantile:
-    // the foot of an object the support's part runs into stays its own.
-    const double q1 = offset_quantile(th, band, band.b, 0.25), q3 = offset_quantile(th, band, band.b, 0.75);
-    top = offset_quantile(th, band, band.b, 0.5) + (q3 - q1);
+    // The top: in bins of kTopBin along the support, the 90 % offset of
+    // each, and the median of those: a support's part may run into the foot
+    // of what stands on it (a box on a bin's floor, joined on the grid), which
+    // raises the top only over the few bins of its width.
+    std::map<long, std::vector<double>> bins;
+    for (const auto& p : th) {
+      const Vector2d q = p - band.mean;
+      bins[std::lround(std::floor(band.a.dot(q) / kTopBin))].push_back(band.b.dot(q));
+    }
+    std::vector<double> tops;
+    for (auto& [k, v] : bins)
+      if (v.size() >= 3) tops.push_back(detail::quantile(v, 0.9));
+    top = tops.size() >= 3 ? detail::quantile(tops, 0.5) : offset_quantile(th, band, band.b, 0.98);
   }
 };
 
