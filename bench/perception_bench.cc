@@ -67,6 +67,33 @@ void BM_TabletopFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_TabletopFrame)->DenseRange(0, graspflow::bench::kCameraCount - 1)->Unit(benchmark::kMicrosecond);
 
+// The tabletop rule's support seen edge-on (find_base_support), on the
+// frames where it runs: a prominent vertical plane. Arg 0: the shelf (a board
+// with a jar and a can: found), 1: the door lever (nothing stands on it);
+// arg 1: the camera. Compare with BM_TabletopFrame of the same camera.
+void BM_BaseSupport(benchmark::State& state) {
+  const char* scene = state.range(0) == 0 ? "shelf" : "door_lever";
+  const int cam = static_cast<int>(state.range(1));
+  const sources::SimFrame f = sources::Simulator(
+      sources::load_scene(std::string(GRASPFLOW_SOURCE_DIR "/configs/scenes/") + scene + ".yaml"),
+      graspflow::bench::camera(cam), 1).frame(60);
+  const PointCloud c = cloud_from_depth(f.depth, {0.05, 1.0, 1});
+  Gravity g;
+  g.known = true;
+  const Eigen::Vector3d up = f.pose.rotation.transpose() * Eigen::Vector3d::UnitZ();
+  g.down = {-up.x(), -up.y(), -up.z()};
+  PlaneEstimate wall = ransac_plane(c, {});
+  classify_orientation(wall, g, 15);
+  std::size_t found = 0;
+  for (auto _ : state) {
+    const auto s = find_base_support(c, wall, up, {});
+    found += s.has_value();
+    benchmark::DoNotOptimize(s);
+  }
+  state.SetLabel(std::string(scene) + " " + kCameras[cam] + (found > 0 ? " (found)" : " (none)"));
+}
+BENCHMARK(BM_BaseSupport)->ArgsProduct({{0, 1}, {0, 3}})->Unit(benchmark::kMicrosecond);
+
 // Cost against the number of objects: a tabletop frame with 1-16 boxes.
 void BM_TabletopObjects(benchmark::State& state) {
   const DepthFrame f = graspflow::bench::table_with_boxes(static_cast<int>(state.range(0)),

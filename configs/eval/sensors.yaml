@@ -32,3 +32,4 @@ sequences:
   - {name: keypad, scene: ../scenes/keypad.yaml, every: 2}
   - {name: pot on a counter, scene: ../scenes/pot_on_counter.yaml, every: 2}
   - {name: pot handle, scene: ../scenes/pot_handle.yaml, every: 2}
+  - {name: shelf, scene: ../scenes/shelf.yaml, every: 2}

@@ -1,10 +1,10 @@
 #include "perception/support.h"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -130,6 +130,7 @@ Band band_of(const std::vector<Vector2d>& q) {
 struct Part {
   std::vector<int> pixels;
   std::vector<Vector2d> th;
+  Eigen::AlignedBox2d box;     // of th: bounds a band's offsets without sorting
   double s_mid = 0, s_hi = 0;  // out of the wall
   double range = 0;            // of its mean from the camera
 };
@@ -153,25 +154,65 @@ struct Support {
   std::vector<Vector2d> th;
   Band band;
   double lo = 0, hi = 0, top = 0, s_hi = 0;
-  std::size_t points = 0;
-  void refit() {
-    band = band_of(th);
+  // The points' moments: the band follows each piece joined at no cost.
+  Vector2d sum = Vector2d::Zero();
+  Eigen::Matrix2d outer = Eigen::Matrix2d::Zero();
+  void add(const std::vector<Vector2d>& q) {
+    for (const auto& p : q) sum += p, outer += p * p.transpose();
+    th.insert(th.end(), q.begin(), q.end());
+    const double n = static_cast<double>(th.size());
+    band.mean = sum / n;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(outer / n - band.mean * band.mean.transpose());
+    band.a = es.eigenvectors().col(1), band.b = es.eigenvectors().col(0);
+    if (band.a.x() < 0) band.a = -band.a;
+    if (band.b.y() < 0) band.b = -band.b;
+  }
+  // Its extent along the band and its top, once the pieces are gathered.
+  void finish(double min_span) {
     lo = offset_quantile(th, band, band.a, 0.02), hi = offset_quantile(th, band, band.a, 0.98);
+    if (hi - lo < min_span) return;  // too short to be a support: no top needed
     // The top: in bins of kTopBin along the support, the 90 % offset of
     // each, and the median of those: a support's part may run into the foot
     // of what stands on it (a box on a bin's floor, joined on the grid), which
     // raises the top only over the few bins of its width.
-    std::map<long, std::vector<double>> bins;
+    const auto count = static_cast<std::size_t>((hi - lo) / kTopBin) + 1;
+    std::vector<std::vector<double>> bins(count);
     for (const auto& p : th) {
       const Vector2d q = p - band.mean;
-      bins[std::lround(std::floor(band.a.dot(q) / kTopBin))].push_back(band.b.dot(q));
+      const double x = std::clamp((band.a.dot(q) - lo) / kTopBin, 0.0, static_cast<double>(count - 1));
+      bins[static_cast<std::size_t>(x)].push_back(band.b.dot(q));
     }
     std::vector<double> tops;
-    for (auto& [k, v] : bins)
+    for (auto& v : bins)
       if (v.size() >= 3) tops.push_back(detail::quantile(v, 0.9));
     top = tops.size() >= 3 ? detail::quantile(tops, 0.5) : offset_quantile(th, band, band.b, 0.98);
   }
 };
+
+// The search runs on a grid at most about this wide: a board's edge is
+// found at 160x120, and a 1280x720 camera's grid would cost 50 times more.
+constexpr int kSearchWidth = 200;
+
+// Every stride-th pixel of every stride-th row, with its wall-inlier flag.
+PointCloud decimated(const PointCloud& c, int stride, const std::vector<std::uint8_t>& mask,
+                     std::vector<std::uint8_t>& mask_out) {
+  PointCloud d;
+  d.width = c.width / stride, d.height = c.height / stride;
+  d.camera = c.camera;
+  d.max_depth = c.max_depth;
+  d.points.resize(static_cast<std::size_t>(d.width) * static_cast<std::size_t>(d.height));
+  mask_out.assign(d.points.size(), 0);
+  for (int v = 0; v < d.height; ++v)
+    for (int u = 0; u < d.width; ++u) {
+      const auto from = static_cast<std::size_t>(v * stride) * static_cast<std::size_t>(c.width) +
+                        static_cast<std::size_t>(u * stride);
+      const auto to = static_cast<std::size_t>(v) * static_cast<std::size_t>(d.width) + static_cast<std::size_t>(u);
+      d.points[to] = c.points[from];
+      mask_out[to] = mask[from];
+      if (d.is_valid(static_cast<int>(to))) d.valid.push_back(static_cast<int>(to));
+    }
+  return d;
+}
 
 }  // namespace
 
@@ -189,11 +230,18 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
   const double band = wall.band > 0 ? wall.band : 1e-3;
   const double tol = o.base_tolerance > 0 ? o.base_tolerance : band;
   const double max_tilt = std::cos(o.max_tilt_deg * std::numbers::pi / 180.0);
-  std::vector<std::uint8_t> front(c.points.size(), 0);
+  // The search's grid (decimated for a large camera; counts scale back by stride^2).
+  const int stride = std::max(1, c.width / kSearchWidth);
+  PointCloud small;
+  std::vector<std::uint8_t> small_mask;
+  if (stride > 1) small = decimated(c, stride, wall.inlier_mask, small_mask);
+  const PointCloud& grid = stride > 1 ? small : c;
+  const std::vector<std::uint8_t>& on_wall = stride > 1 ? small_mask : wall.inlier_mask;
+  std::vector<std::uint8_t> front(grid.points.size(), 0);
   std::vector<int> seeds;
-  for (int i : c.valid) {
-    if (wall.inlier_mask[static_cast<std::size_t>(i)]) continue;
-    const double s = f.s(at(c, i));
+  for (int i : grid.valid) {
+    if (on_wall[static_cast<std::size_t>(i)]) continue;
+    const double s = f.s(at(grid, i));
     if (s > band && s <= o.max_protrusion) front[static_cast<std::size_t>(i)] = 1, seeds.push_back(i);
   }
   if (seeds.empty()) return std::nullopt;
@@ -202,13 +250,14 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
   // above is a line a few pixels high that dropouts and the veil filter (a
   // grazing top) break into short runs; only a support gathers them.
   const auto piece = static_cast<std::size_t>(std::min(o.min_piece_points, o.min_points));
-  for (auto& comp : grid_components(c, front, o.max_gap, piece, &seeds)) {
+  for (auto& comp : grid_components(grid, front, o.max_gap, piece, &seeds)) {
     Part p;
     std::vector<double> s;
     Vector3d mean = Vector3d::Zero();
     for (int i : comp) {
-      const Vector3d q = at(c, i);
+      const Vector3d q = at(grid, i);
       p.th.push_back(f.th(q)), s.push_back(f.s(q)), mean += q;
+      p.box.extend(p.th.back());
     }
     p.range = (mean / static_cast<double>(comp.size())).norm();
     p.s_mid = detail::quantile(s, 0.5), p.s_hi = detail::quantile(s, 0.98);
@@ -239,32 +288,54 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
     if (joined < 0) joined = static_cast<int>(supports.size()), supports.emplace_back();
     Support& g = supports[static_cast<std::size_t>(joined)];
     g.pieces.push_back(k);
-    g.th.insert(g.th.end(), p.th.begin(), p.th.end());
+    g.add(p.th);
     g.s_hi = std::max(g.s_hi, p.s_hi);
-    g.points += p.th.size();
-    g.refit();
     support_of[k] = joined;
   }
-  // What stands on a support rises from its top, over it along the wall, no
-  // farther out than its front edge.
+  for (Support& g : supports) g.finish(o.min_span);
+  // What stands on a support: the front points above its top by more than
+  // the band (its own surface's noise; a board's top seen from above joins
+  // what stands on it on the grid, as a table does), over it along the wall,
+  // split again into parts; a part stands on it when its foot is within
+  // base_tolerance of that cut and it rises higher.
   int best = -1;
   std::size_t best_points = 0, best_objects = 0;
-  for (std::size_t g = 0; g < supports.size(); ++g) {
-    const Support& sp = supports[g];
+  double best_reach = 0;  // how far out of the wall what stands on it reaches
+  std::vector<std::uint8_t> above(grid.points.size(), 0);
+  for (std::size_t k = 0; k < supports.size(); ++k) {
+    const Support& sp = supports[k];
     if (sp.hi - sp.lo < o.min_span) continue;
-    std::size_t points = 0, objects = 0;
-    for (std::size_t j = 0; j < parts.size(); ++j) {
-      const Part& q = parts[j];
-      if (support_of[j] == static_cast<int>(g) || q.th.size() < static_cast<std::size_t>(o.min_points)) continue;
-      const double base = offset_quantile(q.th, sp.band, sp.band.b, 0.02);
-      const double rise = offset_quantile(q.th, sp.band, sp.band.b, 0.98);
-      const double mid = offset_quantile(q.th, sp.band, sp.band.a, 0.5);
-      if (std::abs(base - sp.top) > tol || rise <= sp.top + tol) continue;
-      if (mid < sp.lo || mid > sp.hi || q.s_mid > sp.s_hi + tol) continue;
-      if (o.max_distance > 0 && q.range > o.max_distance) continue;
-      points += q.th.size(), ++objects;
+    auto height = [&](const Vector2d& th) { return sp.band.b.dot(th - sp.band.mean) - sp.top; };
+    auto along = [&](const Vector2d& th) { return sp.band.a.dot(th - sp.band.mean); };
+    std::vector<int> kept;
+    for (int i : seeds) {
+      const Vector3d q = at(grid, i);
+      const Vector2d th = f.th(q);
+      const double h = height(th), a = along(th);
+      const bool on = h > band && h <= o.max_protrusion && a >= sp.lo - tol && a <= sp.hi + tol;
+      above[static_cast<std::size_t>(i)] = on;
+      if (on) kept.push_back(i);
     }
-    if (points > best_points) best = static_cast<int>(g), best_points = points, best_objects = objects;
+    std::size_t points = 0, objects = 0;
+    double reach = sp.s_hi;
+    for (const auto& comp : grid_components(grid, above, o.max_gap, static_cast<std::size_t>(o.min_points), &kept)) {
+      std::vector<double> h, a, s;
+      Vector3d mean = Vector3d::Zero();
+      for (int i : comp) {
+        const Vector3d q = at(grid, i);
+        const Vector2d th = f.th(q);
+        h.push_back(height(th)), a.push_back(along(th)), s.push_back(f.s(q)), mean += q;
+      }
+      const double base = detail::quantile(h, 0.02), rise = detail::quantile(h, 0.98);
+      const double mid = detail::quantile(a, 0.5);
+      if (o.max_distance > 0 && (mean / static_cast<double>(comp.size())).norm() > o.max_distance) continue;
+      if (base > band + tol || rise <= band + tol || mid < sp.lo || mid > sp.hi) continue;
+      points += comp.size(), ++objects;
+      reach = std::max(reach, detail::quantile(s, 0.98));
+    }
+    for (int i : kept) above[static_cast<std::size_t>(i)] = 0;
+    if (points > best_points)
+      best = static_cast<int>(k), best_points = points, best_objects = objects, best_reach = reach;
   }
   if (best < 0) return std::nullopt;
   const Support& sp = supports[static_cast<std::size_t>(best)];
@@ -281,23 +352,34 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
   p.normal = arr(normal);
   p.d = -normal.dot(on_top);
   p.inlier_mask = wall.inlier_mask;
-  // The support's own points: those of its pieces within the wall's band of
-  // its top; a piece may run into the foot of what stands on it (a box on a
+  // The support's own points, on the full grid: in front of the wall, over
+  // its extent along it and as far out as it or what stands on it reaches
+  // (a board's front may have joined its objects on the grid), from
+  // max_thickness below its top to the band above it. Not its pieces' every
+  // point: a piece may run into the foot of what stands on it (a box on a
   // bin's floor, joined on the grid), which stays for the analyser.
   std::size_t own = 0;
-  for (std::size_t k : sp.pieces)
-    for (int i : parts[k].pixels)
-      if (normal.dot(at(c, i)) + p.d <= band) p.inlier_mask[static_cast<std::size_t>(i)] = 1, ++own;
+  for (int i : c.valid) {
+    const auto k = static_cast<std::size_t>(i);
+    if (wall.inlier_mask[k]) continue;
+    const Vector3d q = at(c, i);
+    const double s = f.s(q), h = normal.dot(q) + p.d;
+    if (s <= band || s > best_reach + tol || h > band || h < -o.max_thickness) continue;
+    const double along = sp.band.a.dot(f.th(q) - sp.band.mean);
+    if (along < sp.lo - tol || along > sp.hi + tol) continue;
+    p.inlier_mask[k] = 1, ++own;
+  }
   p.inliers = wall.inliers + own;
   const std::size_t total = wall.inliers + wall.outliers;
   p.outliers = total > p.inliers ? total - p.inliers : 0;
   p.orientation = Orientation::kHorizontal;
   p.angle_to_gravity_deg = std::acos(std::clamp(normal.dot(up.normalized()), -1.0, 1.0)) * 180.0 / std::numbers::pi;
-  const double width = sp.hi - sp.lo, depth = sp.s_hi;
+  const double width = sp.hi - sp.lo, depth = best_reach;
   p.span = {std::max(width, depth), std::min(width, depth)};
   p.curvature = 0;
   p.band = wall.band;
   p.enough_points = wall.enough_points;
+  best_points *= static_cast<std::size_t>(stride * stride);  // full-grid points
   out.supported_points = best_points;
   out.objects = best_objects;
   out.explained = p.inliers + best_points;

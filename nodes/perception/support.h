@@ -64,7 +64,7 @@ struct BaseSupport {
 
 /// Looks in front of a vertical plane (`wall`) for a thin, wide part whose top
 /// is the base of at least one other part standing on it, over it along the
-/// wall and no farther out than its front. `up`: unit, against gravity.
+/// wall. `up`: unit, against gravity.
 /// nullopt when the wall is not found or nothing stands on such a part.
 std::optional<BaseSupport> find_base_support(const PointCloud& cloud, const PlaneEstimate& wall,
                                              const Eigen::Vector3d& up, const BaseSupportOptions& options);
