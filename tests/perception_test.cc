@@ -525,6 +525,14 @@ TEST(BaseSupport, NothingStandsOnAHandleAnEmptyBoardOrAir) {
     const PointCloud c = v.cloud();
     EXPECT_FALSE(find_base_support(c, wall_of(c), v.up(), BaseSupportOptions{}));
   }
+  {  // two tall boxes rising from below the view, on no board: a level slice
+     // through both is no support (they go on below it)
+    ShelfView v(false);
+    v.add_box({-0.1, 0.15, 0.60}, {0.04, 0.04, 0.15}, "tall");
+    v.add_box({0.15, 0.15, 0.60}, {0.035, 0.035, 0.15}, "taller");
+    const PointCloud c = v.cloud();
+    EXPECT_FALSE(find_base_support(c, wall_of(c), v.up(), BaseSupportOptions{}));
+  }
   {  // an empty board
     ShelfView v;
     const PointCloud c = v.cloud();

@@ -132,6 +132,7 @@ struct Part {
   std::vector<Vector2d> th;
   Eigen::AlignedBox2d box;     // of th: bounds a band's offsets without sorting
   double s_mid = 0, s_hi = 0;  // out of the wall
+  std::vector<double> s;
   double range = 0;            // of its mean from the camera
 };
 
@@ -154,6 +155,8 @@ struct Support {
   std::vector<Vector2d> th;
   Band band;
   double lo = 0, hi = 0, top = 0, s_hi = 0;
+  std::optional<double> bottom;  // its lowest offset (2 %) along b: its underside
+  std::vector<double> out;  // its points' distances out of the wall
   // The points' moments: the band follows each piece joined at no cost.
   Vector2d sum = Vector2d::Zero();
   Eigen::Matrix2d outer = Eigen::Matrix2d::Zero();
@@ -171,6 +174,7 @@ struct Support {
   void finish(double min_span) {
     lo = offset_quantile(th, band, band.a, 0.02), hi = offset_quantile(th, band, band.a, 0.98);
     if (hi - lo < min_span) return;  // too short to be a support: no top needed
+    if (!bottom) bottom = offset_quantile(th, band, band.b, 0.02);
     // The top: in bins of kTopBin along the support, the 90 % offset of
     // each, and the median of those: a support's part may run into the foot
     // of what stands on it (a box on a bin's floor, joined on the grid), which
@@ -261,6 +265,7 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
     }
     p.range = (mean / static_cast<double>(comp.size())).norm();
     p.s_mid = detail::quantile(s, 0.5), p.s_hi = detail::quantile(s, 0.98);
+    p.s = std::move(s);
     p.pixels = std::move(comp);
     parts.push_back(std::move(p));
   }
@@ -290,6 +295,7 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
     g.pieces.push_back(k);
     g.add(p.th);
     g.s_hi = std::max(g.s_hi, p.s_hi);
+    g.out.insert(g.out.end(), p.s.begin(), p.s.end());
     support_of[k] = joined;
   }
   for (Support& g : supports) g.finish(o.min_span);
@@ -305,6 +311,12 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
   for (std::size_t k = 0; k < supports.size(); ++k) {
     const Support& sp = supports[k];
     if (sp.hi - sp.lo < o.min_span) continue;
+    // It stands out of the wall: half its points twice the wall's inlier band
+    // out at least (a board reaches out, its top seen back to the wall; what
+    // the depth noise's tail puts in front of a wall, around a keypad's keys,
+    // stays near the band).
+    std::vector<double> out = sp.out;
+    if (out.empty() || detail::quantile(out, 0.5) < 2 * band) continue;
     auto height = [&](const Vector2d& th) { return sp.band.b.dot(th - sp.band.mean) - sp.top; };
     auto along = [&](const Vector2d& th) { return sp.band.a.dot(th - sp.band.mean); };
     std::vector<int> kept;
@@ -316,6 +328,22 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
       above[static_cast<std::size_t>(i)] = on;
       if (on) kept.push_back(i);
     }
+    // Under what stands on it is the support alone: a part whose footprint
+    // has points below the support's underside (within max_thickness of it)
+    // goes on below it, as a lever's rose does below its bar.
+    // Points under its underside, by where they lie along it, with how far
+    // out of the wall: only those no farther out than the part count against
+    // it (a board's front face, which its pieces may not hold when it joined
+    // other parts on the grid, lies in front of what stands on the board).
+    const double underside = *sp.bottom - sp.top;
+    std::vector<std::pair<double, double>> under;  // (along, out of the wall)
+    for (int i : seeds) {
+      const Vector3d q = at(grid, i);
+      const Vector2d th = f.th(q);
+      const double h = height(th);
+      if (h < underside - tol && h >= underside - tol - o.max_thickness) under.emplace_back(along(th), f.s(q));
+    }
+    std::sort(under.begin(), under.end());
     std::size_t points = 0, objects = 0;
     double reach = sp.s_hi;
     for (const auto& comp : grid_components(grid, above, o.max_gap, static_cast<std::size_t>(o.min_points), &kept)) {
@@ -330,6 +358,16 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
       const double mid = detail::quantile(a, 0.5);
       if (o.max_distance > 0 && (mean / static_cast<double>(comp.size())).norm() > o.max_distance) continue;
       if (base > band + tol || rise <= band + tol || mid < sp.lo || mid > sp.hi) continue;
+      const double a_lo = detail::quantile(a, 0.1), a_hi = detail::quantile(a, 0.9);
+      const double reach_out = detail::quantile(s, 0.9) + tol;
+      std::size_t below = 0;
+      for (auto it = std::lower_bound(under.begin(), under.end(), std::pair{a_lo, -1e30});
+           it != under.end() && it->first <= a_hi; ++it)
+        below += it->second <= reach_out;
+      if (10 * below > comp.size()) continue;
+      // ... and it stands out of the wall as the support does (not the depth
+      // noise's tail in front of a door).
+      if (detail::quantile(s, 0.5) < 2 * band) continue;
       points += comp.size(), ++objects;
       reach = std::max(reach, detail::quantile(s, 0.98));
     }
