@@ -55,8 +55,9 @@ DetectedObject object_on_plane(const PointCloud& c, const std::vector<int>& pixe
     uv.emplace_back(e1.dot(p), e2.dot(p));
     heights.push_back(n.dot(p) + d);
   }
-  auto [a_major, a_minor] = principal_axes_2d(uv);
-  if (side_view) a_major = {1, 0}, a_minor = {0, 1};  // across the view, along it
+  // Seen from the side the axes are across the view and along it, as set above.
+  const auto [a_major, a_minor] =
+      side_view ? std::pair{Vector2d(1, 0), Vector2d(0, 1)} : principal_axes_2d(uv);
   // Extents from the kFootprintTrim and 1 - kFootprintTrim quantiles: robust to
   // flying pixels at the rim.
   std::vector<double> s1, s2;

@@ -1,7 +1,6 @@
 #include "perception/support.h"
 
 #include <Eigen/Eigenvalues>
-#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -66,9 +65,6 @@ std::optional<double> lowest_level(const PointCloud& c, const std::vector<int>& 
   }
   return std::nullopt;
 }
-}  // namespace graspflow::perception
-
-namespace graspflow::perception {
 
 void BaseSupportOptions::visit(ParamVisitor& v) {
   v.field("bases", enabled,
@@ -114,26 +110,24 @@ struct WallFrame {
 // direction `a` (t > 0) and its normal `b` (h > 0), about `mean`.
 struct Band {
   Vector2d mean = Vector2d::Zero(), a{1, 0}, b{0, 1};
+  Band() = default;
+  Band(const Vector2d& m, Vector2d major, Vector2d minor) : mean(m), a(major), b(minor) {
+    if (a.x() < 0) a = -a;
+    if (b.y() < 0) b = -b;
+  }
 };
 Band band_of(const std::vector<Vector2d>& q) {
-  Band out;
-  for (const auto& p : q) out.mean += p;
-  out.mean /= static_cast<double>(q.size());
-  auto [major, minor] = detail::principal_axes_2d(q);
-  if (major.x() < 0) major = -major;
-  if (minor.y() < 0) minor = -minor;
-  out.a = major, out.b = minor;
-  return out;
+  Vector2d mean = Vector2d::Zero();
+  for (const auto& p : q) mean += p;
+  const auto [major, minor] = detail::principal_axes_2d(q);
+  return {mean / static_cast<double>(q.size()), major, minor};
 }
 
-// A part in front of the wall: its points and what places it.
+// A part in front of the wall: its points in (t, h) and out of the wall (s).
 struct Part {
-  std::vector<int> pixels;
   std::vector<Vector2d> th;
-  Eigen::AlignedBox2d box;     // of th: bounds a band's offsets without sorting
-  double s_mid = 0, s_hi = 0;  // out of the wall
   std::vector<double> s;
-  double range = 0;            // of its mean from the camera
+  double s_hi = 0;  // its 98 % distance out of the wall
 };
 
 // The q-quantile of the points' offsets along `dir` from `band.mean`.
@@ -149,13 +143,12 @@ double offset_quantile(const std::vector<Vector2d>& th, const Band& band, const 
 constexpr double kTopBin = 0.02;
 
 // A support: collinear thin pieces (a board's edge breaks at dropouts),
-// their band, its extent along it and its top (offset along b).
+// their band, its extent along it, its top and underside (offsets along b)
+// and how far out of the wall its points lie (median).
 struct Support {
-  std::vector<std::size_t> pieces;
   std::vector<Vector2d> th;
   Band band;
-  double lo = 0, hi = 0, top = 0, s_hi = 0;
-  std::optional<double> bottom;  // its lowest offset (2 %) along b: its underside
+  double lo = 0, hi = 0, top = 0, bottom = 0, s_hi = 0, out_median = 0;
   std::vector<double> out;  // its points' distances out of the wall
   // The points' moments: the band follows each piece joined at no cost.
   Vector2d sum = Vector2d::Zero();
@@ -164,17 +157,16 @@ struct Support {
     for (const auto& p : q) sum += p, outer += p * p.transpose();
     th.insert(th.end(), q.begin(), q.end());
     const double n = static_cast<double>(th.size());
-    band.mean = sum / n;
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(outer / n - band.mean * band.mean.transpose());
-    band.a = es.eigenvectors().col(1), band.b = es.eigenvectors().col(0);
-    if (band.a.x() < 0) band.a = -band.a;
-    if (band.b.y() < 0) band.b = -band.b;
+    const Vector2d mean = sum / n;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(outer / n - mean * mean.transpose());
+    band = Band(mean, es.eigenvectors().col(1), es.eigenvectors().col(0));
   }
   // Its extent along the band and its top, once the pieces are gathered.
   void finish(double min_span) {
     lo = offset_quantile(th, band, band.a, 0.02), hi = offset_quantile(th, band, band.a, 0.98);
-    if (hi - lo < min_span) return;  // too short to be a support: no top needed
-    if (!bottom) bottom = offset_quantile(th, band, band.b, 0.02);
+    if (hi - lo < min_span) return;  // too short to be a support: nothing more needed
+    bottom = offset_quantile(th, band, band.b, 0.02);
+    if (!out.empty()) out_median = detail::quantile(out, 0.5);
     // The top: in bins of kTopBin along the support, the 90 % offset of
     // each, and the median of those: a support's part may run into the foot
     // of what stands on it (a box on a bin's floor, joined on the grid), which
@@ -202,7 +194,9 @@ PointCloud decimated(const PointCloud& c, int stride, const std::vector<std::uin
                      std::vector<std::uint8_t>& mask_out) {
   PointCloud d;
   d.width = c.width / stride, d.height = c.height / stride;
-  d.camera = c.camera;
+  d.camera = c.camera;  // of the decimated grid, as cloud_from_depth's stride gives it
+  d.camera.width = d.width, d.camera.height = d.height;
+  d.camera.fx /= stride, d.camera.fy /= stride, d.camera.cx /= stride, d.camera.cy /= stride;
   d.max_depth = c.max_depth;
   d.points.resize(static_cast<std::size_t>(d.width) * static_cast<std::size_t>(d.height));
   mask_out.assign(d.points.size(), 0);
@@ -241,12 +235,20 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
   if (stride > 1) small = decimated(c, stride, wall.inlier_mask, small_mask);
   const PointCloud& grid = stride > 1 ? small : c;
   const std::vector<std::uint8_t>& on_wall = stride > 1 ? small_mask : wall.inlier_mask;
+  // The front points (seeds), each with its place in the wall's frame,
+  // computed once: the grid index of a seed maps to its entry.
   std::vector<std::uint8_t> front(grid.points.size(), 0);
-  std::vector<int> seeds;
+  std::vector<int> seeds, seed_of(grid.points.size(), -1);
+  std::vector<Vector2d> seed_th;
+  std::vector<double> seed_s;
   for (int i : grid.valid) {
     if (on_wall[static_cast<std::size_t>(i)]) continue;
-    const double s = f.s(at(grid, i));
-    if (s > band && s <= o.max_protrusion) front[static_cast<std::size_t>(i)] = 1, seeds.push_back(i);
+    const Vector3d q = at(grid, i);
+    const double s = f.s(q);
+    if (s <= band || s > o.max_protrusion) continue;
+    front[static_cast<std::size_t>(i)] = 1;
+    seed_of[static_cast<std::size_t>(i)] = static_cast<int>(seeds.size());
+    seeds.push_back(i), seed_th.push_back(f.th(q)), seed_s.push_back(s);
   }
   if (seeds.empty()) return std::nullopt;
   std::vector<Part> parts;
@@ -256,24 +258,18 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
   const auto piece = static_cast<std::size_t>(std::min(o.min_piece_points, o.min_points));
   for (auto& comp : grid_components(grid, front, o.max_gap, piece, &seeds)) {
     Part p;
-    std::vector<double> s;
-    Vector3d mean = Vector3d::Zero();
     for (int i : comp) {
-      const Vector3d q = at(grid, i);
-      p.th.push_back(f.th(q)), s.push_back(f.s(q)), mean += q;
-      p.box.extend(p.th.back());
+      const auto j = static_cast<std::size_t>(seed_of[static_cast<std::size_t>(i)]);
+      p.th.push_back(seed_th[j]), p.s.push_back(seed_s[j]);
     }
-    p.range = (mean / static_cast<double>(comp.size())).norm();
-    p.s_mid = detail::quantile(s, 0.5), p.s_hi = detail::quantile(s, 0.98);
-    p.s = std::move(s);
-    p.pixels = std::move(comp);
+    std::vector<double> s = p.s;
+    p.s_hi = detail::quantile(s, 0.98);
     parts.push_back(std::move(p));
   }
   // Thin pieces running along the wall within max_tilt_deg of level (gravity's
   // own error: a hand's tremor tilts it by several degrees), joined when one
   // lies on the other's band.
   std::vector<Support> supports;
-  std::vector<int> support_of(parts.size(), -1);
   std::vector<std::size_t> order(parts.size());
   for (std::size_t k = 0; k < parts.size(); ++k) order[k] = k;
   std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return parts[x].th.size() > parts[y].th.size(); });
@@ -292,11 +288,9 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
     }
     if (joined < 0) joined = static_cast<int>(supports.size()), supports.emplace_back();
     Support& g = supports[static_cast<std::size_t>(joined)];
-    g.pieces.push_back(k);
     g.add(p.th);
     g.s_hi = std::max(g.s_hi, p.s_hi);
     g.out.insert(g.out.end(), p.s.begin(), p.s.end());
-    support_of[k] = joined;
   }
   for (Support& g : supports) g.finish(o.min_span);
   // What stands on a support: the front points above its top by more than
@@ -315,18 +309,15 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
     // out at least (a board reaches out, its top seen back to the wall; what
     // the depth noise's tail puts in front of a wall, around a keypad's keys,
     // stays near the band).
-    std::vector<double> out = sp.out;
-    if (out.empty() || detail::quantile(out, 0.5) < 2 * band) continue;
+    if (sp.out.empty() || sp.out_median < 2 * band) continue;
     auto height = [&](const Vector2d& th) { return sp.band.b.dot(th - sp.band.mean) - sp.top; };
     auto along = [&](const Vector2d& th) { return sp.band.a.dot(th - sp.band.mean); };
     std::vector<int> kept;
-    for (int i : seeds) {
-      const Vector3d q = at(grid, i);
-      const Vector2d th = f.th(q);
-      const double h = height(th), a = along(th);
+    for (std::size_t j = 0; j < seeds.size(); ++j) {
+      const double h = height(seed_th[j]), a = along(seed_th[j]);
       const bool on = h > band && h <= o.max_protrusion && a >= sp.lo - tol && a <= sp.hi + tol;
-      above[static_cast<std::size_t>(i)] = on;
-      if (on) kept.push_back(i);
+      above[static_cast<std::size_t>(seeds[j])] = on;
+      if (on) kept.push_back(seeds[j]);
     }
     // Under what stands on it is the support alone: a part whose footprint
     // has points below the support's underside (within max_thickness of it)
@@ -335,13 +326,12 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
     // out of the wall: only those no farther out than the part count against
     // it (a board's front face, which its pieces may not hold when it joined
     // other parts on the grid, lies in front of what stands on the board).
-    const double underside = *sp.bottom - sp.top;
+    const double underside = sp.bottom - sp.top;
     std::vector<std::pair<double, double>> under;  // (along, out of the wall)
-    for (int i : seeds) {
-      const Vector3d q = at(grid, i);
-      const Vector2d th = f.th(q);
-      const double h = height(th);
-      if (h < underside - tol && h >= underside - tol - o.max_thickness) under.emplace_back(along(th), f.s(q));
+    for (std::size_t j = 0; j < seeds.size(); ++j) {
+      const double h = height(seed_th[j]);
+      if (h < underside - tol && h >= underside - tol - o.max_thickness)
+        under.emplace_back(along(seed_th[j]), seed_s[j]);
     }
     std::sort(under.begin(), under.end());
     std::size_t points = 0, objects = 0;
@@ -350,9 +340,9 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
       std::vector<double> h, a, s;
       Vector3d mean = Vector3d::Zero();
       for (int i : comp) {
-        const Vector3d q = at(grid, i);
-        const Vector2d th = f.th(q);
-        h.push_back(height(th)), a.push_back(along(th)), s.push_back(f.s(q)), mean += q;
+        const auto j = static_cast<std::size_t>(seed_of[static_cast<std::size_t>(i)]);
+        h.push_back(height(seed_th[j])), a.push_back(along(seed_th[j])), s.push_back(seed_s[j]);
+        mean += at(grid, i);
       }
       const double base = detail::quantile(h, 0.02), rise = detail::quantile(h, 0.98);
       const double mid = detail::quantile(a, 0.5);
