@@ -1296,6 +1296,24 @@ TEST(PaperGraph, PotHandleThroughAStereoCameraWithShinyHoles) {
   EXPECT_GE(r.recall, 0.5);
 }
 
+TEST(PaperGraph, APotHandleGoneInsideTheNearLimitKeepsItsMode) {
+  // The last 30 cm of the reach through the phone's LiDAR model, whose near
+  // limit is 20 cm: the pot's body, then the handle, go inside it from about
+  // frame 25 of 60 on, and the camera sees only the counter. The gate
+  // follows the handle's evidence as it comes nearer (ModeRule::clearance):
+  // what the hand goes for went out of sight by coming close, which is no
+  // evidence against pot_handle, and the counter does not take over for the
+  // blind hold (3 s). Measured: 60 of 60 frames pot_handle (before: 26; the
+  // rest tabletop); the frames without the handle in view give no object.
+  const ModeRun r = run_paper_on("pot_handle", 2, 3, "phone_lidar");
+  ASSERT_EQ(r.modes.size(), 60u);
+  int pot = 0;
+  for (const auto& m : r.modes) pot += m == "pot_handle";
+  EXPECT_GE(pot, 57);
+  EXPECT_LE(r.recall, 0.6);  // ~25 frames with the handle in view
+  EXPECT_GE(r.recall, 0.3);
+}
+
 TEST(PaperGraph, PotHandleOnTheFinalReach) {
   // The last 30 cm of a reach for a pot handle over a counter's edge. Measured
   // on all 120 frames (seed 2): 97.5 % pot_handle (2 none, 1 doorknob: the pot's

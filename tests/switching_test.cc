@@ -124,6 +124,47 @@ TEST(Switching, BlindFramesKeepTheModeForBlindHold) {
             (V{"high", "high", "low", "low"}));
 }
 
+// The mode `high` as an approach_band rule (tests/support/test_nodes.h): the
+// value is the distance of the thing the hand reaches for, seen from the near
+// limit 0.15 m to 1 m; `low` (value < 0.15) is what the camera reads once
+// that thing is inside the near limit (a counter beyond a pot's handle).
+std::string approach_graph(const std::vector<double>& values, const std::string& high_rule) {
+  return gate_graph(values, "{hold_s: 0.05, blind_hold_s: 0.35}", "      high: " + high_rule + R"(
+      low:  {rule: scalar_band, params: {max: 0.15}}
+)");
+}
+
+TEST(Switching, EvidenceGoneInsideTheNearLimitIsHeldAgainstARival) {
+  // 10 Hz, coming nearer at 1 m/s: at 0.2 m the margin is 5 cm, so 0.1 s
+  // later the target is inside the near limit. Those frames are no evidence
+  // against `high`: it is kept for blind_hold_s (0.35 s after it last
+  // applied: three frames), then `low` takes over.
+  const std::vector<double> v{0.5, 0.4, 0.3, 0.2, 0.1, 0.1, 0.1, 0.1, 0.1};
+  const std::string approach = "{rule: approach_band, params: {near: 0.15, far: 1.0}}";
+  const auto r = run_graph(approach_graph(v, approach));
+  EXPECT_EQ(r.modes(), (V{"high", "high", "high", "high", "high", "high", "high", "low", "low"}));
+  EXPECT_EQ(raw_modes(r), (V{"high", "high", "high", "high", "low", "low", "low", "low", "low"}));
+  // A held frame has no evidence of its mode: confidence 0, no branch.
+  EXPECT_DOUBLE_EQ(r.records[4].confidence, 0.0);
+  // A rule that says nothing of its evidence's clearance: the rival at once.
+  const std::string plain = "{rule: scalar_band, params: {min: 0.15, max: 1.0}}";
+  EXPECT_EQ(run_graph(approach_graph(v, plain)).modes(),
+            (V{"high", "high", "high", "high", "low", "low", "low", "low", "low"}));
+  // Still at the near limit (not coming nearer): the loss is not the
+  // approach's, and the rival takes over at once.
+  EXPECT_EQ(run_graph(approach_graph({0.15, 0.15, 0.15, 0.1, 0.1}, approach)).modes(),
+            (V{"high", "high", "high", "low", "low"}));
+  // Coming nearer but far from the limit (55 cm of margin) when lost.
+  EXPECT_EQ(run_graph(approach_graph({0.9, 0.8, 0.7, 0.1, 0.1}, approach)).modes(),
+            (V{"high", "high", "high", "low", "low"}));
+  // Going away from it.
+  EXPECT_EQ(run_graph(approach_graph({0.2, 0.3, 0.4, 0.1, 0.1}, approach)).modes(),
+            (V{"high", "high", "high", "low", "low"}));
+  // Hidden, with no rival: as a blind frame, blind_hold_s, then 'none'.
+  EXPECT_EQ(run_graph(approach_graph({0.4, 0.3, 0.2, 5, 5, 5, 5, 5}, approach)).modes(),
+            (V{"high", "high", "high", "high", "high", "high", "none", "none"}));
+}
+
 TEST(Switching, ARivalThatAppliesTakesOverAtOnceDespiteTheHold) {
   // Hold bridges frames where no mode applies; it never keeps a mode whose
   // rule stopped applying against another mode's.

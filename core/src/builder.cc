@@ -47,8 +47,8 @@ std::string evidence_port(const std::string& mode, const std::string& port) {
   return mode + "." + port;
 }
 
-int GateNode::best_of(FrameState& frame, bool fallbacks,
-                      std::vector<std::optional<double>>& scores) const {
+int GateNode::best_of(FrameState& frame, bool fallbacks, Scores& out) const {
+  std::vector<std::optional<double>>& scores = out.scores;
   int best = -1;
   for (std::size_t i = 0; i < rules_.size(); ++i) {
     if ((is_fallback_[i] != 0) != fallbacks) continue;
@@ -57,6 +57,7 @@ int GateNode::best_of(FrameState& frame, bool fallbacks,
     if (!score) continue;
     const double s = std::clamp(*score, 0.0, 1.0);
     scores[i] = s;
+    out.clearance[i] = rules_[i]->clearance(ctx);
     if (s < min_confidence_) continue;
     if (best < 0 || s > *scores[best]) best = static_cast<int>(i);
   }
@@ -68,8 +69,9 @@ GateNode::Scores GateNode::score(FrameState& frame) const {
   // confidence: no mode is a fallback, all compete in the first round.
   Scores out;
   out.scores.resize(rules_.size());
-  out.raw = best_of(frame, false, out.scores);
-  if (out.raw < 0) out.raw = best_of(frame, true, out.scores);
+  out.clearance.resize(rules_.size());
+  out.raw = best_of(frame, false, out);
+  if (out.raw < 0) out.raw = best_of(frame, true, out);
   if (out.raw < 0) {
     out.blind = true;
     for (std::size_t i = 0; i < rules_.size() && out.blind; ++i) {

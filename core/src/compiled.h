@@ -44,6 +44,9 @@ class GateNode final : public Node, public WithPorts<NoPorts> {
     int raw = -1;                               ///< -1: no mode applies
     std::vector<std::optional<double>> scores;  ///< per mode, in [0, 1]; nullopt: not applicable
     bool blind = false;  ///< no mode applies and no rule could judge the frame (ModeRule::judges)
+    /// Per mode that applied: how near its evidence comes to the near limit
+    /// (ModeRule::clearance); nullopt otherwise or when its rule does not say.
+    std::vector<std::optional<Clearance>> clearance;
   };
   static NodeSpec spec();
   explicit GateNode(const Params& p);
@@ -81,7 +84,7 @@ class GateNode final : public Node, public WithPorts<NoPorts> {
 
  private:
   /// The best applicable mode among those with is_fallback_ == fallbacks.
-  int best_of(FrameState& frame, bool fallbacks, std::vector<std::optional<double>>& scores) const;
+  int best_of(FrameState& frame, bool fallbacks, Scores& out) const;
 
   double min_confidence_;
   std::vector<std::string> fallback_;  ///< empty under policy confidence

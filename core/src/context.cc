@@ -30,6 +30,12 @@ std::shared_ptr<const void> Context::read_shared(const char* key) const {
   return nullptr;
 }
 
+const void* Context::read_output(const char* key) const {
+  const detail::BoundPort* p = find(binding_.outputs, key);
+  if (p == nullptr) throw NodeError(std::string("node has no output port '") + key + "'");
+  return frame_.slots[p->slot].get();
+}
+
 void Context::write(const char* key, std::shared_ptr<const void> value) {
   const detail::BoundPort* p = find(binding_.outputs, key);
   if (p == nullptr) throw NodeError(std::string("node has no output port '") + key + "'");

@@ -283,7 +283,7 @@ class Executor {
       try {
         const GateNode& gate = *g_.gate_node();
         const GateNode::Scores s = gate.score(*t);
-        const int decided = switch_ ? switch_->update(t->stamp, s.raw, s.scores, s.blind) : s.raw;
+        const int decided = switch_ ? switch_->update(t->stamp, s.raw, s.scores, s.blind, s.clearance) : s.raw;
         // A held mode whose rule did not apply has no evidence: no branch runs.
         choice = decided >= 0 && s.scores[decided] ? decided : -1;
         gate.keep_evidence_of(*t, choice);

@@ -5,14 +5,17 @@
 // current mode still applies (switch_margin, stay_confidence: hysteresis on
 // confidence), and lets no other mode take over before a minimum time in the
 // current one (dwell), and keeps it longer through frames that hold no
-// evidence either way (blind_hold: no valid depth). Times are in seconds of
+// evidence either way (blind_hold: no valid depth, or the current mode's
+// evidence gone inside the camera's near limit as it came closer). Times are in seconds of
 // the frames' stamps, so a policy means the same at 15 and at 60 fps. Every setting at its default gives the
 // raw decision unchanged.
 #pragma once
 
 #include <optional>
+#include <utility>
 #include <vector>
 
+#include "graspflow/mode.h"
 #include "graspflow/params.h"
 
 namespace graspflow::detail {
@@ -43,10 +46,16 @@ class ModeSwitch {
 
   /// `raw`: this frame's raw decision (-1: none); `scores[i]`: mode i's
   /// confidence, nullopt when its rule did not apply (or was not consulted);
-  /// `blind`: no rule could judge the frame (GateNode::Scores::blind).
+  /// `blind`: no rule could judge the frame (GateNode::Scores::blind);
+  /// `clearance[i]`: how near mode i's evidence comes to the near limit,
+  /// when its rule applied and says (ModeRule::clearance; empty: none does).
   /// Returns the decided mode (-1: none).
   int update(double stamp, int raw, const std::vector<std::optional<double>>& scores,
-             bool blind);
+             bool blind, const std::vector<std::optional<Clearance>>& clearance = {});
+  /// Whether the current mode's evidence, coming nearer at the rate its depth
+  /// did over its last half second of frames, would at `stamp` reach the near
+  /// limit (its last margin, less the distance come since, at most 0).
+  bool hidden_near(double stamp) const;
 
   int current() const { return current_; }
 
@@ -61,6 +70,9 @@ class ModeSwitch {
   double last_applied_ = 0.0;  ///< last stamp the current mode's rule applied
   int challenger_ = -1;        ///< the raw decision when it differs from current_
   int challenger_frames_ = 0;  ///< frames in a row it has been
+  /// (stamp, clearance) of the current mode's evidence on the frames its rule
+  /// applied, the last half second of them.
+  std::vector<std::pair<double, Clearance>> approach_;
 };
 
 }  // namespace graspflow::detail

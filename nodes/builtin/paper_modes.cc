@@ -101,6 +101,16 @@ bool PotHandleMode::judges(Context& ctx) const {
   const PlaneEstimate& p = ctx.get(kPorts.plane);  // counts every valid point of the cloud
   return static_cast<std::int64_t>(p.inliers + p.outliers) >= p_.handle.min_points;
 }
+std::optional<Clearance> PotHandleMode::clearance(Context& ctx) const {
+  const HandleCandidate* h = ctx.written(kPorts.handle);
+  const PointCloud& c = ctx.get(kPorts.cloud);
+  if (h == nullptr || !(h->nearest > 0) || !(c.min_depth > 0)) return std::nullopt;
+  // Within the depth noise of the near limit (2.5 sigma there, as the RANSAC
+  // band; the plane's band without a noise model) it reaches the limit.
+  const DepthNoise& noise = c.camera.noise;
+  const double band = noise.known() ? 2.5 * noise.at(c.min_depth) : ctx.get(kPorts.plane).band;
+  return Clearance{h->nearest - static_cast<double>(c.min_depth) - band, h->depth};
+}
 GRASPFLOW_REGISTER_MODE(PotHandleMode);
 
 NodeSpec HandleObjectNode::spec() {

@@ -119,6 +119,10 @@ class PotHandleMode final : public ModeRule, public WithPorts<PotHandleModePorts
   std::optional<double> score(Context& ctx) const override;
   /// No handle can be found among fewer valid points than its min_points.
   bool judges(Context& ctx) const override;
+  /// How far the handle and the body it sticks out of (their nearest point)
+  /// lie beyond the cloud's near limit (min_depth), less the depth noise
+  /// there; the rate from the handle's median depth.
+  std::optional<Clearance> clearance(Context& ctx) const override;
 
  private:
   Params p_;

@@ -106,6 +106,10 @@ struct PointCloud {
   /// Depth beyond which points were cut away (range_to_cloud's max_range; m).
   /// What reaches it may continue past it: a part of something, not a whole.
   float max_depth = std::numeric_limits<float>::infinity();
+  /// Depth nearer than which nothing is seen: the camera's minimum range, or
+  /// range_to_cloud's min_range when larger (m). What lies nearer has no
+  /// point: a hole, not background.
+  float min_depth = 0.0f;
   bool is_valid(int i) const { return points[i][2] == points[i][2]; }
 };
 

@@ -81,6 +81,7 @@ PointCloud cloud_from_depth(const DepthFrame& f, const CloudOptions& o) {
                           : k.max_range > 0  ? k.max_range
                                              : std::numeric_limits<double>::infinity();
   c.max_depth = static_cast<float>(max_range);
+  c.min_depth = static_cast<float>(std::max(o.min_range, k.min_range));
   c.points.assign(static_cast<std::size_t>(c.width) * c.height, {kNaN, kNaN, kNaN});
   c.valid.reserve(c.points.size());
   const bool has_flags = f.flags.size() == f.depth.size();

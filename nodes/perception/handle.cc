@@ -215,6 +215,44 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
     }
   }
   if (!best) return best;
+  // What the handle was found as: itself and the body it sticks out of (the
+  // body's part joined to it in the image, from the pixels it touches). Its
+  // nearest point is how near the evidence comes: the rule fails when the
+  // body goes inside the camera's near limit, before the handle does.
+  {
+    std::vector<std::uint8_t> seen(box.size(), 0);
+    std::vector<std::ptrdiff_t> stack;
+    std::vector<float> z;
+    for (int i : best->pixels) {
+      z.push_back(c.points[static_cast<std::size_t>(i)][2]);
+      const int u = i % w, v = i / w;
+      const int nu[4] = {u - 1, u + 1, u, u}, nv[4] = {v, v, v - 1, v + 1};
+      for (int k = 0; k < 4; ++k) {
+        const std::ptrdiff_t b = in_box(nu[k], nv[k]);
+        if (b < 0 || !body[static_cast<std::size_t>(b)] || seen[static_cast<std::size_t>(b)]) continue;
+        seen[static_cast<std::size_t>(b)] = 1;
+        stack.push_back(b);
+      }
+    }
+    while (!stack.empty()) {
+      const std::ptrdiff_t b = stack.back();
+      stack.pop_back();
+      const int u = static_cast<int>(b % bw) + u0, v = static_cast<int>(b / bw) + v0;
+      const float d = c.points[static_cast<std::size_t>(v) * w + u][2];
+      if (std::isfinite(d)) z.push_back(d);
+      const int nu[4] = {u - 1, u + 1, u, u}, nv[4] = {v, v, v - 1, v + 1};
+      for (int k = 0; k < 4; ++k) {
+        const std::ptrdiff_t n = in_box(nu[k], nv[k]);
+        if (n < 0 || !body[static_cast<std::size_t>(n)] || seen[static_cast<std::size_t>(n)]) continue;
+        seen[static_cast<std::size_t>(n)] = 1;
+        stack.push_back(n);
+      }
+    }
+    const auto half = static_cast<std::ptrdiff_t>(best->pixels.size() / 2);
+    std::nth_element(z.begin(), z.begin() + half, z.begin() + static_cast<std::ptrdiff_t>(best->pixels.size()));
+    best->depth = z[static_cast<std::size_t>(half)];
+    best->nearest = *std::min_element(z.begin(), z.end());
+  }
   best->above = std::move(above);
   best->up = {up.x(), up.y(), up.z()};
   // The opening also ate the handle's root (the body grew back over it): the

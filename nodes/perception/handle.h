@@ -17,6 +17,10 @@ namespace graspflow::perception {
 struct HandleCandidate {
   std::vector<int> pixels;         ///< the thin part's pixels
   double fraction = 0.0;           ///< its share of the valid points
+  /// Depth (m) of the nearest point of the handle and of the body it sticks
+  /// out of (joined to it in the image): how near the evidence comes.
+  double nearest = 0.0;
+  double depth = 0.0;              ///< the thin part's median depth (m)
   Vec3 centre{0, 0, 0};            ///< the thin part's box centre (camera frame, m)
   std::vector<std::uint8_t> above; ///< per pixel: above the support (candidates for its root)
   Vec3 up{0, -1, 0};               ///< up in the camera frame (gravity, or the image's up)

@@ -198,6 +198,7 @@ PointCloud decimated(const PointCloud& c, int stride, const std::vector<std::uin
   d.camera.width = d.width, d.camera.height = d.height;
   d.camera.fx /= stride, d.camera.fy /= stride, d.camera.cx /= stride, d.camera.cy /= stride;
   d.max_depth = c.max_depth;
+  d.min_depth = c.min_depth;
   d.points.resize(static_cast<std::size_t>(d.width) * static_cast<std::size_t>(d.height));
   mask_out.assign(d.points.size(), 0);
   for (int v = 0; v < d.height; ++v)

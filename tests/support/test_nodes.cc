@@ -48,4 +48,22 @@ bool BlindBandMode::judges(Context& ctx) const {
 }
 GRASPFLOW_REGISTER_MODE(BlindBandMode);
 
+void ApproachBandMode::Params::visit(ParamVisitor& v) {
+  v.field("near", near, "the near limit (m)");
+  v.field("far", far, "upper bound (exclusive, m)");
+}
+ModeSpec ApproachBandMode::spec() {
+  return ModeSpec("approach_band", "value (a distance) in [near, far); its clearance of near (tests)");
+}
+std::optional<double> ApproachBandMode::score(Context& ctx) const {
+  const double v = ctx.get(kPorts.value).value;
+  if (v >= params_.near && v < params_.far) return 1.0;
+  return std::nullopt;
+}
+std::optional<Clearance> ApproachBandMode::clearance(Context& ctx) const {
+  const double v = ctx.get(kPorts.value).value;
+  return Clearance{v - params_.near, v};
+}
+GRASPFLOW_REGISTER_MODE(ApproachBandMode);
+
 }  // namespace graspflow::test

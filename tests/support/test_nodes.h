@@ -55,6 +55,25 @@ class BlindBandMode final : public ModeRule, public WithPorts<BlindBandPorts> {
   Params params_;
 };
 
+/// Mode rule `approach_band`: the value is the distance of the thing the
+/// hand reaches for; the rule applies (confidence 1) when it lies in
+/// [near, far) and says how near it comes to the near limit `near`
+/// (ModeRule::clearance: margin value - near, depth value).
+class ApproachBandMode final : public ModeRule, public WithPorts<BlindBandPorts> {
+ public:
+  struct Params {
+    double near = 0.1, far = 1.0;
+    void visit(ParamVisitor& v);
+  };
+  static ModeSpec spec();
+  explicit ApproachBandMode(const Params& p) : params_(p) {}
+  std::optional<double> score(Context& ctx) const override;
+  std::optional<Clearance> clearance(Context& ctx) const override;
+
+ private:
+  Params params_;
+};
+
 /// Referencing this keeps the test-node library (and its registrars) loaded.
 const char* test_nodes_library();
 

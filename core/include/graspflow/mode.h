@@ -36,6 +36,17 @@
 
 namespace graspflow {
 
+/// How near a mode's evidence comes to the camera's near limit (ModeRule::clearance).
+struct Clearance {
+  /// How far (m) its nearest part lies beyond the near limit, less the depth
+  /// noise there: at most 0 when it reaches the limit (what lies nearer has
+  /// no depth).
+  double margin = 0.0;
+  /// Its typical (median) depth (m): how fast it comes nearer, which its
+  /// nearest part, once at the limit, no longer shows.
+  double depth = 0.0;
+};
+
 /// A mode's scoring rule. `score` returns the confidence in [0, 1] that the
 /// frame belongs to this mode, or nullopt when the mode does not apply; it may
 /// put evidence on its outputs. The gate picks the applicable mode with the
@@ -53,6 +64,16 @@ class ModeRule {
   /// evidence against the current mode, which the gate's `blind_hold_s`
   /// keeps (README, "Switching"). Inputs as for `score`; pure, concurrent.
   virtual bool judges(Context& /*ctx*/) const { return true; }
+  /// How near the evidence `score` just put out comes to the camera's near
+  /// limit (its minimum range); nullopt: not known. Called only on a frame
+  /// the rule applied to. The gate follows it while the mode is current:
+  /// when the mode's rule stops applying while its evidence was coming
+  /// nearer and, at that rate, would now reach the near limit, the frame
+  /// holds no evidence against the mode (the thing the hand is reaching for
+  /// went out of sight by coming close) and the gate keeps the mode as
+  /// through a blind frame (`blind_hold_s`). Inputs and its own outputs
+  /// (Context::written) as for `score`; pure, concurrent.
+  virtual std::optional<Clearance> clearance(Context& /*ctx*/) const { return std::nullopt; }
 };
 
 namespace detail {

@@ -177,6 +177,12 @@ class Context {
   std::shared_ptr<const T> share_optional(const OptionalInput<T>& port) const {
     return std::static_pointer_cast<const T>(read_shared(port.name));
   }
+  /// What this call put on an output (nullptr: nothing yet): a mode rule
+  /// reads its own evidence back in ModeRule::clearance.
+  template <Message T>
+  const T* written(const Output<T>& port) const {
+    return static_cast<const T*>(read_output(port.name));
+  }
   template <Message T>
   void put(const Output<T>& port, T value) {
     write(port.name, std::make_shared<const T>(std::move(value)));
@@ -189,6 +195,7 @@ class Context {
  private:
   const void* read(const char* key) const;
   std::shared_ptr<const void> read_shared(const char* key) const;
+  const void* read_output(const char* key) const;
   void write(const char* key, std::shared_ptr<const void> value);
 
   detail::FrameState& frame_;
