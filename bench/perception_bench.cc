@@ -94,6 +94,32 @@ void BM_BaseSupport(benchmark::State& state) {
 }
 BENCHMARK(BM_BaseSupport)->ArgsProduct({{0, 1}, {0, 3}})->Unit(benchmark::kMicrosecond);
 
+// The doorknob branch's analysis of a cabinet door with a pull 7 mm proud,
+// without (arg 0: 0) and with (1) the relief search in the plane's band
+// (ReliefOptions); arg 1: the camera. The plane is found once, as the gate's
+// RANSAC node does before the branch runs.
+void BM_DoorObjects(benchmark::State& state) {
+  const int cam = static_cast<int>(state.range(1));
+  const sources::SimFrame f = sources::Simulator(
+      sources::load_scene(std::string(GRASPFLOW_SOURCE_DIR "/configs/scenes/cabinet_pull.yaml")),
+      graspflow::bench::camera(cam), 1).frame(60);
+  const PointCloud c = cloud_from_depth(f.depth, {0.05, 1.0, 1});
+  const PlaneEstimate door = ransac_plane(c, {});
+  PlaneObjectsOptions o;  // graphs/modes/doorknob.yaml's segment
+  o.min_height = 0, o.max_height = 0.15, o.max_gap = 0.02, o.min_points = 8, o.outer = true;
+  o.surface_share = 0.8, o.max_extent = 1.0, o.max_distance = 1.0;
+  o.relief.enabled = state.range(0) == 1;
+  std::size_t found = 0;
+  for (auto _ : state) {
+    const Objects objects = objects_on_plane(c, door, o);
+    found += objects.objects.size();
+    benchmark::DoNotOptimize(objects);
+  }
+  state.SetLabel(std::string(kCameras[cam]) + (o.relief.enabled ? " relief" : "") + " (" +
+                 std::to_string(found / std::max<std::size_t>(1, state.iterations())) + " objects)");
+}
+BENCHMARK(BM_DoorObjects)->ArgsProduct({{0, 1}, {0, 3}})->Unit(benchmark::kMicrosecond);
+
 // Cost against the number of objects: a tabletop frame with 1-16 boxes.
 void BM_TabletopObjects(benchmark::State& state) {
   const DepthFrame f = graspflow::bench::table_with_boxes(static_cast<int>(state.range(0)),

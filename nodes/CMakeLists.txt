@@ -40,6 +40,7 @@ graspflow_library(graspflow_perception
   perception/handle.cc
   perception/hull.cc
   perception/ransac.cc
+  perception/relief.cc
   perception/support.cc
   perception/tabletop.cc
   perception/tracking.cc)

@@ -1116,6 +1116,72 @@ std::optional<HandleCandidate> handle_in(const std::vector<Box>& boxes) {
   return find_handle(c, floor, g, {});
 }
 
+// A door 35 cm away, seen face-on by a 320x240 camera (f 200 px) with 4 mm
+// of depth noise (known to the camera: the inlier band is 10 mm) and a ToF
+// camera's wave-like correlated error (1.5 mm, period 22 deg as the CamBoard
+// model's 40 px of 160: 80 px here); with `bar` a
+// cabinet pull 12 mm x 16 cm, 7 mm proud, centred on the optical axis.
+DepthFrame door_frame(bool bar, std::uint64_t seed) {
+  DepthFrame f;
+  f.camera = {320, 240, 200.0, 200.0, 159.5, 119.5, 0.05, 2.0, {}};
+  f.camera.noise.sigma0 = 0.004;
+  f.depth.assign(320 * 240, 0.0f);
+  f.flags.assign(320 * 240, kPixelValid);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0, 0.004);
+  const double phase = std::uniform_real_distribution<double>(0, 6.28)(rng);
+  for (int v = 0; v < 240; ++v)
+    for (int u = 0; u < 320; ++u) {
+      const double x = (u - 159.5) / 200.0, y = (v - 119.5) / 200.0;
+      double z = 0.35;
+      if (bar && std::abs(x * 0.343) <= 0.08 && std::abs(y * 0.343) <= 0.006) z = 0.343;
+      z += 0.0015 * std::sin(2 * M_PI * (u + 0.5 * v) / 80.0 + phase) + g(rng);
+      f.depth[static_cast<std::size_t>(v) * 320 + u] = static_cast<float>(z);
+    }
+  return f;
+}
+
+TEST(Relief, APullInsideTheInlierBandIsFoundOverPatchesAndNoiseIsNot) {
+  PlaneObjectsOptions o;  // graphs/modes/doorknob.yaml's segment
+  o.min_height = 0, o.max_height = 0.15, o.max_gap = 0.02, o.min_points = 8, o.outer = true;
+  o.surface_share = 0.8, o.max_extent = 1.0, o.max_distance = 1.0;
+  RansacOptions r;
+  r.threshold = 0;  // 2.5 sigma: 10 mm, more than the pull stands out
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const PointCloud c = cloud_from_depth(door_frame(true, seed), kNoCrop);
+    const PlaneEstimate door = ransac_plane(c, r);
+    ASSERT_TRUE(door.found);
+    EXPECT_NEAR(door.band, 0.010, 1e-3);
+    o.relief.enabled = false;
+    EXPECT_TRUE(objects_on_plane(c, door, o).objects.empty()) << "inside the band: the plane " << seed;
+    o.relief.enabled = true;
+    const Objects found = objects_on_plane(c, door, o);
+    ASSERT_EQ(found.objects.size(), 1u) << seed;
+    const DetectedObject& pull = found.objects[0];
+    EXPECT_NEAR(pull.centroid[0], 0.0, 0.01);
+    EXPECT_NEAR(pull.centroid[1], 0.0, 0.01);
+    EXPECT_NEAR(pull.extent[0], 0.16, 0.03);  // along the bar
+    EXPECT_LT(pull.extent[1], 0.03);          // across it
+    // The relief pixels are the bar's: few outside it.
+    const std::vector<std::uint8_t> relief = relief_mask(c, door, o.relief);
+    int on = 0, off = 0;
+    for (int i : c.valid) {
+      if (!relief[static_cast<std::size_t>(i)]) continue;
+      const double x = c.points[i][0], y = c.points[i][1];
+      (std::abs(x) <= 0.085 && std::abs(y) <= 0.01 ? on : off) += 1;
+    }
+    EXPECT_GT(on, 400) << seed;  // of ~640 bar pixels
+    EXPECT_LT(off, 40) << seed;
+  }
+  // A flat door, the same noise and wave: nothing, over 10 frames.
+  for (std::uint64_t seed = 10; seed < 20; ++seed) {
+    const PointCloud c = cloud_from_depth(door_frame(false, seed), kNoCrop);
+    const PlaneEstimate door = ransac_plane(c, r);
+    ASSERT_TRUE(door.found);
+    EXPECT_TRUE(objects_on_plane(c, door, o).objects.empty()) << seed;
+  }
+}
+
 TEST(Handle, ABarStickingOutOfABodyIsAHandleButNotWhenFreeOrCutByTheImageBorder) {
   const Box body{{-0.16, 0.05, 0.40}, {-0.04, 0.25, 0.52}};
   auto bar = [](double from_x, double to_x) { return Box{{from_x, 0.12, 0.40}, {to_x, 0.135, 0.43}}; };

@@ -27,7 +27,11 @@ nodes:
     # (paper suite: knob recall 72.5 -> 100 %, lever 60.8 -> 85 %). The
     # tabletop keeps 25: there, 8 lets pieces of occluded clutter through
     # (crowded table precision 91 -> 72 %)
-    params: {min_height: 0, max_height: 0.15, max_gap: 0.02, min_points: 8,
+    # relief: inside the band, what stands out of the door over 1 cm patches
+    # by 4 times the patches' own spread (the frame's noise after the filter;
+    # README "doorknob"): the 7 mm pull by a pmd ToF camera (0 -> 64 % recall)
+    # and a D435 at any distance of the reach (89 -> 100 %)
+    params: {relief: true, min_height: 0, max_height: 0.15, max_gap: 0.02, min_points: 8,
              outer: true, surface_share: 0.8, max_extent: 1.0, max_distance: 1.0}   # within reach
   - id: track
     type: track_objects                 # stable ids across frames ('id' in the JSONL)

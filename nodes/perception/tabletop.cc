@@ -279,6 +279,15 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
     if (!inside_convex(hull, {e1.dot(p), e2.dot(p)})) continue;
     mask[i] = 1;
   }
+  // What stands out of the plane by less than its band, seen over patches:
+  // each piece of it more than a chance excursion and an object's size by
+  // itself, so that it does not only join stray points above the band into
+  // a cluster.
+  const std::vector<std::uint8_t> relief = relief_mask(c, plane, o.relief);
+  if (!relief.empty())
+    for (const auto& piece : grid_components(c, relief, o.max_gap, static_cast<std::size_t>(o.min_points)))
+      if (relief_piece_kept(c, piece, o.relief, o.min_area))
+        for (int i : piece) mask[static_cast<std::size_t>(i)] = 1;
   // The border is that of the depth data's field of view: the bounding box of
   // the valid pixels (registered Kinect-class frames have empty margins).
   int u0 = c.width, u1 = -1, v0 = c.height, v1 = -1;
@@ -419,6 +428,7 @@ void PlaneObjectsOptions::visit(ParamVisitor& v) {
           "drop objects with a pixel this close to the border of the valid depth: cut, box "
           "unreliable (px; 0 = keep)",
           Limits::at_least(0));
+  relief.visit(v);
 }
 
 }  // namespace graspflow::perception

@@ -11,6 +11,7 @@
 #include "messages/messages.h"
 #include "perception/boxes.h"
 #include "perception/ransac.h"
+#include "perception/relief.h"
 
 namespace graspflow::perception {
 
@@ -70,6 +71,8 @@ struct PlaneObjectsOptions {
   double wall_flatness = 0.0;
   double wall_tilt_deg = 20.0;
   double wall_edge = 0.05;
+  /// Relief within the inlier band joins what stands above min_height.
+  ReliefOptions relief;
   void visit(ParamVisitor& v);
 };
 
