@@ -4,7 +4,9 @@
 //   build/bench/perception_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <string>
+#include <utility>
 
 #include "perception/perception.h"
 #include "perception/tracking.h"
@@ -94,17 +96,23 @@ void BM_BaseSupport(benchmark::State& state) {
 }
 BENCHMARK(BM_BaseSupport)->ArgsProduct({{0, 1}, {0, 3}})->Unit(benchmark::kMicrosecond);
 
+// Frame 60 of the cabinet pull scene by camera `cam`, and its door plane.
+std::pair<PointCloud, PlaneEstimate> cabinet_door(int cam) {
+  const sources::SimFrame f = sources::Simulator(
+      sources::load_scene(std::string(GRASPFLOW_SOURCE_DIR "/configs/scenes/cabinet_pull.yaml")),
+      graspflow::bench::camera(cam), 1).frame(60);
+  PointCloud c = cloud_from_depth(f.depth, {0.05, 1.0, 1});
+  PlaneEstimate door = ransac_plane(c, {});
+  return {std::move(c), std::move(door)};
+}
+
 // The doorknob branch's analysis of a cabinet door with a pull 7 mm proud,
 // without (arg 0: 0) and with (1) the relief search in the plane's band
 // (ReliefOptions); arg 1: the camera. The plane is found once, as the gate's
 // RANSAC node does before the branch runs.
 void BM_DoorObjects(benchmark::State& state) {
   const int cam = static_cast<int>(state.range(1));
-  const sources::SimFrame f = sources::Simulator(
-      sources::load_scene(std::string(GRASPFLOW_SOURCE_DIR "/configs/scenes/cabinet_pull.yaml")),
-      graspflow::bench::camera(cam), 1).frame(60);
-  const PointCloud c = cloud_from_depth(f.depth, {0.05, 1.0, 1});
-  const PlaneEstimate door = ransac_plane(c, {});
+  const auto [c, door] = cabinet_door(cam);
   PlaneObjectsOptions o;  // graphs/modes/doorknob.yaml's segment
   o.min_height = 0, o.max_height = 0.15, o.max_gap = 0.02, o.min_points = 8, o.outer = true;
   o.surface_share = 0.8, o.max_extent = 1.0, o.max_distance = 1.0;
@@ -119,6 +127,23 @@ void BM_DoorObjects(benchmark::State& state) {
                  std::to_string(found / std::max<std::size_t>(1, state.iterations())) + " objects)");
 }
 BENCHMARK(BM_DoorObjects)->ArgsProduct({{0, 1}, {0, 3}})->Unit(benchmark::kMicrosecond);
+
+// The relief search alone (relief_mask), on BM_DoorObjects' frames.
+void BM_ReliefMask(benchmark::State& state) {
+  const int cam = static_cast<int>(state.range(0));
+  const auto [c, door] = cabinet_door(cam);
+  ReliefOptions o;
+  o.enabled = true;
+  std::size_t n = 0;
+  for (auto _ : state) {
+    const auto m = relief_mask(c, door, o);
+    n = static_cast<std::size_t>(std::count(m.begin(), m.end(), 1));
+    benchmark::DoNotOptimize(m);
+  }
+  state.SetLabel(std::string(kCameras[cam]) + " (" + std::to_string(n) + " of " +
+                 std::to_string(door.inliers) + " inliers relief)");
+}
+BENCHMARK(BM_ReliefMask)->Arg(0)->Arg(3)->Unit(benchmark::kMicrosecond);
 
 // Cost against the number of objects: a tabletop frame with 1-16 boxes.
 void BM_TabletopObjects(benchmark::State& state) {
