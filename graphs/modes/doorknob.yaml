@@ -28,9 +28,9 @@ nodes:
     # tabletop keeps 25: there, 8 lets pieces of occluded clutter through
     # (crowded table precision 91 -> 72 %)
     # relief: inside the band, what stands out of the door over 1 cm patches
-    # by 4 times the patches' own spread (the frame's noise after the filter;
-    # README "doorknob"): the 7 mm pull by a pmd ToF camera (0 -> 64 % recall)
-    # and a D435 at any distance of the reach (89 -> 100 %)
+    # by 4 times the patches' own spread (the frame's noise after the filter)
+    # and 3 mm (README, "relief"): the 7 mm pull by ToF cameras whose band
+    # swallows it (cross-sensor suite, pmd 0 -> 97.8 % recall)
     params: {relief: true, min_height: 0, max_height: 0.15, max_gap: 0.02, min_points: 8,
              outer: true, surface_share: 0.8, max_extent: 1.0, max_distance: 1.0}   # within reach
   - id: track
