@@ -222,9 +222,9 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
   {
     std::vector<std::uint8_t> seen(box.size(), 0);
     std::vector<std::ptrdiff_t> stack;
-    std::vector<float> z;
+    std::vector<float> zs;
     for (int i : best->pixels) {
-      z.push_back(c.points[static_cast<std::size_t>(i)][2]);
+      zs.push_back(c.points[static_cast<std::size_t>(i)][2]);
       const int u = i % w, v = i / w;
       const int nu[4] = {u - 1, u + 1, u, u}, nv[4] = {v, v, v - 1, v + 1};
       for (int k = 0; k < 4; ++k) {
@@ -239,7 +239,7 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
       stack.pop_back();
       const int u = static_cast<int>(b % bw) + u0, v = static_cast<int>(b / bw) + v0;
       const float d = c.points[static_cast<std::size_t>(v) * w + u][2];
-      if (std::isfinite(d)) z.push_back(d);
+      if (std::isfinite(d)) zs.push_back(d);
       const int nu[4] = {u - 1, u + 1, u, u}, nv[4] = {v, v, v - 1, v + 1};
       for (int k = 0; k < 4; ++k) {
         const std::ptrdiff_t n = in_box(nu[k], nv[k]);
@@ -249,9 +249,9 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
       }
     }
     const auto half = static_cast<std::ptrdiff_t>(best->pixels.size() / 2);
-    std::nth_element(z.begin(), z.begin() + half, z.begin() + static_cast<std::ptrdiff_t>(best->pixels.size()));
-    best->depth = z[static_cast<std::size_t>(half)];
-    best->nearest = *std::min_element(z.begin(), z.end());
+    std::nth_element(zs.begin(), zs.begin() + half, zs.begin() + static_cast<std::ptrdiff_t>(best->pixels.size()));
+    best->depth = zs[static_cast<std::size_t>(half)];
+    best->nearest = *std::min_element(zs.begin(), zs.end());
   }
   best->above = std::move(above);
   best->up = {up.x(), up.y(), up.z()};
