@@ -49,6 +49,7 @@ std::string evidence_port(const std::string& mode, const std::string& port) {
 
 int GateNode::best_of(FrameState& frame, bool fallbacks, Scores& out) const {
   std::vector<std::optional<double>>& scores = out.scores;
+  const bool follow = switches();  // only a switching policy follows the clearance
   int best = -1;
   for (std::size_t i = 0; i < rules_.size(); ++i) {
     if ((is_fallback_[i] != 0) != fallbacks) continue;
@@ -57,7 +58,7 @@ int GateNode::best_of(FrameState& frame, bool fallbacks, Scores& out) const {
     if (!score) continue;
     const double s = std::clamp(*score, 0.0, 1.0);
     scores[i] = s;
-    out.clearance[i] = rules_[i]->clearance(ctx);
+    if (follow) out.clearance[i] = rules_[i]->clearance(ctx);
     if (s < min_confidence_) continue;
     if (best < 0 || s > *scores[best]) best = static_cast<int>(i);
   }

@@ -105,10 +105,8 @@ std::optional<Clearance> PotHandleMode::clearance(Context& ctx) const {
   const HandleCandidate* h = ctx.written(kPorts.handle);
   const PointCloud& c = ctx.get(kPorts.cloud);
   if (h == nullptr || !(h->nearest > 0) || !(c.min_depth > 0)) return std::nullopt;
-  // Within the depth noise of the near limit (2.5 sigma there, as the RANSAC
-  // band; the plane's band without a noise model) it reaches the limit.
-  const DepthNoise& noise = c.camera.noise;
-  const double band = noise.known() ? 2.5 * noise.at(c.min_depth) : ctx.get(kPorts.plane).band;
+  // Within the depth noise of the near limit it reaches the limit.
+  const double band = noise_band(c, ctx.get(kPorts.plane), c.min_depth);
   return Clearance{h->nearest - static_cast<double>(c.min_depth) - band, h->depth};
 }
 GRASPFLOW_REGISTER_MODE(PotHandleMode);

@@ -38,6 +38,11 @@ double spread_ratio(const PointCloud& c, const std::vector<int>& pixels, const D
 
 using Eigen::Vector3d;
 
+double noise_band(const PointCloud& c, const PlaneEstimate& plane, double z) {
+  const DepthNoise& noise = c.camera.noise;
+  return noise.known() ? 2.5 * noise.at(z) : plane.band;
+}
+
 std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstimate& plane,
                                            const Gravity& g, const HandleOptions& o) {
   if (c.valid.empty()) return std::nullopt;
@@ -194,9 +199,7 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
       for (int i : comp) heights.push_back(height_of(i));
       std::nth_element(heights.begin(), heights.begin() + static_cast<std::ptrdiff_t>(heights.size() / 2),
                        heights.end());
-      const DepthNoise& noise = c.camera.noise;
-      const double band = noise.known() ? 2.5 * noise.at(obj.centroid[2]) : plane.band;
-      if (heights[heights.size() / 2] < o.min_height + band) continue;
+      if (heights[heights.size() / 2] < o.min_height + noise_band(c, plane, obj.centroid[2])) continue;
     }
     const double fraction = static_cast<double>(comp.size()) / static_cast<double>(c.valid.size());
     if (fraction < o.min_fraction) continue;
@@ -223,9 +226,7 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
     std::vector<std::uint8_t> seen(box.size(), 0);
     std::vector<std::ptrdiff_t> stack;
     std::vector<float> zs;
-    for (int i : best->pixels) {
-      zs.push_back(c.points[static_cast<std::size_t>(i)][2]);
-      const int u = i % w, v = i / w;
+    auto push_body_neighbours = [&](int u, int v) {
       const int nu[4] = {u - 1, u + 1, u, u}, nv[4] = {v, v, v - 1, v + 1};
       for (int k = 0; k < 4; ++k) {
         const std::ptrdiff_t b = in_box(nu[k], nv[k]);
@@ -233,6 +234,10 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
         seen[static_cast<std::size_t>(b)] = 1;
         stack.push_back(b);
       }
+    };
+    for (int i : best->pixels) {
+      zs.push_back(c.points[static_cast<std::size_t>(i)][2]);
+      push_body_neighbours(i % w, i / w);
     }
     while (!stack.empty()) {
       const std::ptrdiff_t b = stack.back();
@@ -240,13 +245,7 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
       const int u = static_cast<int>(b % bw) + u0, v = static_cast<int>(b / bw) + v0;
       const float d = c.points[static_cast<std::size_t>(v) * w + u][2];
       if (std::isfinite(d)) zs.push_back(d);
-      const int nu[4] = {u - 1, u + 1, u, u}, nv[4] = {v, v, v - 1, v + 1};
-      for (int k = 0; k < 4; ++k) {
-        const std::ptrdiff_t n = in_box(nu[k], nv[k]);
-        if (n < 0 || !body[static_cast<std::size_t>(n)] || seen[static_cast<std::size_t>(n)]) continue;
-        seen[static_cast<std::size_t>(n)] = 1;
-        stack.push_back(n);
-      }
+      push_body_neighbours(u, v);
     }
     const auto half = static_cast<std::ptrdiff_t>(best->pixels.size() / 2);
     std::nth_element(zs.begin(), zs.begin() + half, zs.begin() + static_cast<std::ptrdiff_t>(best->pixels.size()));

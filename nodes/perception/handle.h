@@ -53,6 +53,10 @@ struct HandleOptions {
   void visit(ParamVisitor& v);
 };
 
+/// The depth noise band at depth z: 2.5 sigma of the camera's model there (as
+/// RANSAC's band), or the plane's band when the camera gives no model.
+double noise_band(const PointCloud& cloud, const PlaneEstimate& plane, double z);
+
 /// The most prominent thin, elongated part that is not supported by the
 /// plane (nullopt: none).
 std::optional<HandleCandidate> find_handle(const PointCloud& cloud, const PlaneEstimate& plane,

@@ -56,21 +56,15 @@ int relief_radius(const ReliefOptions& o, double fx, double z) {
   return std::max(1, static_cast<int>(std::lround(0.5 * o.scale * fx / z)));
 }
 
-bool relief_piece_kept(const PointCloud& c, const std::vector<int>& piece, const ReliefOptions& o,
-                       double min_area) {
+bool relief_piece_kept(const PointCloud& c, const std::vector<int>& piece, const ReliefOptions& o) {
   if (piece.empty()) return false;
   std::vector<float> z;
   z.reserve(piece.size());
-  double area = 0;
-  for (int i : piece) {
-    const float d = c.points[static_cast<std::size_t>(i)][2];
-    z.push_back(d);
-    area += static_cast<double>(d) * d / (c.camera.fx * c.camera.fy);
-  }
+  for (int i : piece) z.push_back(c.points[static_cast<std::size_t>(i)][2]);
   const auto mid = z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2);
   std::nth_element(z.begin(), mid, z.end());
   const int r = relief_radius(o, c.camera.fx, *mid);
-  return area >= min_area && piece.size() >= 3u * static_cast<std::size_t>((2 * r + 1) * (2 * r + 1));
+  return piece.size() >= 3u * static_cast<std::size_t>((2 * r + 1) * (2 * r + 1));
 }
 
 std::vector<std::uint8_t> relief_mask(const PointCloud& c, const PlaneEstimate& plane,
@@ -217,8 +211,7 @@ std::vector<std::uint8_t> relief_mask(const PointCloud& c, const PlaneEstimate& 
   // in it): no second pass.
   if (!threshold(sigma)) return out;
   // Once more with the level taken around what the first pass found.
-  std::vector<std::uint8_t> first = mask;
-  sigma = filter(first);
+  sigma = filter(mask);  // read before the second threshold rewrites it
   if (!(sigma > 0)) return out;
   threshold(sigma);
   out.assign(c.points.size(), 0);

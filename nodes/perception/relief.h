@@ -42,10 +42,9 @@ int relief_radius(const ReliefOptions& options, double fx, double z);
 
 /// Whether a piece of relief (pixels of relief_mask, connected) is more than
 /// a chance excursion of the filtered noise, which covers about one filter
-/// square: it spans three at its median depth, and the area of an object
-/// (`min_area`, m^2 of pixel footprint).
+/// square: it spans three at its median depth.
 bool relief_piece_kept(const PointCloud& cloud, const std::vector<int>& piece,
-                       const ReliefOptions& options, double min_area);
+                       const ReliefOptions& options);
 
 /// Per pixel (the cloud's grid): 1 where the plane's inliers stand
 /// significantly out of it towards the camera (ReliefOptions). Empty when

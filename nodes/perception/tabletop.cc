@@ -286,7 +286,7 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
   const std::vector<std::uint8_t> relief = relief_mask(c, plane, o.relief);
   if (!relief.empty())
     for (const auto& piece : grid_components(c, relief, o.max_gap, static_cast<std::size_t>(o.min_points)))
-      if (relief_piece_kept(c, piece, o.relief, o.min_area))
+      if (visible_area(c, piece) >= o.min_area && relief_piece_kept(c, piece, o.relief))
         for (int i : piece) mask[static_cast<std::size_t>(i)] = 1;
   // The border is that of the depth data's field of view: the bounding box of
   // the valid pixels (registered Kinect-class frames have empty margins).
