@@ -1057,6 +1057,68 @@ TEST(ObjectsOnPlane, ATotesWallsAreNotObjectsWhatStandsInItIs) {
   EXPECT_EQ(kept.objects.size(), 2u);
 }
 
+// What goes on out past the support, where the support is not behind it, is
+// not an object: the foot of a wall behind a table and an arm reaching in
+// from beyond it are dropped; a mug, and a box whose front face lies past the
+// support's near edge (the support goes on under it), are kept.
+TEST(ObjectsOnPlane, WhatGoesOnPastTheSupportIsNotAnObjectButWhatHangsOverItsNearEdgeIs) {
+  sources::Scene s;
+  s.primitives.push_back(bounded_plane({0, 0.01, 0}, Vector3d::UnitZ(), 0.2, 0.16));  // under the wall
+  auto box = [&](const Vector3d& c, const Vector3d& half, const std::string& name) {
+    s.primitives.push_back({sources::Shape::kBox, Eigen::Matrix3d::Identity(), c, half, -1, false, name});
+  };
+  // A wall at the far edge, narrower than the table (which goes on 2 cm past
+  // it on either side): a 45-degree chamfer from y = 0.13 rises 2 cm to its
+  // foot at y = 0.15, and it leans out 10 degrees from there, 30 cm up.
+  const double deg = std::numbers::pi / 180;
+  const Eigen::Matrix3d slope(Eigen::AngleAxisd(45 * deg, Vector3d::UnitX()));
+  s.primitives.push_back({sources::Shape::kBox, slope, Vector3d(0, 0.14, 0.01) - slope * Vector3d(0, 0, 0.002),
+                          {0.1, 0.0142, 0.002}, -1, false, "chamfer"});
+  const Eigen::Matrix3d lean(Eigen::AngleAxisd(-10 * deg, Vector3d::UnitX()));
+  s.primitives.push_back({sources::Shape::kBox, lean, Vector3d(0, 0.15, 0.02) + lean * Vector3d(0, 0.01, 0.15),
+                          {0.1, 0.01, 0.15}, -1, false, "wall"});
+  box({-0.08, -0.16, 0.015}, {0.03, 0.04, 0.015}, "box");  // 5 of its 8 cm past the near edge
+  s.primitives.push_back({sources::Shape::kCylinder, Eigen::Matrix3d::Identity(), {0.06, -0.04, 0.05},
+                          {0.04, 0.04, 0.05}, -1, false, "mug"});
+  const Vector3d arm_from(0.15, 0.08, 0.06), arm_to(0.15, 0.5, 0.25);  // hovering, from beyond the far edge
+  s.primitives.push_back({sources::Shape::kCylinder,
+                          Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), arm_to - arm_from).toRotationMatrix(),
+                          (arm_from + arm_to) / 2, {0.03, 0.03, (arm_to - arm_from).norm() / 2}, -1, false, "arm"});
+  const CameraIntrinsics cam{320, 240, 220.0, 220.0, 159.5, 119.5, 0.05, 10.0, {}};
+  const Vector3d eye(0, -0.35, 0.45);
+  const sources::CameraPose pose{sources::look_at(eye, {0, 0.08, 0}), eye};
+  DepthFrame f = rendered_frame(s, cam, pose);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<float> noise(0.0f, 0.001f);
+  for (float& z : f.depth)
+    if (z > 0) z += noise(rng);
+  const PointCloud c = cloud_from_depth(f, kNoCrop);
+  RansacOptions ro;
+  ro.threshold = 0.004;
+  const PlaneEstimate plane = ransac_plane(c, ro);
+  ASSERT_TRUE(plane.found);
+  ASSERT_GT((pose.rotation * Vector3d(plane.normal[0], plane.normal[1], plane.normal[2])).z(), 0.99)
+      << "the table, not the wall";
+  auto near = [&](const Objects& objs, const Vector3d& world, double r) {
+    const Vector3d at_cam = pose.rotation.transpose() * (world - eye);
+    int n = 0;
+    for (const auto& obj : objs.objects)
+      n += (Vector3d(obj.centroid[0], obj.centroid[1], obj.centroid[2]) - at_cam).norm() < r;
+    return n;
+  };
+  PlaneObjectsOptions o;
+  o.min_height = 0.008;
+  const Objects all = objects_on_plane(c, plane, o);
+  EXPECT_EQ(near(all, {0.06, -0.04, 0.05}, 0.04), 1);
+  EXPECT_EQ(near(all, {-0.08, -0.14, 0.015}, 0.04), 1);
+  ASSERT_GE(all.objects.size(), 4u) << "the arm's end and the wall's foot are clusters without the rule";
+  o.beyond_share = 1.0;
+  const Objects kept = objects_on_plane(c, plane, o);
+  EXPECT_EQ(near(kept, {0.06, -0.04, 0.05}, 0.04), 1);
+  EXPECT_EQ(near(kept, {-0.08, -0.14, 0.015}, 0.04), 1);
+  EXPECT_EQ(kept.objects.size(), 2u);
+}
+
 TEST(ObjectsOnPlane, NoPlaneNoObjects) {
   PointCloud c;
   EXPECT_TRUE(objects_on_plane(c, PlaneEstimate{}, {}).objects.empty());

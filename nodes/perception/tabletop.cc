@@ -243,6 +243,92 @@ bool vertical_sheet(const PointCloud& c, const std::vector<int>& comp, const Vec
   return detail::quantile(inside, 0.9) <= o.wall_edge;
 }
 
+// Whether a cluster is the foot of something that does not rest on the
+// support (objects_on_plane's beyond_share): it goes on, grid neighbour to
+// grid neighbour under max_gap, into points the prism left out because they
+// rise past max_height, or lie out past the support's hull where the support
+// is not behind them either (their line of sight meets the plane outside the
+// hull: a tote's wall leaning out, a robot's arm, a wall behind a desk), over
+// at least beyond_share of the cluster's own points. A box near the camera
+// whose front face lies out past the visible support's edge hides support
+// behind that face, so its points do not count, nor do those whose line of
+// sight meets the plane past the range cut (max_depth), where the support
+// may go on unseen (a desk cut at 1 m). Points below the band are
+// the support's own edge and do not count either. `seen` carries a stamp per
+// pixel across calls (the cluster's index + 1).
+class Beyond {
+ public:
+  Beyond(const PointCloud& c, const std::vector<std::uint8_t>& prism, const PlaneEstimate& plane, const Vector3d& n,
+         const Vector3d& e1, const Vector3d& e2, const std::vector<Vector2d>& hull, double min_height,
+         const PlaneObjectsOptions& o)
+      : c_(c), prism_(prism), plane_(plane), n_(n), e1_(e1), e2_(e2), hull_(hull), min_height_(min_height), o_(o),
+        state_(c.points.size(), kUnknown), seen_(c.points.size(), 0) {}
+
+  bool foot(const std::vector<int>& comp, int stamp) {
+    const std::size_t limit =
+        static_cast<std::size_t>(std::ceil(o_.beyond_share * static_cast<double>(comp.size())));
+    const float gap2 = static_cast<float>(o_.max_gap * o_.max_gap);
+    std::vector<int> stack(comp.begin(), comp.end());
+    for (int i : comp) seen_[static_cast<std::size_t>(i)] = stamp;
+    std::size_t count = 0;
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      const int u = i % c_.width, v = i / c_.width;
+      const auto& p = c_.points[static_cast<std::size_t>(i)];
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du) {
+          const int uu = u + du, vv = v + dv;
+          if ((du == 0 && dv == 0) || uu < 0 || vv < 0 || uu >= c_.width || vv >= c_.height) continue;
+          const int j = vv * c_.width + uu;
+          const auto js = static_cast<std::size_t>(j);
+          if (seen_[js] == stamp || !out_of_prism(j)) continue;
+          const auto& q = c_.points[js];
+          const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+          if (dx * dx + dy * dy + dz * dz > gap2) continue;
+          seen_[js] = stamp;
+          if (++count >= limit) return true;
+          stack.push_back(j);
+        }
+    }
+    return false;
+  }
+
+ private:
+  enum : std::uint8_t { kUnknown, kNo, kYes };
+  bool out_of_prism(int j) {
+    std::uint8_t& s = state_[static_cast<std::size_t>(j)];
+    if (s == kUnknown) s = classify(j) ? kYes : kNo;
+    return s == kYes;
+  }
+  bool classify(int j) const {
+    const auto js = static_cast<std::size_t>(j);
+    if (prism_[js] || plane_.inlier_mask[js] || !std::isfinite(c_.points[js][2])) return false;
+    const Vector3d p = at(c_, j);
+    const double h = n_.dot(p) + plane_.d;
+    if (h < min_height_) return false;
+    if (h > o_.max_height) return true;
+    if (inside_convex(hull_, {e1_.dot(p), e2_.dot(p)})) return false;
+    // The line of sight from the camera (the origin) meets the plane at t p.
+    const double np = n_.dot(p);
+    if (!(np < 0)) return true;  // looking along or away from the plane: never meets it
+    const Vector3d s = (-plane_.d / np) * p;
+    // Past the range cut the support may go on unseen: no evidence either way.
+    if (s[2] > static_cast<double>(c_.max_depth)) return false;
+    return !inside_convex(hull_, {e1_.dot(s), e2_.dot(s)});
+  }
+
+  const PointCloud& c_;
+  const std::vector<std::uint8_t>& prism_;
+  const PlaneEstimate& plane_;
+  const Vector3d n_, e1_, e2_;
+  const std::vector<Vector2d>& hull_;
+  const double min_height_;
+  const PlaneObjectsOptions& o_;
+  std::vector<std::uint8_t> state_;
+  std::vector<int> seen_;
+};
+
 }  // namespace
 
 Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const PlaneObjectsOptions& o) {
@@ -342,8 +428,15 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
     const std::optional<double> top_level = face.share_ok ? std::optional(face.level) : std::nullopt;
     found.push_back({std::move(comp), n, plane.d, top_level, plane.from_bases});
   }
+  std::optional<Beyond> beyond;
+  // A support inferred from the bases of what stands on it (a shelf's board
+  // seen edge-on) is hardly seen: its hull says nothing about where it ends.
+  if (o.beyond_share > 0 && !plane.from_bases) beyond.emplace(c, mask, plane, n, e1, e2, hull, min_height, o);
+  int stamp = 0;
   for (const auto& [comp, fn, fd, ftop, side] : found) {
+    ++stamp;
     if (o.border_margin > 0 && cut(comp)) continue;
+    if (beyond && beyond->foot(comp, stamp)) continue;
     if (o.surface_share > 0 && piece_of_surface(c, comp, mask, plane.inlier_mask, min_height, o)) continue;
     if (o.wall_flatness > 0 && vertical_sheet(c, comp, fn, o, hull, e1, e2)) continue;
     DetectedObject obj = object_on_plane(c, comp, fn, fd, o.top_quantile, o.isotropy, o.outer, ftop, side);
@@ -423,6 +516,12 @@ void PlaneObjectsOptions::visit(ParamVisitor& v) {
   v.field("wall_edge", wall_edge,
           "... and 90 % of its footprint this near the support's hull boundary (m: a wall's taper and "
           "the plane's tilt error over its height)",
+          Limits::at_least(0));
+  v.field("beyond_share", beyond_share,
+          "drop a cluster that goes on without a gap (max_gap) into points left out above max_height, "
+          "or out past the support's hull where the support is not behind them, over this share of "
+          "its own points: the foot of a wall, an arm, a bin's side, not an object on the support "
+          "(0 = keep)",
           Limits::at_least(0));
   v.field("border_margin", border_margin,
           "drop objects with a pixel this close to the border of the valid depth: cut, box "
