@@ -69,6 +69,31 @@ void BM_TabletopFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_TabletopFrame)->DenseRange(0, graspflow::bench::kCameraCount - 1)->Unit(benchmark::kMicrosecond);
 
+// The tabletop analyser's segmentation (objects_on_plane with
+// graphs/modes/tabletop.yaml's wall and beyond_share rules) on one frame's
+// cloud and plane. Arg 0: the camera; arg 1: beyond_share off (0) or 1.0 (1),
+// the cost of following each cluster out of the prism.
+void BM_TabletopSegment(benchmark::State& state) {
+  const DepthFrame f = frame_for(static_cast<int>(state.range(0)));
+  Gravity g;
+  g.known = true;
+  g.down = {0, 1, 0};
+  const PointCloud c = cloud_from_depth(f, {0.05, 1.0, 1});
+  RansacOptions ro;
+  ro.seed = 1;
+  PlaneEstimate p = ransac_plane(c, ro);
+  classify_orientation(p, g, 15);
+  PlaneObjectsOptions o;
+  o.min_height = 0, o.max_height = 0.35, o.max_gap = 0.02, o.min_points = 25, o.wall_flatness = 0.25;
+  o.max_distance = 1.0;
+  o.beyond_share = state.range(1) != 0 ? 1.0 : 0.0;
+  for (auto _ : state) benchmark::DoNotOptimize(objects_on_plane(c, p, o).objects.size());
+  state.SetLabel(kCameras[state.range(0)]);
+}
+BENCHMARK(BM_TabletopSegment)
+    ->ArgsProduct({benchmark::CreateDenseRange(0, graspflow::bench::kCameraCount - 1, 1), {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
+
 // The tabletop rule's support seen edge-on (find_base_support), on the
 // frames where it runs: a prominent vertical plane. Arg 0: the shelf (a board
 // with a jar and a can: found), 1: the door lever (nothing stands on it);
