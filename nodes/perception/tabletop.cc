@@ -248,14 +248,12 @@ bool vertical_sheet(const PointCloud& c, const std::vector<int>& comp, const Vec
 // grid neighbour under max_gap, into points the prism left out because they
 // rise past max_height, or lie out past the support's hull where the support
 // is not behind them either (their line of sight meets the plane outside the
-// hull: a tote's wall leaning out, a robot's arm, a wall behind a desk), over
-// at least beyond_share of the cluster's own points. A box near the camera
-// whose front face lies out past the visible support's edge hides support
-// behind that face, so its points do not count, nor do those whose line of
-// sight meets the plane past the range cut (max_depth), where the support
-// may go on unseen (a desk cut at 1 m). Points below the band are
-// the support's own edge and do not count either. `seen` carries a stamp per
-// pixel across calls (the cluster's index + 1).
+// hull: a tote's wall leaning out, a robot's arm, a wall behind a desk), and
+// at least beyond_share of the cluster's own points' worth of them rise above
+// the cluster's top. Points whose line of sight meets the plane past the
+// range cut (max_depth) do not count: the support may go on unseen there (a
+// desk cut at 1 m). Nor do points below the band: the support's own edge.
+// `stamp` marks the pixels one call has walked (the cluster's index + 1).
 class Beyond {
  public:
   Beyond(const PointCloud& c, const std::vector<std::uint8_t>& prism, const PlaneEstimate& plane, const Vector3d& n,
@@ -267,11 +265,21 @@ class Beyond {
   bool foot(const std::vector<int>& comp, int stamp) {
     const std::size_t limit =
         static_cast<std::size_t>(std::ceil(o_.beyond_share * static_cast<double>(comp.size())));
+    // Only what rises past the cluster's own top counts: the rest of a wall
+    // or an arm above its foot. A box whose top runs on past the visible
+    // support's edge (the support behind it hidden by other boxes, or out of
+    // view) goes on at its own height, not above it.
+    double top = -std::numeric_limits<double>::infinity();
+    for (int i : comp) top = std::max(top, n_.dot(at(c_, i)) + plane_.d);
+    const double above = top + min_height_;
     const float gap2 = static_cast<float>(o_.max_gap * o_.max_gap);
     std::vector<int> stack(comp.begin(), comp.end());
     for (int i : comp) seen_[static_cast<std::size_t>(i)] = stamp;
-    std::size_t count = 0;
-    while (!stack.empty()) {
+    // The walk is bounded: a cluster beside a large left-out region (a wall
+    // face) is judged from its neighbourhood, not by walking all of it.
+    std::size_t count = 0, walked = 0;
+    const std::size_t max_walk = 16 * comp.size();
+    while (!stack.empty() && walked < max_walk) {
       const int i = stack.back();
       stack.pop_back();
       const int u = i % c_.width, v = i / c_.width;
@@ -287,7 +295,8 @@ class Beyond {
           const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
           if (dx * dx + dy * dy + dz * dz > gap2) continue;
           seen_[js] = stamp;
-          if (++count >= limit) return true;
+          ++walked;
+          if (n_.dot(at(c_, j)) + plane_.d > above && ++count >= limit) return true;
           stack.push_back(j);
         }
     }
@@ -519,8 +528,9 @@ void PlaneObjectsOptions::visit(ParamVisitor& v) {
           Limits::at_least(0));
   v.field("beyond_share", beyond_share,
           "drop a cluster that goes on without a gap (max_gap) into points left out above max_height, "
-          "or out past the support's hull where the support is not behind them, over this share of "
-          "its own points: the foot of a wall, an arm, a bin's side, not an object on the support "
+          "or out past the support's hull where the support is not behind them, rising above its top, "
+          "over this share of its own points: the foot of a wall, an arm, a bin's side, not an object "
+          "on the support "
           "(0 = keep)",
           Limits::at_least(0));
   v.field("border_margin", border_margin,

@@ -74,9 +74,10 @@ struct PlaneObjectsOptions {
   /// A cluster that goes on without a gap (max_gap) into points the prism
   /// left out, above max_height or out past the support's hull where the
   /// support does not lie behind them (their line of sight meets the plane
-  /// outside the hull too), over at least this share of its own points, is
-  /// the foot of something that does not rest on the support: a tote's or a
-  /// bin's wall leaning out, a robot's arm, a wall behind a desk (0 = keep).
+  /// outside the hull too), and that rise above its own top, over at least
+  /// this share of its own points, is the foot of something that does not
+  /// rest on the support: a tote's or a bin's wall leaning out, a robot's
+  /// arm, a wall behind a desk (0 = keep).
   double beyond_share = 0.0;
   /// Relief within the inlier band joins what stands above min_height.
   ReliefOptions relief;
