@@ -254,6 +254,33 @@ TEST(RansacPlane, UnknownNoiseIsMeasuredFromThePlanesResiduals) {
   EXPECT_NEAR(ransac_plane(cloud_from_depth(f, kNoCrop), o).band, 2.5 * 0.001, 0.35 * 2.5 * 0.001);
 }
 
+// A stereo camera at 20 cm has 0.3 mm of noise, but its depth comes in 1 mm
+// units: rounded, an error of 0.29 mm more, uniform. A band of 2.5 sigma of
+// the camera's noise alone (0.75 mm) then holds only part of a flat table,
+// and the rest stands out of it as objects; with the rounding in the model it
+// holds the table.
+TEST(RansacPlane, TheDepthUnitsRoundingIsPartOfTheNoiseTheBandAllowsFor) {
+  const Vector3d n = Vector3d(0, -0.5, -1).normalized();  // a table seen obliquely: every rounding phase
+  DepthFrame f = plane_frame(n, 0.2, 0.0003, 11);
+  for (float& z : f.depth) z = std::round(z * 1000.0f) / 1000.0f;
+  f.camera.noise.sigma0 = 0.0003;
+  RansacOptions o;
+  o.threshold = 0;
+  o.seed = 3;
+  auto share = [&](double quantum) {
+    f.camera.noise.quantum = quantum;
+    const PointCloud c = cloud_from_depth(f, kNoCrop);
+    const PlaneEstimate p = ransac_plane(c, o);
+    EXPECT_TRUE(p.found);
+    EXPECT_LT(angle_deg(p.normal, n), 1.0);
+    EXPECT_NEAR(p.band, 2.5 * std::sqrt(0.0003 * 0.0003 + quantum * quantum / 12), 1e-9);
+    return static_cast<double>(p.inliers) / static_cast<double>(c.valid.size());
+  };
+  const double without = share(0.0), with = share(0.001);
+  EXPECT_LT(without, 0.95);
+  EXPECT_GT(with, 0.98);
+}
+
 TEST(RansacPlane, DegenerateClouds) {
   PointCloud empty;
   EXPECT_FALSE(ransac_plane(empty, {}).found);

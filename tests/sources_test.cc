@@ -946,7 +946,12 @@ TEST(TumReader, CameraYamlDepthNoiseModel) {
   rewrite(dir / "camera.yaml", base + "depth_noise: {preset: kinect_v1}\n");
   DepthNoise n = open_tum(dir.string(), CameraIntrinsics{}, 5000).camera.noise;
   EXPECT_DOUBLE_EQ(n.sigma2, 0.001425);
-  EXPECT_NEAR(n.at(2.0), 0.0005 + 4 * 0.001425, 1e-12);
+  // With the depth image's rounding to its unit (1 / depth_scale: 0.2 mm).
+  EXPECT_DOUBLE_EQ(n.quantum, 1.0 / 5000);
+  const double model = 0.0005 + 4 * 0.001425;
+  EXPECT_NEAR(n.at(2.0), std::sqrt(model * model + 0.0002 * 0.0002 / 12), 1e-12);
+  rewrite(dir / "camera.yaml", base + "depth_scale: 1000\ndepth_noise: {preset: kinect_v1}\n");
+  EXPECT_DOUBLE_EQ(open_tum(dir.string(), CameraIntrinsics{}, 5000).camera.noise.quantum, 0.001);
   // A preset with one term replaced; a stereo camera: sigma2 = 0.08 / (80 x 0.05).
   rewrite(dir / "camera.yaml", base + "depth_noise: {preset: kinect_v1, sigma0: 0.002}\n");
   n = open_tum(dir.string(), CameraIntrinsics{}, 5000).camera.noise;
@@ -983,8 +988,10 @@ TEST(CameraModel, DepthNoiseFollowsTheSimulatedNoiseAndIsRecorded) {
   EXPECT_NEAR(nano.intrinsics.noise.at(0.9), 0.008, 1e-9);
   const auto dir = small_sequence("noise_rec");  // the table scene: the CamBoard Nano
   const DepthNoise rec = open_tum(dir.string(), CameraIntrinsics{}, 5000).camera.noise;
-  EXPECT_NEAR(rec.at(0.3), 0.005, 1e-9);
-  EXPECT_NEAR(rec.at(0.9), 0.008, 1e-9);
+  // The same model, with the rounding of the recording's 0.2 mm depth unit.
+  EXPECT_DOUBLE_EQ(rec.quantum, 1.0 / 5000);
+  EXPECT_NEAR(rec.at(0.3), std::sqrt(0.005 * 0.005 + 0.0002 * 0.0002 / 12), 1e-9);
+  EXPECT_NEAR(rec.at(0.9), std::sqrt(0.008 * 0.008 + 0.0002 * 0.0002 / 12), 1e-9);
   // An explicit section wins over the simulated noise.
   const auto cams = fresh_dir("noise_cam");
   std::ofstream(cams / "c.yaml") << "width: 160\nheight: 120\nhfov_deg: 90\nvfov_deg: 68\n"

@@ -115,6 +115,9 @@ RealsenseBagSourceNode::RealsenseBagSourceNode(const Params& p) : params_(p) {
     const CameraModel model = load_camera(p.camera);
     camera_ = model.intrinsics;
   }
+  // The depth comes rounded to the bag's unit (with a camera.yaml, to its
+  // depth_scale, which read_sequence_camera took).
+  if (!has_yaml) camera_.noise.quantum = bag.depth_units;
   if (bag.has_intrinsics) {
     camera_.width = bag.width;
     camera_.height = bag.height;

@@ -74,6 +74,9 @@ SequenceCameraFile read_sequence_camera(const std::string& path, const CameraInt
   SequenceCameraFile out;
   out.camera = f.c;
   out.depth_scale = f.depth_scale;
+  // The depth comes rounded to its unit: part of the noise the thresholds
+  // derived from the model must allow for.
+  out.camera.noise.quantum = 1.0 / f.depth_scale;
   out.rate_hz = f.rate_hz;
   if (!f.imu_to_camera.empty()) {
     out.imu_to_camera.emplace();
@@ -194,6 +197,7 @@ TumSequence open_tum(const std::string& dir, const CameraIntrinsics& fallback,
                  "Write the camera's width, height, fx, fy, cx, cy (and depth_scale) into camera.yaml",
                  dir, fallback.width, fallback.height, fallback.fx, fallback.fy, fallback.cx, fallback.cy);
   }
+  seq.camera.noise.quantum = 1.0 / seq.depth_scale;
 
   // depth.txt: "timestamp depth/NAME.png", strictly increasing timestamps.
   const std::string depth_txt = (fs::path(dir) / "depth.txt").string();

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <limits>
 #include <cstdint>
 #include <string>
@@ -23,8 +24,17 @@ using Mat3 = std::array<double, 9>;  ///< row-major
 /// paper's values).
 struct DepthNoise {
   double sigma0 = 0.0, sigma1 = 0.0, sigma2 = 0.0;
+  /// The depth image's unit (m; 1 / depth_scale): depth is rounded to it, an
+  /// error uniform over one unit, of standard deviation unit / sqrt(12). A
+  /// 1 mm unit (RealSense, Azure Kinect, phone) is 0.29 mm: more than a
+  /// stereo camera's own noise at 20 cm (0.3 mm). 0 = depth not quantized.
+  double quantum = 0.0;
   bool known() const { return sigma0 > 0 || sigma1 > 0 || sigma2 > 0; }
-  double at(double z) const { return sigma0 + sigma1 * z + sigma2 * z * z; }
+  /// The standard deviation at depth z: the model's, and the rounding's.
+  double at(double z) const {
+    const double s = sigma0 + sigma1 * z + sigma2 * z * z;
+    return quantum > 0 ? std::sqrt(s * s + quantum * quantum / 12.0) : s;
+  }
 };
 
 /// Pinhole intrinsics, the valid depth range and the depth noise of a camera.
