@@ -251,9 +251,9 @@ int cmd_run(const RunArgs& a) {
   if (!a.policy.empty()) exec.policy = a.policy == "latest" ? graspflow::Policy::kLatest
                                                             : graspflow::Policy::kBlock;
   run.execution = exec;
-  if (exec.policy == graspflow::Policy::kLatest && !a.realtime)
-    spdlog::warn("policy latest without --realtime: unless the graph's source paces itself, a "
-                 "recording or the simulator is read as fast as it can be, so the reader outruns "
+  if (exec.policy == graspflow::Policy::kLatest && !a.realtime && !graph->source_paces_itself())
+    spdlog::warn("policy latest without --realtime: the graph's source does not pace itself, so a "
+                 "recording or the simulator is read as fast as it can be, the reader outruns "
                  "the graph and most frames are dropped (with one thread nearly all); --realtime "
                  "paces frames as a live camera would");
   run.stop = &g_stop_requested;

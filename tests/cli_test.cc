@@ -376,6 +376,15 @@ TEST(Cli, RealtimePacesTheSourceWhateverItIsCalled) {
   // latest without pacing: said, not silently starved.
   const auto r = cli("run " + (dir / "g.yaml").string() + " --policy latest");
   EXPECT_THAT(r.out, HasSubstr("policy latest without --realtime"));
+  // A source paced by its own parameters (or a live camera) needs no --realtime.
+  std::ofstream(dir / "paced.yaml") << "execution: {threads: 1}\nnodes:\n"
+                                       "  - {id: camera, type: scalar_source, params: {count: 30, frame_hz: 100, "
+                                       "realtime: true}}\n";
+  const auto paced = cli("run " + (dir / "paced.yaml").string() + " --policy latest");
+  EXPECT_EQ(paced.code, 0) << paced.out;
+  EXPECT_THAT(paced.out, Not(HasSubstr("without --realtime")));
+  EXPECT_THAT(cli("run " + (dir / "g.yaml").string() + " --policy latest --realtime").out,
+              Not(HasSubstr("without --realtime")));
   // A source that cannot be paced says so, naming the option.
   const auto pcd = cli("run " + kDemo + " --input " + std::string(GRASPFLOW_SOURCE_DIR) +
                        "/tests/data/real/milk_cartoon_all_small_clorox.pcd --realtime");

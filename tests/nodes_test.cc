@@ -376,6 +376,30 @@ TEST(Sinks, BuildingAGraphCreatesNoFolderTheRunCreatesThem) {
   EXPECT_THROW(NodeHarness("jsonl_sink", "{path: '" + (dir / "file" / "r.jsonl").string() + "'}"), std::runtime_error);
 }
 
+// Which sources pace themselves (so `policy: latest` needs no --realtime):
+// live cameras and subscriptions always, a recording when replayed at its
+// stamps, an OpenNI2 device but not an .oni file read as fast as it can be.
+TEST(NodeSpecs, LiveSourcesAndPacedReplaysPaceThemselves) {
+  auto paced = [](const std::string& type, NodeSpec::ParamTexts params) {
+    return Registry::instance().node(type)->spec.paced(params);
+  };
+  for (const char* live : {"freenect_source", "dds_source", "external_source"}) {
+    if (Registry::instance().node(live) != nullptr) {
+      EXPECT_TRUE(paced(live, {})) << live;
+    }
+  }
+  for (const char* replay : {"sim_source", "tum_source", "scalar_source"}) {
+    EXPECT_FALSE(paced(replay, {{"realtime", "false"}})) << replay;
+    EXPECT_TRUE(paced(replay, {{"realtime", "true"}})) << replay;
+  }
+  EXPECT_FALSE(paced("pcd_source", {}));
+  if (Registry::instance().node("openni2_source") != nullptr) {
+    EXPECT_TRUE(paced("openni2_source", {{"path", "\"\""}, {"realtime", "false"}}));
+    EXPECT_FALSE(paced("openni2_source", {{"path", "rec/Capture.ONI"}, {"realtime", "false"}}));
+    EXPECT_TRUE(paced("openni2_source", {{"path", "rec/capture.oni"}, {"realtime", "true"}}));
+  }
+}
+
 TEST(NodeSpecs, EveryRegisteredTypeIsDocumented) {
   const std::string doc = describe_node_types();
   for (const auto& name : Registry::instance().node_names()) {

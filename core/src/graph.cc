@@ -124,6 +124,13 @@ RunReport Graph::run(const RunOptions& options) {
 
 const ExecutionSettings& Graph::execution() const { return impl_->g.execution; }
 
+bool Graph::source_paces_itself() const {
+  const auto& g = impl_->g;
+  if (g.source < 0 || static_cast<std::size_t>(g.source) >= g.nodes.size()) return false;
+  const auto& n = g.nodes[static_cast<std::size_t>(g.source)];
+  return n.spec && n.spec->paced(n.resolved_params);
+}
+
 std::vector<Graph::NodeParameters> Graph::parameters() const {
   std::vector<NodeParameters> out;
   for (const auto& n : impl_->g.nodes) out.push_back({n.id, n.type, n.resolved_params});

@@ -139,6 +139,9 @@ class Graph {
   /// Graphviz text; mode branches are clusters.
   std::string dot() const;
   const ExecutionSettings& execution() const;
+  /// Whether the graph's source paces itself (NodeSpec::paces_itself with
+  /// the parameters it runs with: a live camera, a replay at its stamps).
+  bool source_paces_itself() const;
   std::vector<std::string> node_ids() const;
   /// Every node's parameters as it runs with them (YAML text: the graph's or
   /// an override's value, else the default), in node order.
