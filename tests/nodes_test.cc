@@ -377,27 +377,24 @@ TEST(Sinks, BuildingAGraphCreatesNoFolderTheRunCreatesThem) {
 }
 
 // Which sources pace themselves (so `policy: latest` needs no --realtime):
-// live cameras and subscriptions always, a recording when replayed at its
-// stamps, an OpenNI2 device but not an .oni file read as fast as it can be.
+// live sources and subscriptions always, a recording when replayed at its
+// stamps (`realtime: true`), a PCD file never.
+// openni2_test covers an .oni recording.
 TEST(NodeSpecs, LiveSourcesAndPacedReplaysPaceThemselves) {
-  auto paced = [](const std::string& type, NodeSpec::ParamTexts params) {
-    return Registry::instance().node(type)->spec.paced(params);
+  auto paced = [](const std::string& type, const std::string& params) {
+    return Graph::from_string("nodes:\n  - {id: source, type: " + type + ", params: " + params + "}\n")
+        .source_paces_itself();
   };
-  for (const char* live : {"freenect_source", "dds_source", "external_source"}) {
-    if (Registry::instance().node(live) != nullptr) {
-      EXPECT_TRUE(paced(live, {})) << live;
-    }
+  const std::string data = GRASPFLOW_SOURCE_DIR "/tests/data";
+  const std::string scene = "scene: " GRASPFLOW_SOURCE_DIR "/configs/scenes/table_objects.yaml, frames: 1";
+  const std::string tum = "path: " + data + "/tum_table3";
+  for (const auto& [type, params] : std::vector<std::pair<std::string, std::string>>{
+           {"sim_source", scene}, {"tum_source", tum}, {"scalar_source", "count: 1"}}) {
+    EXPECT_FALSE(paced(type, "{" + params + "}")) << type;
+    EXPECT_TRUE(paced(type, "{" + params + ", realtime: true}")) << type;
   }
-  for (const char* replay : {"sim_source", "tum_source", "scalar_source"}) {
-    EXPECT_FALSE(paced(replay, {{"realtime", "false"}})) << replay;
-    EXPECT_TRUE(paced(replay, {{"realtime", "true"}})) << replay;
-  }
-  EXPECT_FALSE(paced("pcd_source", {}));
-  if (Registry::instance().node("openni2_source") != nullptr) {
-    EXPECT_TRUE(paced("openni2_source", {{"path", "\"\""}, {"realtime", "false"}}));
-    EXPECT_FALSE(paced("openni2_source", {{"path", "rec/Capture.ONI"}, {"realtime", "false"}}));
-    EXPECT_TRUE(paced("openni2_source", {{"path", "rec/capture.oni"}, {"realtime", "true"}}));
-  }
+  EXPECT_FALSE(paced("pcd_source", "{path: " + data + "/real/milk_cartoon_all_small_clorox.pcd}"));
+  EXPECT_TRUE(paced("external_source", "{channel: paces_itself_test}"));
 }
 
 TEST(NodeSpecs, EveryRegisteredTypeIsDocumented) {

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "graspflow/graph.h"
 #include "support/command.h"
 #include "support/jsonl.h"
 #include "support/temp_path.h"
@@ -68,6 +69,15 @@ TEST(Openni2, AnOniRecordingReadsAsTheRecordingItWasMadeFrom) {
   // Gravity and intrinsics beside the file, as a user keeps them.
   fs::copy_file(dir / "tum" / "accelerometer.txt", dir / "oni" / "accelerometer.txt");
   fs::copy_file(dir / "tum" / "camera.yaml", dir / "oni" / "camera.yaml");
+  // A recording paces itself only when played at its recorded rate (a
+  // device always: SourceNode::paces_itself).
+  auto paced = [&](const std::string& extra) {
+    return graspflow::Graph::from_string("nodes:\n  - {id: source, type: openni2_source, params: {path: '" +
+                                         (dir / "oni" / "walk.oni").string() + "'" + extra + "}}\n")
+        .source_paces_itself();
+  };
+  EXPECT_FALSE(paced(""));
+  EXPECT_TRUE(paced(", realtime: true"));
   const auto oni = run_command("cd '" + dir.string() + "' && " + kCli + " --log-level warn run " + kSrc +
                                "/graphs/paper.yaml --set overlay.every=1000 --input " +
                                (dir / "oni" / "walk.oni").string() + " --output " + (dir / "oni.jsonl").string());

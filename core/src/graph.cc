@@ -127,8 +127,8 @@ const ExecutionSettings& Graph::execution() const { return impl_->g.execution; }
 bool Graph::source_paces_itself() const {
   const auto& g = impl_->g;
   if (g.source < 0 || static_cast<std::size_t>(g.source) >= g.nodes.size()) return false;
-  const auto& n = g.nodes[static_cast<std::size_t>(g.source)];
-  return n.spec && n.spec->paced(n.resolved_params);
+  const auto* source = dynamic_cast<const SourceNode*>(g.nodes[static_cast<std::size_t>(g.source)].impl.get());
+  return source != nullptr && source->paces_itself();
 }
 
 std::vector<Graph::NodeParameters> Graph::parameters() const {

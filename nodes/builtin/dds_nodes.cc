@@ -141,7 +141,6 @@ NodeSpec DdsSourceNode::spec() {
                   "camera drivers publish them; reader for `--input dds:NAMESPACE`. The stream ends "
                   "when every publisher of the depth topic has left. docs/formats.md §6.")
       .concurrency(Concurrency::kSerial)
-      .paces_itself()  // frames come as they are published
       .state("the DDS readers and the IMU samples waiting for their image")
       .example(R"(- id: source
   type: dds_source

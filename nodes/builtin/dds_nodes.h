@@ -80,6 +80,7 @@ class DdsSourceNode final : public SourceNode, public WithPorts<SourcePorts> {
   static bool accepts_input(const std::string& path);
   explicit DdsSourceNode(const Params& p);
   bool pull(Context& ctx) override;
+  bool paces_itself() const override { return true; }  // frames come as they are published
 
  private:
   Params params_;

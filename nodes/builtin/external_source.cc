@@ -66,7 +66,6 @@ NodeSpec ExternalSourceNode::spec() {
                   "application's camera loop) into a named channel, in push order; the stream "
                   "ends when the channel is closed.")
       .concurrency(Concurrency::kSerial)
-      .paces_itself()  // frames come as the host program pushes them
       .state("the channel's queue")
       .example(R"(- id: source
   type: external_source

@@ -66,6 +66,7 @@ class ExternalSourceNode final : public SourceNode, public WithPorts<SourcePorts
   static NodeSpec spec();
   explicit ExternalSourceNode(const Params& p);
   bool pull(Context& ctx) override;
+  bool paces_itself() const override { return true; }  // frames come as the host program pushes them
 
  private:
   std::shared_ptr<FrameChannel> channel_;

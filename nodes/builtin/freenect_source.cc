@@ -55,7 +55,6 @@ NodeSpec FreenectSourceNode::spec() {
                   "libfreenect's fakenect library replay a dump (`graspflow record --format "
                   "fakenect`) through the same code.")
       .concurrency(Concurrency::kSerial)
-      .paces_itself()  // a live camera
       .state("the open device and its clock")
       .example(R"(- id: source
   type: freenect_source

@@ -51,6 +51,7 @@ class FreenectSourceNode final : public SourceNode, public WithPorts<SourcePorts
   explicit FreenectSourceNode(const Params& p);
   ~FreenectSourceNode() override;
   bool pull(Context& ctx) override;
+  bool paces_itself() const override { return true; }  // a live camera
 
   /// Called by libfreenect's depth callback.
   void on_depth(const void* data, std::uint32_t timestamp);

@@ -2,8 +2,6 @@
 
 #include <OpenNI.h>
 
-#include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -92,27 +90,12 @@ void Openni2SourceNode::Params::visit(ParamVisitor& v) {
   v.field("realtime", realtime, "play a recording at its recorded rate (default: every frame, in order)");
 }
 
-namespace {
-// A device paces itself; a recording (.oni) only when played at its rate.
-bool paced(const NodeSpec::ParamTexts& params) {
-  for (const auto& [k, v] : params) {
-    if (k != "path") continue;
-    std::string path = v;
-    std::erase_if(path, [](char ch) { return ch == '"' || ch == '\'' || ch == ' '; });
-    std::transform(path.begin(), path.end(), path.begin(), [](unsigned char ch) { return std::tolower(ch); });
-    if (!path.ends_with(".oni")) return true;
-  }
-  return when_param_true("realtime")(params);
-}
-}  // namespace
-
 NodeSpec Openni2SourceNode::spec() {
   return NodeSpec("openni2_source",
                   "An OpenNI2 depth camera (PrimeSense, Xtion, Astra) or an OpenNI2 recording (.oni); "
                   "reader for `--input FILE.oni`. Gravity from an accelerometer file in the TUM layout "
                   "or a fixed reading (OpenNI2 carries no IMU).")
       .concurrency(Concurrency::kSerial)
-      .paces_itself(paced)
       .state("the open device or recording and its read position")
       .example(R"(- id: source
   type: openni2_source

@@ -56,6 +56,8 @@ class Openni2SourceNode final : public SourceNode, public WithPorts<SourcePorts>
   explicit Openni2SourceNode(const Params& p);
   ~Openni2SourceNode() override;
   bool pull(Context& ctx) override;
+  /// A device always; a recording when played at its recorded rate.
+  bool paces_itself() const override { return !recording_ || params_.realtime; }
 
  private:
   void open();

@@ -44,7 +44,6 @@ NodeSpec RealsenseBagSourceNode::spec() {
                   "accelerometer and gyroscope; reader for `--input FILE.bag` or a folder with one. A "
                   "depth image that cannot be decoded fails alone; the stream goes on.")
       .concurrency(Concurrency::kSerial)
-      .paces_itself(when_param_true("realtime"))
       .state("the read position in the bag")
       .example(R"(- id: source
   type: realsense_bag_source

@@ -47,6 +47,7 @@ class RealsenseBagSourceNode final : public SourceNode, public WithPorts<SourceP
   explicit RealsenseBagSourceNode(const Params& p);
   ~RealsenseBagSourceNode() override;
   bool pull(Context& ctx) override;
+  bool paces_itself() const override { return params_.realtime; }
 
  private:
   Params params_;

@@ -61,7 +61,6 @@ void ScalarSourceNode::Params::visit(ParamVisitor& v) {
 NodeSpec ScalarSourceNode::spec() {
   return NodeSpec("scalar_source", "Emits one Scalar per frame: a list, or a noisy sine/ramp.")
       .concurrency(Concurrency::kSerial)
-      .paces_itself(when_param_true("realtime"))
       .state("the next frame number and the noise generator")
       .example(R"(- id: source
   type: scalar_source

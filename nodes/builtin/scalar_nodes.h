@@ -61,6 +61,7 @@ class ScalarSourceNode final : public SourceNode, public WithPorts<ScalarSourceP
   static NodeSpec spec();
   explicit ScalarSourceNode(const Params& p);
   bool pull(Context& ctx) override;
+  bool paces_itself() const override { return params_.realtime; }
 
  private:
   Params params_;

@@ -38,7 +38,6 @@ NodeSpec SimSourceNode::spec() {
                   "Simulated wrist camera: ray-cast ToF depth with the paper's noise, "
                   "accelerometer + gyro, and ground truth, along the scene's trajectory.")
       .concurrency(Concurrency::kSerial)
-      .paces_itself(when_param_true("realtime"))
       .state("the next frame number")
       .example(R"(- id: source
   type: sim_source
@@ -95,7 +94,6 @@ NodeSpec TumSourceNode::spec() {
                   "Reads a depth sequence in the TUM RGB-D layout (docs/formats.md §1); reader for "
                   "`--input FOLDER`. A frame whose PNG is bad fails alone; the stream goes on.")
       .concurrency(Concurrency::kSerial)
-      .paces_itself(when_param_true("realtime"))
       .state("the read position in the sequence")
       .example(R"(- id: source
   type: tum_source

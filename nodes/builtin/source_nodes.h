@@ -56,6 +56,7 @@ class SimSourceNode final : public SourceNode, public WithPorts<SourcePorts> {
   static NodeSpec spec();
   explicit SimSourceNode(const Params& p);
   bool pull(Context& ctx) override;
+  bool paces_itself() const override { return params_.realtime; }
 
  private:
   Params params_;
@@ -80,6 +81,7 @@ class TumSourceNode final : public SourceNode, public WithPorts<SourcePorts> {
   static bool accepts_input(const std::string& path) { return is_tum_folder(path); }
   explicit TumSourceNode(const Params& p);
   bool pull(Context& ctx) override;
+  bool paces_itself() const override { return params_.realtime; }
 
  private:
   Params params_;

@@ -196,8 +196,8 @@ TumSequence open_tum(const std::string& dir, const CameraIntrinsics& fallback,
     spdlog::warn("{}: no camera.yaml; assuming {}x{} with fx {} fy {} cx {} cy {} (tum_source parameters). "
                  "Write the camera's width, height, fx, fy, cx, cy (and depth_scale) into camera.yaml",
                  dir, fallback.width, fallback.height, fallback.fx, fallback.fy, fallback.cx, fallback.cy);
+    seq.camera.noise.quantum = 1.0 / seq.depth_scale;  // as read_sequence_camera does with one
   }
-  seq.camera.noise.quantum = 1.0 / seq.depth_scale;
 
   // depth.txt: "timestamp depth/NAME.png", strictly increasing timestamps.
   const std::string depth_txt = (fs::path(dir) / "depth.txt").string();

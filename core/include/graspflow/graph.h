@@ -139,7 +139,7 @@ class Graph {
   /// Graphviz text; mode branches are clusters.
   std::string dot() const;
   const ExecutionSettings& execution() const;
-  /// Whether the graph's source paces itself (NodeSpec::paces_itself with
+  /// Whether the graph's source paces itself (SourceNode::paces_itself, with
   /// the parameters it runs with: a live camera, a replay at its stamps).
   bool source_paces_itself() const;
   std::vector<std::string> node_ids() const;

@@ -27,7 +27,6 @@
 #pragma once
 
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <span>
 #include <stdexcept>
@@ -76,20 +75,6 @@ class NodeSpec {
     writes_files_ = true;
     return *this;
   }
-  /// A node's parameters as it runs with them: name and YAML text.
-  using ParamTexts = std::vector<std::pair<std::string, std::string>>;
-  /// A source whose frames come at the world's pace, not as fast as the graph
-  /// takes them: always (a live camera, a subscription), or when `when` says
-  /// so of its parameters (a recording replayed at its timestamps). With
-  /// `policy: latest` a source that does not pace itself is read as fast as
-  /// it can be, and the CLI says so.
-  NodeSpec& paces_itself(std::function<bool(const ParamTexts&)> when = {}) {
-    paced_ = true;
-    paced_when_ = std::move(when);
-    return *this;
-  }
-  /// Whether the source paces itself with these parameters.
-  bool paced(const ParamTexts& params) const { return paced_ && (!paced_when_ || paced_when_(params)); }
   /// A YAML usage snippet (a `nodes:` entry); tests load it so it stays true.
   NodeSpec& example(std::string yaml) {
     example_ = std::move(yaml);
@@ -130,18 +115,8 @@ class NodeSpec {
   Concurrency concurrency_ = Concurrency::kSerial;
   NodeKind kind_ = NodeKind::kProcess;
   bool writes_files_ = false;
-  bool paced_ = false;
-  std::function<bool(const ParamTexts&)> paced_when_;
 };
 
-/// For NodeSpec::paces_itself: the bool parameter `name` is true.
-inline std::function<bool(const NodeSpec::ParamTexts&)> when_param_true(std::string name) {
-  return [name = std::move(name)](const NodeSpec::ParamTexts& params) {
-    for (const auto& [k, v] : params)
-      if (k == name) return v == "true" || v == "True" || v == "TRUE" || v == "yes" || v == "on";
-    return false;
-  };
-}
 
 namespace detail {
 struct FrameState;
@@ -241,6 +216,11 @@ class Node {
 class SourceNode : public Node {
  public:
   virtual bool pull(Context& ctx) = 0;
+  /// Whether frames come at the world's pace, not as fast as the graph takes
+  /// them: a live camera, a subscription, a recording replayed at its
+  /// timestamps. With `policy: latest` a source that does not is read as
+  /// fast as it can be, and the CLI says so.
+  virtual bool paces_itself() const { return false; }
   void process(Context& ctx) final { pull(ctx); }
 };
 
