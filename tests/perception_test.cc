@@ -1033,6 +1033,33 @@ TEST(ObjectsOnPlane, TheFloorAtADoorsFootIsNotAnObject) {
   EXPECT_EQ(kept.objects.size(), 1u);
 }
 
+// A rendered scene with 1 mm of seeded depth noise, its most prominent plane
+// (a 4 mm band), and how many detected objects lie within r of a world point.
+struct NoisyView {
+  sources::CameraPose pose;
+  PointCloud cloud;
+  PlaneEstimate plane;
+  NoisyView(const sources::Scene& s, const CameraIntrinsics& cam, const sources::CameraPose& p, std::uint64_t seed)
+      : pose(p) {
+    DepthFrame f = rendered_frame(s, cam, pose);
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<float> noise(0.0f, 0.001f);
+    for (float& z : f.depth)
+      if (z > 0) z += noise(rng);
+    cloud = cloud_from_depth(f, kNoCrop);
+    RansacOptions ro;
+    ro.threshold = 0.004;
+    plane = ransac_plane(cloud, ro);
+  }
+  int near(const Objects& objs, const Vector3d& world, double r = 0.04) const {
+    const Vector3d at_cam = pose.rotation.transpose() * (world - pose.position);
+    int n = 0;
+    for (const auto& obj : objs.objects)
+      n += (Vector3d(obj.centroid[0], obj.centroid[1], obj.centroid[2]) - at_cam).norm() < r;
+    return n;
+  }
+};
+
 // A tote: a floor with walls 12 cm tall along three of its edges (not joined
 // at the corners, as real totes' corners give no depth), a mug and
 // a board (a vertical sheet 2 cm thick) standing in it, seen from above with
@@ -1053,34 +1080,18 @@ TEST(ObjectsOnPlane, ATotesWallsAreNotObjectsWhatStandsInItIs) {
                           {0.04, 0.04, 0.05}, -1, false, "mug"});
   const CameraIntrinsics cam{320, 240, 220.0, 220.0, 159.5, 119.5, 0.05, 10.0, {}};
   const Vector3d eye(0, -0.3, 0.5);
-  const sources::CameraPose pose{sources::look_at(eye, {0, 0.02, 0}), eye};
-  DepthFrame f = rendered_frame(s, cam, pose);
-  std::mt19937_64 rng(3);
-  std::normal_distribution<float> noise(0.0f, 0.001f);
-  for (float& z : f.depth)
-    if (z > 0) z += noise(rng);
-  const PointCloud c = cloud_from_depth(f, kNoCrop);
-  RansacOptions ro;
-  ro.threshold = 0.004;
-  const PlaneEstimate plane = ransac_plane(c, ro);
-  ASSERT_TRUE(plane.found);
-  auto near = [&](const Objects& objs, const Vector3d& world) {
-    const Vector3d at_cam = pose.rotation.transpose() * (world - eye);
-    int n = 0;
-    for (const auto& obj : objs.objects)
-      n += (Vector3d(obj.centroid[0], obj.centroid[1], obj.centroid[2]) - at_cam).norm() < 0.04;
-    return n;
-  };
+  const NoisyView view(s, cam, {sources::look_at(eye, {0, 0.02, 0}), eye}, 3);
+  ASSERT_TRUE(view.plane.found);
   PlaneObjectsOptions o;
   o.min_height = 0.008;
-  const Objects all = objects_on_plane(c, plane, o);
-  EXPECT_EQ(near(all, {0.08, -0.02, 0.05}), 1);
-  EXPECT_EQ(near(all, {-0.08, 0.03, 0.06}), 1);
+  const Objects all = objects_on_plane(view.cloud, view.plane, o);
+  EXPECT_EQ(view.near(all, {0.08, -0.02, 0.05}), 1);
+  EXPECT_EQ(view.near(all, {-0.08, 0.03, 0.06}), 1);
   EXPECT_GE(all.objects.size(), 5u) << "the three walls are found as clusters without the rule";
   o.wall_flatness = 0.25;
-  const Objects kept = objects_on_plane(c, plane, o);
-  EXPECT_EQ(near(kept, {0.08, -0.02, 0.05}), 1);
-  EXPECT_EQ(near(kept, {-0.08, 0.03, 0.06}), 1);
+  const Objects kept = objects_on_plane(view.cloud, view.plane, o);
+  EXPECT_EQ(view.near(kept, {0.08, -0.02, 0.05}), 1);
+  EXPECT_EQ(view.near(kept, {-0.08, 0.03, 0.06}), 1);
   EXPECT_EQ(kept.objects.size(), 2u);
 }
 
@@ -1113,36 +1124,21 @@ TEST(ObjectsOnPlane, WhatGoesOnPastTheSupportIsNotAnObjectButWhatHangsOverItsNea
                           (arm_from + arm_to) / 2, {0.03, 0.03, (arm_to - arm_from).norm() / 2}, -1, false, "arm"});
   const CameraIntrinsics cam{320, 240, 220.0, 220.0, 159.5, 119.5, 0.05, 10.0, {}};
   const Vector3d eye(0, -0.35, 0.45);
-  const sources::CameraPose pose{sources::look_at(eye, {0, 0.08, 0}), eye};
-  DepthFrame f = rendered_frame(s, cam, pose);
-  std::mt19937_64 rng(5);
-  std::normal_distribution<float> noise(0.0f, 0.001f);
-  for (float& z : f.depth)
-    if (z > 0) z += noise(rng);
-  const PointCloud c = cloud_from_depth(f, kNoCrop);
-  RansacOptions ro;
-  ro.threshold = 0.004;
-  const PlaneEstimate plane = ransac_plane(c, ro);
+  const NoisyView view(s, cam, {sources::look_at(eye, {0, 0.08, 0}), eye}, 5);
+  const PlaneEstimate& plane = view.plane;
   ASSERT_TRUE(plane.found);
-  ASSERT_GT((pose.rotation * Vector3d(plane.normal[0], plane.normal[1], plane.normal[2])).z(), 0.99)
+  ASSERT_GT((view.pose.rotation * Vector3d(plane.normal[0], plane.normal[1], plane.normal[2])).z(), 0.99)
       << "the table, not the wall";
-  auto near = [&](const Objects& objs, const Vector3d& world, double r) {
-    const Vector3d at_cam = pose.rotation.transpose() * (world - eye);
-    int n = 0;
-    for (const auto& obj : objs.objects)
-      n += (Vector3d(obj.centroid[0], obj.centroid[1], obj.centroid[2]) - at_cam).norm() < r;
-    return n;
-  };
   PlaneObjectsOptions o;
   o.min_height = 0.008;
-  const Objects all = objects_on_plane(c, plane, o);
-  EXPECT_EQ(near(all, {0.06, -0.04, 0.05}, 0.04), 1);
-  EXPECT_EQ(near(all, {-0.08, -0.14, 0.015}, 0.04), 1);
+  const Objects all = objects_on_plane(view.cloud, plane, o);
+  EXPECT_EQ(view.near(all, {0.06, -0.04, 0.05}), 1);
+  EXPECT_EQ(view.near(all, {-0.08, -0.14, 0.015}), 1);
   ASSERT_GE(all.objects.size(), 4u) << "the arm's end and the wall's foot are clusters without the rule";
   o.beyond_share = 1.0;
-  const Objects kept = objects_on_plane(c, plane, o);
-  EXPECT_EQ(near(kept, {0.06, -0.04, 0.05}, 0.04), 1);
-  EXPECT_EQ(near(kept, {-0.08, -0.14, 0.015}, 0.04), 1);
+  const Objects kept = objects_on_plane(view.cloud, plane, o);
+  EXPECT_EQ(view.near(kept, {0.06, -0.04, 0.05}), 1);
+  EXPECT_EQ(view.near(kept, {-0.08, -0.14, 0.015}), 1);
   EXPECT_EQ(kept.objects.size(), 2u);
 }
 
