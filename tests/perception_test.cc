@@ -466,17 +466,17 @@ sources::Primitive bounded_plane(const Vector3d& centre, const Vector3d& normal,
 }
 
 // A shelf at eye level: a back wall (y = 0.3), a board whose top is at
-// z = 0.60 seen nearly edge-on from 6 cm above it, and what the test puts on
-// or near it. World z is up.
+// z = 0.60 seen nearly edge-on from `above` (6 cm) over it, and what the test
+// puts on or near it. World z is up.
 struct ShelfView {
   sources::Scene scene;
   CameraIntrinsics cam{160, 120, 80.0, 80.0, 79.5, 59.5, 0.05, 10.0, {}};
   sources::CameraPose pose;
-  ShelfView(bool board = true) {
+  ShelfView(bool board = true, double above = 0.06) {
     scene.primitives.push_back(bounded_plane({0, 0.3, 0.6}, Vector3d(0, -1, 0), 0.5, 0.5));
     if (board) scene.primitives.push_back({sources::Shape::kBox, Eigen::Matrix3d::Identity(), {0, 0.15, 0.59},
                                            {0.4, 0.15, 0.01}, -1, false, "board"});
-    const Vector3d eye(0, -0.4, 0.66);
+    const Vector3d eye(0, -0.4, 0.6 + above);
     pose = {sources::look_at(eye, {0, 0.15, 0.6}), eye};
   }
   void add_box(const Vector3d& centre, const Vector3d& half, const std::string& name) {
@@ -522,6 +522,44 @@ TEST(BaseSupport, AShelfsBoardSeenEdgeOnIsFoundFromWhatStandsOnIt) {
   const Vector3d g0(jar.grasp[0][0], jar.grasp[0][1], jar.grasp[0][2]), g1(jar.grasp[1][0], jar.grasp[1][1], jar.grasp[1][2]);
   EXPECT_LT(std::abs((g1 - g0).normalized().dot(centre.normalized())), 0.1);  // across the view
   EXPECT_NEAR((g1 - g0).norm(), 0.08, 0.015);
+}
+
+TEST(BaseSupport, ABoardSeenFromAboveIsFoundThoughWhatStandsOnItJoinsItsTop) {
+  // From 12 cm above the board its top is a wide band of points, and the jar
+  // and can standing at its front edge join that band on the grid: one part,
+  // 12 cm thick, too thick to be a support. Its densest level (the board's
+  // top) is one.
+  ShelfView v(true, 0.12);
+  v.cam = {320, 240, 160.0, 160.0, 159.5, 119.5, 0.05, 10.0, {}};  // its rows join (3 mm pixels, 2 cm gap)
+  v.add_box({-0.1, 0.04, 0.66}, {0.04, 0.04, 0.06}, "jar");
+  v.add_box({0.15, 0.035, 0.655}, {0.035, 0.035, 0.055}, "can");
+  const PointCloud c = v.cloud();
+  const PlaneEstimate wall = wall_of(c);
+  ASSERT_TRUE(wall.found);
+  ASSERT_LT(angle_deg(wall.normal, v.pose.rotation.transpose() * Vector3d::UnitY()), 2.0);
+  const auto s = find_base_support(c, wall, v.up(), BaseSupportOptions{});
+  ASSERT_TRUE(s.has_value());
+  EXPECT_GE(s->objects, 2u);  // the parts standing on it: the jar's top may part from its front on the grid
+  EXPECT_LT(angle_deg(s->plane.normal, v.up()), 1.0);
+  const Vector3d n(s->plane.normal[0], s->plane.normal[1], s->plane.normal[2]);
+  EXPECT_NEAR(n.dot(v.camera({0, 0.15, 0.60})) + s->plane.d, 0.0, 0.006);
+  // ... and the analyser on it finds the jar and the can.
+  PlaneObjectsOptions o;
+  o.min_height = 0.01;
+  const Objects found = objects_on_plane(c, s->plane, o);
+  ASSERT_EQ(found.objects.size(), 2u);
+  for (const DetectedObject& ob : found.objects) {
+    const Vector3d centre(ob.centroid[0], ob.centroid[1], ob.centroid[2]);
+    EXPECT_LT(std::min((centre - v.camera({-0.1, 0.04, 0.66})).norm(), (centre - v.camera({0.15, 0.035, 0.655})).norm()), 0.02);
+  }
+  // A lever's bar before its tall backplate, at the same resolution: a level
+  // band wider than min_span, and the plate goes on below it: no support.
+  ShelfView door(false, 0.12);
+  door.cam = v.cam;
+  door.add_box({0, 0.27, 0.62}, {0.03, 0.03, 0.06}, "backplate");
+  door.add_box({0.04, 0.22, 0.64}, {0.08, 0.02, 0.008}, "bar");
+  const PointCloud d = door.cloud();
+  EXPECT_FALSE(find_base_support(d, wall_of(d), door.up(), BaseSupportOptions{}));
 }
 
 TEST(BaseSupport, GravitysTiltDoesNotTiltTheSupport) {

@@ -138,6 +138,42 @@ double offset_quantile(const std::vector<Vector2d>& th, const Band& band, const 
   return detail::quantile(v, q);
 }
 
+// A part too thick to be a support may be one joined on the grid with what
+// stands on it: a board's top seen from above is a band of many points at one
+// height, and the jar on it joins it. Its level: the densest window of
+// `half` either side along the part's minor axis (bins of half / 2). The
+// points within `half` of that level, as a part of their own, or nothing when
+// fewer than `min_points` lie there.
+std::optional<Part> level_slice(const Part& p, const Band& b, double half, std::size_t min_points) {
+  if (!(half > 0) || p.th.size() < min_points) return std::nullopt;
+  const double bin = half / 2;
+  std::vector<double> off;
+  off.reserve(p.th.size());
+  double lo = 1e30, hi = -1e30;
+  for (const auto& q : p.th) {
+    off.push_back(b.b.dot(q - b.mean));
+    lo = std::min(lo, off.back()), hi = std::max(hi, off.back());
+  }
+  const auto bins = static_cast<std::size_t>((hi - lo) / bin) + 1;
+  if (bins > kMaxLevelBins) return std::nullopt;
+  std::vector<std::size_t> count(bins, 0);
+  for (double x : off) ++count[std::min(bins - 1, static_cast<std::size_t>((x - lo) / bin))];
+  std::size_t best = 0, best_n = 0;
+  for (std::size_t k = 0; k < bins; ++k) {
+    std::size_t n = 0;
+    for (std::size_t j = k > 2 ? k - 2 : 0; j <= std::min(bins - 1, k + 2); ++j) n += count[j];
+    if (n > best_n) best = k, best_n = n;
+  }
+  const double level = lo + (static_cast<double>(best) + 0.5) * bin;
+  Part out;
+  for (std::size_t k = 0; k < off.size(); ++k)
+    if (std::abs(off[k] - level) <= half) out.th.push_back(p.th[k]), out.s.push_back(p.s[k]);
+  if (out.th.size() < min_points) return std::nullopt;
+  std::vector<double> s = out.s;
+  out.s_hi = detail::quantile(s, 0.98);
+  return out;
+}
+
 // Bins along a support for its top (m): a few centimetres, so that a board
 // of min_span has several and an object's foot covers few.
 constexpr double kTopBin = 0.02;
@@ -274,13 +310,23 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
   std::vector<std::size_t> order(parts.size());
   for (std::size_t k = 0; k < parts.size(); ++k) order[k] = k;
   std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return parts[x].th.size() > parts[y].th.size(); });
+  auto thick = [&](const Part& p, const Band& b) {
+    return offset_quantile(p.th, b, b.b, 0.98) - offset_quantile(p.th, b, b.b, 0.02) > o.max_thickness;
+  };
   for (std::size_t k : order) {
-    const Part& p = parts[k];
-    if (p.th.size() < 3) continue;
-    const Band b = band_of(p.th);
+    std::optional<Part> slice;  // of a thick part: its densest level
+    const Part* pp = &parts[k];
+    if (pp->th.size() < 3) continue;
+    Band b = band_of(pp->th);
     if (b.a.x() < max_tilt) continue;
-    const double thick = offset_quantile(p.th, b, b.b, 0.98) - offset_quantile(p.th, b, b.b, 0.02);
-    if (thick > o.max_thickness) continue;
+    if (thick(*pp, b)) {
+      slice = level_slice(*pp, b, band, static_cast<std::size_t>(o.min_points));
+      if (!slice) continue;
+      pp = &*slice;
+      b = band_of(pp->th);
+      if (b.a.x() < max_tilt || thick(*pp, b)) continue;
+    }
+    const Part& p = *pp;
     int joined = -1;
     for (std::size_t g = 0; g < supports.size() && joined < 0; ++g) {
       const Band& gb = supports[g].band;
@@ -348,7 +394,11 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
       const double base = detail::quantile(h, 0.02), rise = detail::quantile(h, 0.98);
       const double mid = detail::quantile(a, 0.5);
       if (o.max_distance > 0 && (mean / static_cast<double>(comp.size())).norm() > o.max_distance) continue;
-      if (base > band + tol || rise <= band + tol || mid < sp.lo || mid > sp.hi) continue;
+      // Its base is its lowest grid row clear of the band: up to one grid
+      // step (the pixel's footprint at its range) above where it stands.
+      const Vector3d centre = mean / static_cast<double>(comp.size());
+      const double step = grid.camera.fy > 0 ? std::abs(centre.z()) / grid.camera.fy : 0.0;
+      if (base > band + tol + step || rise <= band + tol || mid < sp.lo || mid > sp.hi) continue;
       const double a_lo = detail::quantile(a, 0.1), a_hi = detail::quantile(a, 0.9);
       const double reach_out = detail::quantile(s, 0.9) + tol;
       std::size_t below = 0;
