@@ -623,6 +623,23 @@ TEST(BaseSupport, NothingStandsOnAHandleAnEmptyBoardOrAir) {
   }
 }
 
+TEST(BaseSupport, OnACoarseGridWhatStandsOnTheBoardIsFoundFromEveryViewHeight) {
+  // 80x60 pixels over 90 deg: at 55 cm a pixel covers 14 mm, more than the
+  // band. An object's lowest row clear of the band may lie up to a pixel's
+  // footprint above the board's top; from 3 to 19 cm above the board the jar
+  // and the can both stand on it.
+  for (int above_cm = 3; above_cm <= 19; ++above_cm) {
+    ShelfView v(true, above_cm / 100.0);
+    v.cam = {80, 60, 40.0, 40.0, 39.5, 29.5, 0.05, 10.0, {}};
+    v.add_box({-0.1, 0.15, 0.66}, {0.04, 0.04, 0.06}, "jar");
+    v.add_box({0.15, 0.12, 0.655}, {0.035, 0.035, 0.055}, "can");
+    const PointCloud c = v.cloud();
+    const auto s = find_base_support(c, wall_of(c), v.up(), BaseSupportOptions{});
+    ASSERT_TRUE(s.has_value()) << above_cm << " cm above";
+    EXPECT_EQ(s->objects, 2u) << above_cm << " cm above";
+  }
+}
+
 // A wide view from above a table sees more floor than table: the floor is the
 // largest plane, the table the one the hand heads for.
 TEST(AimedPlane, TheTableTheHandHeadsForBeatsTheLargerFloorAroundIt) {
