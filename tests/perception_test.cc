@@ -1336,6 +1336,22 @@ TEST(Handle, ABarStickingOutOfABodyIsAHandleButNotWhenFreeOrCutByTheImageBorder)
   EXPECT_FALSE(handle_in({body, bar(-0.04, 0.30)}).has_value());
 }
 
+TEST(Handle, NeitherTheTopOfAPlankStandingOnTheSupportNorABarLongerThanAHandIsAHandle) {
+  // 60 cm away, where the floor below the 5 cm cut is in view: a body and a
+  // plank 16 cm long and 1 cm thick standing on the floor against it, 8.4 cm
+  // tall. Above the cut it is a strip 3.4 cm tall that the opening takes for
+  // thin, elongated (4.7) and touching the body at one end, as a handle is;
+  // but its lower side runs on down past the cut.
+  const Box far_body{{-0.2, 0.05, 0.60}, {-0.06, 0.25, 0.72}};
+  EXPECT_FALSE(handle_in({far_body, Box{{-0.06, 0.166, 0.60}, {0.10, 0.25, 0.61}}}).has_value());
+  // The same strip held up at its root, 3 cm clear of the cut: a handle.
+  EXPECT_TRUE(handle_in({far_body, Box{{-0.06, 0.136, 0.60}, {0.10, 0.17, 0.61}}}).has_value());
+  // A bar 30 cm long out of a body: a rail or a rim, not what a hand closes around.
+  const Box body{{-0.16, 0.05, 0.40}, {-0.04, 0.25, 0.52}};
+  EXPECT_FALSE(handle_in({body, Box{{-0.04, 0.12, 0.40}, {0.26, 0.135, 0.43}}}).has_value());
+  EXPECT_TRUE(handle_in({body, Box{{-0.04, 0.12, 0.40}, {0.16, 0.135, 0.43}}}).has_value());  // 20 cm: a pan's
+}
+
 TEST(Overlay, DrawsPlaneObjectsBoxesAndGraspPoints) {
   const DepthFrame f = plane_frame(Vector3d(0, -0.5, -1).normalized(), 0.5, 0.0, 1);
   const PointCloud c = cloud_from_depth(f, kNoCrop);

@@ -16,7 +16,11 @@ namespace {
 // middle one, of the surface the points cover: each pixel is weighted by the
 // area it sees (z^2), so that a bar going away from the camera, whose near end
 // holds more pixels than its far end, is not read shorter than it is.
-double spread_ratio(const PointCloud& c, const std::vector<int>& pixels, const DetectedObject& o) {
+// `length` and `width`: sqrt(12) times the standard deviations along the
+// major and the middle axis, the sides of a bar whose points spread evenly
+// over it.
+double spread_ratio(const PointCloud& c, const std::vector<int>& pixels, const DetectedObject& o,
+                    double& length, double& width) {
   const Eigen::Vector3d major(o.axes[0][0], o.axes[0][1], o.axes[0][2]);
   const Eigen::Vector3d middle(o.axes[1][0], o.axes[1][1], o.axes[1][2]);
   double w = 0, m0 = 0, m1 = 0, s0 = 0, s1 = 0;
@@ -31,6 +35,8 @@ double spread_ratio(const PointCloud& c, const std::vector<int>& pixels, const D
   }
   if (w <= 0) return 0.0;
   const double v0 = s0 / w - (m0 / w) * (m0 / w), v1 = s1 / w - (m1 / w) * (m1 / w);
+  length = std::sqrt(12.0 * std::max(v0, 0.0));
+  width = std::sqrt(12.0 * std::max(v1, 0.0));
   return std::sqrt(std::max(v0, 0.0) / std::max(v1, 1e-12));
 }
 
@@ -146,9 +152,14 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
   };
   const float gap2 = static_cast<float>(o.max_gap * o.max_gap);
   std::vector<std::uint8_t> part(box.size(), 0);  // the candidate's pixels, set and cleared per candidate
-  auto body_contact = [&](const std::vector<int>& comp) {
+  // The shares of its outline touching (within a gap in depth) the body and
+  // what lies below the height cut.
+  struct Contact {
+    double body = 0, below = 0;
+  };
+  auto contact_of = [&](const std::vector<int>& comp) {
     for (int i : comp) part[static_cast<std::size_t>(in_box(i % w, i / w))] = 1;
-    std::size_t outline = 0, touching = 0;
+    std::size_t outline = 0, touching = 0, grounded = 0;
     for (int i : comp) {
       const int u = i % w, v = i / w;
       const int nu[4] = {u - 1, u + 1, u, u}, nv[4] = {v, v, v - 1, v + 1};
@@ -156,15 +167,20 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
         const std::ptrdiff_t b = in_box(nu[k], nv[k]);
         if (b >= 0 && part[static_cast<std::size_t>(b)]) continue;
         ++outline;
-        if (b < 0 || !body[static_cast<std::size_t>(b)]) continue;
+        if (nu[k] < 0 || nv[k] < 0 || nu[k] >= w || nv[k] >= h) continue;
+        const auto j = static_cast<std::size_t>(nv[k]) * w + nu[k];
         const auto& p = c.points[i];
-        const auto& q = c.points[static_cast<std::size_t>(nv[k]) * w + nu[k]];
+        const auto& q = c.points[j];
         const float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-        touching += std::isfinite(q[2]) && dx * dx + dy * dy + dz * dz <= gap2;
+        if (!std::isfinite(q[2]) || dx * dx + dy * dy + dz * dz > gap2) continue;
+        if (b >= 0 && body[static_cast<std::size_t>(b)]) ++touching;
+        else if (!above[j]) ++grounded;
       }
     }
     for (int i : comp) part[static_cast<std::size_t>(in_box(i % w, i / w))] = 0;
-    return outline == 0 ? 0.0 : static_cast<double>(touching) / static_cast<double>(outline);
+    if (outline == 0) return Contact{};
+    return Contact{static_cast<double>(touching) / static_cast<double>(outline),
+                   static_cast<double>(grounded) / static_cast<double>(outline)};
   };
   for (auto& comp : grid_components(c, mask, o.max_gap, min_points)) {
     // A thin part that reaches the image border goes on out of view: its
@@ -176,18 +192,31 @@ std::optional<HandleCandidate> find_handle(const PointCloud& c, const PlaneEstim
         }))
       continue;
     const DetectedObject obj = object_by_pca(c, comp, up);
-    const double middle = std::max(obj.extent[1], 1e-3);
     // Elongation from the spread along the axes: for a bar (points spread
     // evenly along its length and across it) the ratio of the standard
     // deviations is the ratio of its sides, as the end points' is; but a
     // stray pixel at an end or a side moves it little, where it moves the end
     // points fully (and the handle's flicker between frames with them).
-    const double elongation = spread_ratio(c, comp, obj);
+    // The width likewise from the spread, not the end points: a phone's
+    // smoothing leaves a halo of blended pixels along a handle's sides,
+    // which put its extent over max_width (6-7.5 cm for a 3 cm handle seen
+    // from above) while moving its spread little. The length is bounded
+    // too: a handle is what a hand closes around, not the top strip of a
+    // bin's wall or a shelf's edge (28-43 cm in the ARC tote's views).
+    double length = 0.0, width = 0.0;
+    const double elongation = spread_ratio(c, comp, obj, length, width);
+    const double middle = std::max(width, 1e-3);
     if (elongation < o.min_elongation || middle > o.max_width) continue;
+    if (o.max_length > 0 && length > o.max_length) continue;
     // It touches a body (at its root), and not along a long side. A box's
     // top above the height cut touches nothing: its body is below the cut.
-    const double contact = body_contact(comp);
-    if (contact <= 0.0 || contact > 0.25) continue;
+    const Contact contact = contact_of(comp);
+    if (contact.body <= 0.0 || contact.body > 0.25) continue;
+    // And it is free below: what runs on down past the height cut over more
+    // of its outline than one short end (1 / (2 (1 + e))) is the top of
+    // something standing on the support (a bin's wall, a box's lid), not a
+    // handle held up by its root.
+    if (contact.below > 0.5 / (1.0 + elongation)) continue;
     // A handle stands clear of the height cut. A surface that lies at the cut
     // (an eraser's top on a book, 5 cm up) is cut into speckle by the noise,
     // and speckle is thin: a part whose median height is within the noise
@@ -293,7 +322,14 @@ void HandleOptions::visit(ParamVisitor& v) {
   v.field("min_height", min_height, "handle at least this far above the support (m)", Limits::at_least(0));
   v.field("max_gap", max_gap, "grid neighbours farther apart split candidates (m)", Limits::at_least(1e-4));
   v.field("min_points", min_points, "smaller candidates are dropped", Limits::at_least(1));
-  v.field("max_width", max_width, "handle's middle extent at most (m)", Limits::at_least(0));
+  v.field("max_width", max_width,
+          "handle's width across it at most (m): sqrt(12) x the standard deviation along its middle "
+          "axis, a bar's width",
+          Limits::at_least(0));
+  v.field("max_length", max_length,
+          "handle's length along it at most (m; sqrt(12) x the standard deviation along its major "
+          "axis): hand-sized, a pot's or a pan's handle, not a bin's rim (0 = no limit)",
+          Limits::at_least(0));
   v.field("thin", thin, "parts thinner than this in the image (m) are handle candidates",
           Limits::at_least(0.001));
   v.field("min_elongation", min_elongation,

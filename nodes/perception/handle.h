@@ -43,7 +43,11 @@ struct HandleOptions {
   double max_gap = 0.015;         ///< grid neighbours farther apart split candidates (m)
   std::int64_t min_points = 40;
   double min_elongation = 2.5;    ///< length / width, from the std along the major and middle axes
-  double max_width = 0.06;        ///< middle extent (m): "a small minor axis"
+  double max_width = 0.06;        ///< width across it (m, from its spread): "a small minor axis"
+  /// Length along it (m, from its spread): what a hand closes around. A
+  /// pot's handle is ~10-15 cm, a frying pan's ~20 cm; a bin's rim or a
+  /// shelf's edge is longer.
+  double max_length = 0.25;
   double thin = 0.035;            ///< parts thinner than this (m) in the image are candidates
   double min_fraction = 0.0;      ///< of the valid points (0: off; min_points and min_share measure size)
   double min_share = 0.03;        ///< of the points above the support: prominent among them
