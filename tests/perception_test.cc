@@ -1115,6 +1115,65 @@ struct NoisyView {
   }
 };
 
+// A table seen from 45 cm through 4 mm of depth noise (known to the camera,
+// 160x120 pixels: the CamBoard's), so RANSAC's band is 10 mm: two mats as
+// thick, 20 cm apart, and a box 5 cm tall 2 cm beside one of them. A mat at
+// the band crosses it only at its noise's peaks, which break into clusters.
+// Joined where the pixels between them stand as high, each mat is one
+// object; the box stays one of its own, and the two mats stay two.
+TEST(ObjectsOnPlane, ASurfaceAtTheBandIsOneObjectNotItsNoisesPeaks) {
+  sources::Scene s;
+  s.primitives.push_back(bounded_plane({0, 0, 0}, Vector3d::UnitZ(), 0.35, 0.25));  // table
+  auto box = [&](const Vector3d& c, const Vector3d& half, const std::string& name) {
+    s.primitives.push_back({sources::Shape::kBox, Eigen::Matrix3d::Identity(), c, half, -1, false, name});
+  };
+  const Vector3d mat(-0.12, 0, 0.005), other(0.12, 0, 0.005), tall(-0.12, 0.14, 0.025);
+  box(mat, {0.08, 0.08, 0.005}, "mat");
+  box(other, {0.08, 0.08, 0.005}, "other mat");
+  box(tall, {0.03, 0.04, 0.025}, "box");
+  const CameraIntrinsics cam{160, 120, 110.0, 110.0, 79.5, 59.5, 0.05, 10.0, {}};
+  const Vector3d eye(0, -0.3, 0.35);
+  const sources::CameraPose pose{sources::look_at(eye, {0, 0.03, 0}), eye};
+  auto near = [&](const Objects& objs, const Vector3d& world, double r) {
+    const Vector3d at_cam = pose.rotation.transpose() * (world - pose.position);
+    int k = 0;
+    for (const auto& obj : objs.objects)
+      k += (Vector3d(obj.centroid[0], obj.centroid[1], obj.centroid[2]) - at_cam).norm() < r;
+    return k;
+  };
+  int fragmented = 0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    DepthFrame f = rendered_frame(s, cam, pose);
+    f.camera.noise.sigma0 = 0.004;
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<float> noise(0.0f, 0.004f);
+    for (float& z : f.depth)
+      if (z > 0) z += noise(rng);
+    const PointCloud c = cloud_from_depth(f, kNoCrop);
+    RansacOptions ro;
+    ro.threshold = 0;  // 2.5 sigma
+    const PlaneEstimate plane = ransac_plane(c, ro);
+    ASSERT_TRUE(plane.found);
+    ASSERT_NEAR(plane.band, 0.010, 1e-3);
+    PlaneObjectsOptions o;
+    o.min_height = 0;  // the band
+    const Objects split = objects_on_plane(c, plane, o);
+    o.low_join = true;
+    const Objects joined = objects_on_plane(c, plane, o);
+    // Where a mat broke into pieces (within 12 cm of its centre), they are one.
+    for (const Vector3d& m : {mat, other}) {
+      const int pieces = near(split, m, 0.12);
+      if (pieces < 2) continue;
+      ++fragmented;
+      EXPECT_EQ(near(joined, m, 0.12), 1) << seed;
+      EXPECT_EQ(near(joined, m, 0.04), 1) << seed << ": at the mat's centre";
+    }
+    EXPECT_EQ(near(joined, tall, 0.03), 1) << seed;
+    EXPECT_EQ(near(split, tall, 0.03), 1) << seed;
+    EXPECT_EQ(near(joined, {0, 0, 0.005}, 0.06), 0) << seed << ": the two mats apart";
+  }
+  EXPECT_GE(fragmented, 3) << "the mats' noise peaks broke them into pieces in too few frames to judge";
+}
 // A tote: a floor with walls 12 cm tall along three of its edges (not joined
 // at the corners, as real totes' corners give no depth), a mug and
 // a board (a vertical sheet 2 cm thick) standing in it, seen from above with

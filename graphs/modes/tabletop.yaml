@@ -16,7 +16,7 @@ nodes:
     # its top more, and a board standing on the table has table all round it
     # max_distance 1.0: the paper's working range, a reaching hand's 1 m;
     # what lies farther (the camera may see to 4 m) is out of reach, not an object
-    params: {min_height: 0, max_height: 0.35, max_gap: 0.02, min_points: 25, wall_flatness: 0.25, beyond_share: 1.0,
+    params: {min_height: 0, max_height: 0.35, max_gap: 0.02, min_points: 25, wall_flatness: 0.25, beyond_share: 1.0, low_join: true,
              max_distance: 1.0}
   - id: track
     type: track_objects                 # stable ids across frames ('id' in the JSONL)

@@ -12,6 +12,7 @@
 #include "perception/boxes.h"
 #include "perception/detail.h"
 #include "perception/grid.h"
+#include "perception/handle.h"
 #include "perception/hull.h"
 
 namespace graspflow::perception {
@@ -338,6 +339,105 @@ class Beyond {
   std::vector<int> seen_;
 };
 
+// A cluster of the prism, with the plane it stands on.
+struct Found {
+  std::vector<int> pixels;
+  Vector3d n;
+  double d;
+  std::optional<double> top;  ///< level of a flat top face above the plane
+  bool side = false;          ///< on a support seen edge-on (from_bases): seen from its side
+};
+
+// PlaneObjectsOptions::low_join: the low clusters one surface just out of the
+// plane's band breaks into, joined. Only with the camera's noise model: a
+// fixed band says nothing of where the noise's peaks reach.
+void join_low_pieces(const PointCloud& c, const PlaneEstimate& plane, const Vector3d& n, const Vector3d& e1,
+                     const Vector3d& e2, const std::vector<Vector2d>& hull, double min_height,
+                     const PlaneObjectsOptions& o, std::vector<Found>& found) {
+  if (!c.camera.noise.known()) return;
+  // Low clusters: their median height within the noise band of the cut.
+  std::vector<int> label(c.points.size(), -1);
+  std::vector<std::uint8_t> weak(c.points.size(), 0);
+  std::size_t low = 0;
+  for (std::size_t k = 0; k < found.size(); ++k) {
+    Found& f = found[k];
+    if (f.side || f.n != n || f.pixels.empty()) continue;  // on the plane itself, not on a stacked support
+    std::vector<double> h;
+    h.reserve(f.pixels.size());
+    double z = 0;
+    for (int i : f.pixels) {
+      const Vector3d p = at(c, i);
+      h.push_back(n.dot(p) + plane.d);
+      z += p.z();
+    }
+    z /= static_cast<double>(f.pixels.size());
+    if (detail::quantile(h, 0.5) > min_height + noise_band(c, plane, z)) continue;
+    for (int i : f.pixels) label[static_cast<std::size_t>(i)] = static_cast<int>(k), weak[static_cast<std::size_t>(i)] = 1;
+    ++low;
+  }
+  if (low >= 2) {
+    // ... joined over what stands as high as they do, from half the cut
+    // up to the noise band above it, inside the hull (not over what stands
+    // higher: an object between two pieces does not join them).
+    for (int i : c.valid) {
+      if (weak[static_cast<std::size_t>(i)]) continue;
+      const Vector3d p = at(c, i);
+      const double h = n.dot(p) + plane.d;
+      weak[static_cast<std::size_t>(i)] = h >= 0.5 * min_height && h <= min_height + noise_band(c, plane, p.z()) &&
+                                          inside_convex(hull, {e1.dot(p), e2.dot(p)});
+    }
+    // Only where that is a surface: a pixel with at least 5 of the 9 of
+    // its 3x3 neighbourhood up too (a plate's pixels are, 96 % at 3 sigma;
+    // a table's noise puts 1 in 10 up, alone).
+    std::vector<std::uint8_t> dense(weak.size(), 0);
+    for (int v = 1; v + 1 < c.height; ++v)
+      for (int u = 1; u + 1 < c.width; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * c.width + u;
+        if (!weak[i]) continue;
+        int up = 0;
+        for (int dv = -1; dv <= 1; ++dv)
+          for (int du = -1; du <= 1; ++du) up += weak[i + static_cast<std::size_t>(dv * c.width + du)];
+        dense[i] = up >= 5 || label[i] >= 0;
+      }
+    std::vector<Found> joined;
+    std::vector<std::uint8_t> taken(found.size(), 0);
+    for (const auto& comp : grid_components(c, dense, o.max_gap, 1)) {
+      std::vector<int> members;
+      for (int i : comp) {
+        const int k = label[static_cast<std::size_t>(i)];
+        if (k >= 0 && !taken[static_cast<std::size_t>(k)]) taken[static_cast<std::size_t>(k)] = 1, members.push_back(k);
+      }
+      // ... and that surface is level: parallel to the support within
+      // top_face_tolerance_deg (a plate's top; not the foot of a wall
+      // rising through the same heights).
+      const bool level = members.size() >= 2 && [&] {
+        const detail::Scatter sc = detail::scatter(c, comp);
+        const Vector3d normal = sc.axes.eigenvectors().col(0);
+        return std::abs(normal.dot(n)) >= std::cos(o.top_face_tolerance_deg * std::numbers::pi / 180.0);
+      }();
+      if (!level) {
+        for (int k : members) taken[static_cast<std::size_t>(k)] = 0;
+        continue;
+      }
+      Found f{{}, n, plane.d, std::nullopt, false};
+      for (int k : members) {
+        auto& px = found[static_cast<std::size_t>(k)].pixels;
+        f.pixels.insert(f.pixels.end(), px.begin(), px.end());
+      }
+      const TopFace face = top_face(c, f.pixels, n, plane.d, o);
+      if (face.share_ok) f.top = face.level;
+      joined.push_back(std::move(f));
+    }
+    if (!joined.empty()) {
+      std::vector<Found> rest;
+      for (std::size_t k = 0; k < found.size(); ++k)
+        if (!taken[k]) rest.push_back(std::move(found[k]));
+      for (auto& f : joined) rest.push_back(std::move(f));
+      found = std::move(rest);
+    }
+  }
+}
+
 }  // namespace
 
 Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const PlaneObjectsOptions& o) {
@@ -403,13 +503,6 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
   // Stacked planes (the paper: a book on a table is a plane of its own from
   // 1.9 cm up): a cluster whose top is a wide horizontal plane at least
   // stack_min_height above is a support; what stands on it are the objects.
-  struct Found {
-    std::vector<int> pixels;
-    Vector3d n;
-    double d;
-    std::optional<double> top;  ///< level of a flat top face above the plane
-    bool side = false;          ///< on a support seen edge-on (from_bases): seen from its side
-  };
   std::vector<Found> found;
   for (auto& comp : grid_components(c, mask, o.max_gap, static_cast<std::size_t>(o.min_points), nullptr,
                                           o.bridge_holes)) {
@@ -437,6 +530,7 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
     const std::optional<double> top_level = face.share_ok ? std::optional(face.level) : std::nullopt;
     found.push_back({std::move(comp), n, plane.d, top_level, plane.from_bases});
   }
+  if (o.low_join) join_low_pieces(c, plane, n, e1, e2, hull, min_height, o, found);
   std::optional<Beyond> beyond;
   // A support inferred from the bases of what stands on it (a shelf's board
   // seen edge-on) is hardly seen: its hull says nothing about where it ends.
@@ -533,6 +627,10 @@ void PlaneObjectsOptions::visit(ParamVisitor& v) {
           "on the support "
           "(0 = keep)",
           Limits::at_least(0));
+  v.field("low_join", low_join,
+          "join clusters whose median height lies within the noise band of min_height (the sparse "
+          "peaks of one surface just out of the plane's band, a plate) where the pixels between them "
+          "stand at least half min_height up");
   v.field("border_margin", border_margin,
           "drop objects with a pixel this close to the border of the valid depth: cut, box "
           "unreliable (px; 0 = keep)",

@@ -79,6 +79,15 @@ struct PlaneObjectsOptions {
   /// rest on the support: a tote's or a bin's wall leaning out, a robot's
   /// arm, a wall behind a desk (0 = keep).
   double beyond_share = 0.0;
+  /// A surface standing just out of the plane's band (a plate 3 sigma up)
+  /// crosses min_height only at its noise's peaks: it breaks into sparse
+  /// clusters. Clusters whose median height lies within the noise band (2.5
+  /// sigma at their depth) of min_height are joined where the pixels between
+  /// them stand at least half min_height up: the pieces of one surface, a
+  /// third of the crowded table's false detections. Never a cluster standing
+  /// clear of the cut. Only with the camera's noise model (a fixed band says
+  /// nothing of where the noise's peaks reach).
+  bool low_join = false;
   /// Relief within the inlier band joins what stands above min_height.
   ReliefOptions relief;
   void visit(ParamVisitor& v);
