@@ -70,11 +70,10 @@ void BM_TabletopFrame(benchmark::State& state) {
 BENCHMARK(BM_TabletopFrame)->DenseRange(0, graspflow::bench::kCameraCount - 1)->Unit(benchmark::kMicrosecond);
 
 // The tabletop analyser's segmentation (objects_on_plane with
-// graphs/modes/tabletop.yaml's wall and beyond_share rules) on one frame's
-// cloud and plane. Arg 0: the camera; arg 1: beyond_share off (0) or 1.0 (1),
-// the cost of following each cluster out of the prism.
-void BM_TabletopSegment(benchmark::State& state) {
-  const DepthFrame f = frame_for(static_cast<int>(state.range(0)));
+// graphs/modes/tabletop.yaml's wall, beyond_share and low_join rules) on one
+// frame's cloud and plane. Arg 0: the camera; arg 1: see below: the cost of
+// following each cluster out of the prism, and of joining low pieces.
+void tabletop_segment(benchmark::State& state, const DepthFrame& f) {
   Gravity g;
   g.known = true;
   g.down = {0, 1, 0};
@@ -86,12 +85,27 @@ void BM_TabletopSegment(benchmark::State& state) {
   PlaneObjectsOptions o;
   o.min_height = 0, o.max_height = 0.35, o.max_gap = 0.02, o.min_points = 25, o.wall_flatness = 0.25;
   o.max_distance = 1.0;
-  o.beyond_share = state.range(1) != 0 ? 1.0 : 0.0;
+  o.beyond_share = state.range(1) >= 1 ? 1.0 : 0.0;
+  o.low_join = state.range(1) >= 2;
   for (auto _ : state) benchmark::DoNotOptimize(objects_on_plane(c, p, o).objects.size());
-  state.SetLabel(kCameras[state.range(0)]);
+  state.SetLabel(std::string(kCameras[state.range(0)]) + (c.camera.noise.known() ? "" : " (no noise model)"));
 }
+void BM_TabletopSegment(benchmark::State& state) { tabletop_segment(state, frame_for(static_cast<int>(state.range(0)))); }
+// The crowded table (frame 60: a plate just out of the CamBoard's band, which
+// low_join joins, a tray, a book, a board).
+void BM_TabletopSegmentCrowded(benchmark::State& state) {
+  const sources::Scene scene = sources::load_scene(GRASPFLOW_SOURCE_DIR "/configs/scenes/crowded_table.yaml");
+  tabletop_segment(state, sources::Simulator(scene, graspflow::bench::camera(static_cast<int>(state.range(0))), 1)
+                              .frame(60)
+                              .depth);
+}
+// Arg 1: 0 = the rules off, 1 = beyond_share, 2 = beyond_share and low_join
+// (graphs/modes/tabletop.yaml).
+BENCHMARK(BM_TabletopSegmentCrowded)
+    ->ArgsProduct({benchmark::CreateDenseRange(0, graspflow::bench::kCameraCount - 1, 1), {1, 2}})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TabletopSegment)
-    ->ArgsProduct({benchmark::CreateDenseRange(0, graspflow::bench::kCameraCount - 1, 1), {0, 1}})
+    ->ArgsProduct({benchmark::CreateDenseRange(0, graspflow::bench::kCameraCount - 1, 1), {0, 1, 2}})
     ->Unit(benchmark::kMicrosecond);
 
 // The tabletop rule's support seen edge-on (find_base_support), on the

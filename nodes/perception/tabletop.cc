@@ -351,47 +351,52 @@ struct Found {
 // PlaneObjectsOptions::low_join: the low clusters one surface just out of the
 // plane's band breaks into, joined. Only with the camera's noise model: a
 // fixed band says nothing of where the noise's peaks reach.
-void join_low_pieces(const PointCloud& c, const PlaneEstimate& plane, const Vector3d& n, const Vector3d& e1,
-                     const Vector3d& e2, const std::vector<Vector2d>& hull, double min_height,
+void join_low_pieces(const PointCloud& c, const PlaneEstimate& plane, const Vector3d& n, double min_height,
                      const PlaneObjectsOptions& o, std::vector<Found>& found) {
   if (!c.camera.noise.known()) return;
   // Low clusters: their median height within the noise band of the cut.
   std::vector<int> label(c.points.size(), -1);
   std::vector<std::uint8_t> weak(c.points.size(), 0);
   std::size_t low = 0;
+  int u0 = c.width, u1 = -1, v0 = c.height, v1 = -1;  // the low clusters' box in the image
   for (std::size_t k = 0; k < found.size(); ++k) {
     Found& f = found[k];
     if (f.side || f.n != n || f.pixels.empty()) continue;  // on the plane itself, not on a stacked support
-    std::vector<double> h;
-    h.reserve(f.pixels.size());
     double z = 0;
+    for (int i : f.pixels) z += c.points[static_cast<std::size_t>(i)][2];
+    const double top = min_height + noise_band(c, plane, z / static_cast<double>(f.pixels.size()));
+    std::size_t below = 0;  // the median within it: half its points at most that high
+    for (int i : f.pixels) below += n.dot(at(c, i)) + plane.d <= top;
+    if (2 * below < f.pixels.size()) continue;
     for (int i : f.pixels) {
-      const Vector3d p = at(c, i);
-      h.push_back(n.dot(p) + plane.d);
-      z += p.z();
+      label[static_cast<std::size_t>(i)] = static_cast<int>(k), weak[static_cast<std::size_t>(i)] = 1;
+      const int u = i % c.width, v = i / c.width;
+      u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
     }
-    z /= static_cast<double>(f.pixels.size());
-    if (detail::quantile(h, 0.5) > min_height + noise_band(c, plane, z)) continue;
-    for (int i : f.pixels) label[static_cast<std::size_t>(i)] = static_cast<int>(k), weak[static_cast<std::size_t>(i)] = 1;
     ++low;
   }
   if (low >= 2) {
     // ... joined over what stands as high as they do, from half the cut
-    // up to the noise band above it, inside the hull (not over what stands
-    // higher: an object between two pieces does not join them).
-    for (int i : c.valid) {
-      if (weak[static_cast<std::size_t>(i)]) continue;
-      const Vector3d p = at(c, i);
-      const double h = n.dot(p) + plane.d;
-      weak[static_cast<std::size_t>(i)] = h >= 0.5 * min_height && h <= min_height + noise_band(c, plane, p.z()) &&
-                                          inside_convex(hull, {e1.dot(p), e2.dot(p)});
-    }
+    // up to the noise band above it (not over what stands higher: an object
+    // between two pieces does not join them).
+    // Between them: inside their box in the image (a pixel of margin for
+    // the density test below).
+    u0 = std::max(0, u0 - 1), v0 = std::max(0, v0 - 1);
+    u1 = std::min(c.width - 1, u1 + 1), v1 = std::min(c.height - 1, v1 + 1);
+    for (int v = v0; v <= v1; ++v)
+      for (int u = u0; u <= u1; ++u) {
+        const auto i = static_cast<std::size_t>(v) * static_cast<std::size_t>(c.width) + static_cast<std::size_t>(u);
+        if (weak[i] || !c.is_valid(static_cast<int>(i))) continue;
+        const Vector3d p = at(c, static_cast<int>(i));
+        const double h = n.dot(p) + plane.d;
+        weak[i] = h >= 0.5 * min_height && h <= min_height + noise_band(c, plane, p.z());
+      }
     // Only where that is a surface: a pixel with at least 5 of the 9 of
     // its 3x3 neighbourhood up too (a plate's pixels are, 96 % at 3 sigma;
     // a table's noise puts 1 in 10 up, alone).
     std::vector<std::uint8_t> dense(weak.size(), 0);
-    for (int v = 1; v + 1 < c.height; ++v)
-      for (int u = 1; u + 1 < c.width; ++u) {
+    for (int v = std::max(1, v0); v <= std::min(c.height - 2, v1); ++v)
+      for (int u = std::max(1, u0); u <= std::min(c.width - 2, u1); ++u) {
         const std::size_t i = static_cast<std::size_t>(v) * c.width + u;
         if (!weak[i]) continue;
         int up = 0;
@@ -401,7 +406,11 @@ void join_low_pieces(const PointCloud& c, const PlaneEstimate& plane, const Vect
       }
     std::vector<Found> joined;
     std::vector<std::uint8_t> taken(found.size(), 0);
-    for (const auto& comp : grid_components(c, dense, o.max_gap, 1)) {
+    // From each low cluster's first pixel: only the surfaces holding one.
+    std::vector<int> seeds;
+    for (const Found& f : found)
+      if (!f.pixels.empty() && label[static_cast<std::size_t>(f.pixels.front())] >= 0) seeds.push_back(f.pixels.front());
+    for (const auto& comp : grid_components(c, dense, o.max_gap, 1, &seeds)) {
       std::vector<int> members;
       for (int i : comp) {
         const int k = label[static_cast<std::size_t>(i)];
@@ -530,7 +539,7 @@ Objects objects_on_plane(const PointCloud& c, const PlaneEstimate& plane, const 
     const std::optional<double> top_level = face.share_ok ? std::optional(face.level) : std::nullopt;
     found.push_back({std::move(comp), n, plane.d, top_level, plane.from_bases});
   }
-  if (o.low_join) join_low_pieces(c, plane, n, e1, e2, hull, min_height, o, found);
+  if (o.low_join) join_low_pieces(c, plane, n, min_height, o, found);
   std::optional<Beyond> beyond;
   // A support inferred from the bases of what stands on it (a shelf's board
   // seen edge-on) is hardly seen: its hull says nothing about where it ends.
