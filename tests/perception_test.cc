@@ -1673,6 +1673,19 @@ TEST(PaperGraph, TheFloorBeforeADoorIsNoHandleThroughAWideCamera) {
   EXPECT_GE(r.recall, 0.8);
 }
 
+TEST(PaperGraph, AShelfsUpperBoardHoldsNoObjectItsOwnLipThroughAWideCamera) {
+  // The Azure Kinect's 120 deg view below the shelf's upper board sees its
+  // underside and front as a support edge-on at the wall; the depth noise
+  // lifts a sliver of its front's top edge over its top all along it (75 cm
+  // long, 7-9 mm tall), which stood on it as an object and made it the
+  // support, not the board the jar and the can stand on. Measured every 2nd
+  // frame, seed 3 (the sensors suite's): recall 51.1 -> 75.6 %, precision
+  // 68.7 -> 85.0 %.
+  const ModeRun r = run_paper_on("shelf", 2, 3, "azure_kinect_wfov");
+  EXPECT_GE(r.recall, 0.7);
+  EXPECT_GE(r.precision, 0.8);
+}
+
 TEST(PaperGraph, TheTargetIsTheObjectTheHandGoesFor) {
   // The hand passes one box and takes the other while the camera looks
   // between them: the nearest to the optical axis is the passed one on every

@@ -400,6 +400,11 @@ std::optional<BaseSupport> find_base_support(const PointCloud& c, const PlaneEst
       const double step = grid.camera.fy > 0 ? std::abs(centre.z()) / grid.camera.fy : 0.0;
       if (base > band + tol + step || rise <= band + tol || mid < sp.lo || mid > sp.hi) continue;
       const double a_lo = detail::quantile(a, 0.1), a_hi = detail::quantile(a, 0.9);
+      // What stands on a support is narrower than it: a part along 90 % of
+      // it (its 10-90 % spread, 80 % of its extent, over 72 % of the
+      // support's) is the support's own edge, a board's lip or its front
+      // seen from below, which the top's noise lifts over its top.
+      if (a_hi - a_lo >= 0.72 * (sp.hi - sp.lo)) continue;
       const double reach_out = detail::quantile(s, 0.9) + tol;
       std::size_t below = 0;
       for (auto it = std::lower_bound(under.begin(), under.end(), std::pair{a_lo, -1e30});
