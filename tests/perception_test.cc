@@ -139,6 +139,39 @@ TEST(CloudFromDepth, VeilFilterDropsMixedPixelsOnly) {
   EXPECT_EQ(cloud_from_depth(wall, o).valid.size(), 160u * 120u);
 }
 
+// A camera that smooths its depth (a phone's LiDAR over 5x5 pixels) blurs a
+// box's edge into a ramp of steps that, next to its noise model's sigma (the
+// averaged noise, 6 mm at 50 cm), are no jump for independent pixels (3 sqrt 2
+// sigma = 25 mm); its neighbours' errors correlate by 4/5, so the difference
+// of two is 0.63 sigma and 2 cm steps are a jump.
+TEST(CloudFromDepth, ASmoothedEdgesRampIsMixedPixels) {
+  DepthFrame f;
+  f.camera = {256, 192, 205.0, 205.0, 127.5, 95.5, 0.2, 5.0, {}};
+  f.camera.noise.sigma0 = 0.002;
+  f.camera.noise.sigma1 = 0.008;
+  f.depth.assign(256 * 192, 0.6f);  // the table behind, 60 cm
+  f.flags.assign(256 * 192, kPixelValid);
+  for (int v = 60; v < 130; ++v)
+    for (int u = 100; u < 160; ++u) f.depth[v * 256 + u] = 0.5f;  // a box's front, 10 cm nearer
+  // Its left edge smoothed into 4 steps of 2 cm (under 8 degrees of the ray).
+  for (int v = 60; v < 130; ++v)
+    for (int k = 1; k <= 4; ++k) f.depth[v * 256 + 100 - k] = 0.5f + 0.02f * static_cast<float>(k);
+  CloudOptions o = kNoCrop;
+  o.veil_deg = 8;
+  auto ramp_kept = [&](const PointCloud& c) {
+    int kept = 0;
+    for (int v = 62; v < 128; ++v)
+      for (int k = 1; k <= 3; ++k) kept += std::isfinite(c.points[v * 256 + 100 - k][2]);
+    return kept;
+  };
+  EXPECT_EQ(ramp_kept(cloud_from_depth(f, o)), 66 * 3) << "independent pixels: each step is within the noise";
+  f.camera.noise.smoothing_px = 2;
+  const PointCloud smoothed = cloud_from_depth(f, o);
+  EXPECT_EQ(ramp_kept(smoothed), 0);
+  EXPECT_TRUE(std::isfinite(smoothed.points[90 * 256 + 100][2]));  // the box's edge stays
+  EXPECT_TRUE(std::isfinite(smoothed.points[90 * 256 + 90][2]));   // and the table
+}
+
 TEST(RansacPlane, NormalWithinOneDegreeUnderNoiseAndOutliers) {
   for (const Vector3d& n : {Vector3d(0, -0.7, -0.7).normalized(), Vector3d(0.2, 0.1, -1).normalized()}) {
     const DepthFrame f = plane_frame(n, 0.5, 0.005, 3, 0.3);  // 5 mm noise, 30 % outliers

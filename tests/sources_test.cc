@@ -978,6 +978,19 @@ TEST(TumReader, CameraYamlDepthNoiseModel) {
   EXPECT_THAT(open_error(dir), HasSubstr("sigma0"));
   rewrite(dir / "camera.yaml", base + "min_range: 2\nmax_range: 1\n");
   EXPECT_THAT(open_error(dir), HasSubstr("max_range must exceed min_range"));
+  // A smoothed camera (a phone's LiDAR, 5x5): neighbours' errors correlate by
+  // 4/5, so their difference is sqrt(2/5) sigma, not sqrt(2) sigma.
+  rewrite(dir / "camera.yaml", base + "depth_scale: 1000000\ndepth_noise: {preset: phone_lidar}\n");
+  n = open_tum(dir.string(), CameraIntrinsics{}, 5000).camera.noise;
+  EXPECT_DOUBLE_EQ(n.smoothing_px, 2.0);
+  const double phone = 0.002 + 0.008 * 0.5;
+  EXPECT_NEAR(n.difference(0.5), std::sqrt(0.4) * phone, 1e-8);
+  rewrite(dir / "camera.yaml", base + "depth_scale: 1000000\ndepth_noise: {preset: phone_lidar, smoothing_px: 0}\n");
+  EXPECT_NEAR(open_tum(dir.string(), CameraIntrinsics{}, 5000).camera.noise.difference(0.5), std::sqrt(2.0) * phone,
+              1e-8);
+  rewrite(dir / "camera.yaml", base + "depth_noise: {sigma0: 0.002, smoothing_px: 17}\n");
+  EXPECT_THAT(open_error(dir), HasSubstr("smoothing_px"));
+  EXPECT_THAT(open_error(dir), HasSubstr("camera.yaml:7:"));
 }
 
 // A camera file's simulated noise is what perception is told, unless the file

@@ -145,6 +145,10 @@ void DepthNoiseFields::visit(ParamVisitor& v) {
   v.field("baseline", baseline, "stereo or projector-camera baseline (m); with disparity_std_px gives sigma2",
           Limits::range(1e-4, 10));
   v.field("disparity_std_px", disparity_std_px, "disparity (or pattern) noise (px)", Limits::range(1e-4, 100));
+  v.field("smoothing_px", smoothing_px,
+          "the depth is averaged over (2 r + 1)^2 pixels, r this (px; a phone's LiDAR): neighbours' noise "
+          "correlates, sigma is the averaged noise (0 = independent pixels)",
+          Limits::range(0, 16));
 }
 
 bool is_rotation(const std::vector<double>& m) {
@@ -179,7 +183,7 @@ const std::vector<std::pair<std::string, DepthNoise>>& depth_noise_presets() {
       {"xtion", {0.0005, 0.0, 0.001425}},          // the same PrimeSense design
       {"realsense_sr300", {0.0005, 0.0, 0.0025}},  // coded light, short range
       {"realsense_d4xx", {0.0005, 0.0, 0.0038}},   // active stereo: 0.08 px / (424 px x 50 mm)
-      {"phone_lidar", {0.002, 0.008, 0.0}},        // phone / tablet LiDAR, upsampled and smoothed
+      {"phone_lidar", {0.002, 0.008, 0.0, 0.0, 2.0}},  // phone / tablet LiDAR, upsampled and smoothed over 5x5
   };
   return presets;
 }
@@ -200,6 +204,7 @@ DepthNoise read_depth_noise(const ConfigSection& at, double fx) {
   if (f.sigma0 >= 0) n.sigma0 = f.sigma0;
   if (f.sigma1 >= 0) n.sigma1 = f.sigma1;
   if (f.sigma2 >= 0) n.sigma2 = f.sigma2;
+  if (f.smoothing_px >= 0) n.smoothing_px = f.smoothing_px;
   if (!n.known())
     at.error("", "depth_noise gives no noise (every term 0): name a preset, or give sigma0/sigma1/sigma2 "
                  "or baseline and disparity_std_px");

@@ -67,6 +67,7 @@ struct DepthNoiseFields {
   std::string preset;
   double sigma0 = -1, sigma1 = -1, sigma2 = -1;  ///< -1: not given
   double baseline = -1, disparity_std_px = -1;
+  double smoothing_px = -1;  ///< -1: not given (the preset's, else 0)
   void visit(ParamVisitor& v);
 };
 /// Whether 9 numbers (row-major) are a rotation: orthonormal rows within 1e-3

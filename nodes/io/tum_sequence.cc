@@ -388,9 +388,12 @@ std::string format_tum_camera(const CameraIntrinsics& c, double depth_scale, con
       "min_range: {}\nmax_range: {}\nrate_hz: {}\nimu_to_camera: [{}, {}, {}, {}, {}, {}, {}, {}, {}]\n",
       c.width, c.height, c.fx, c.fy, c.cx, c.cy, depth_scale, c.min_range, c.max_range, rate_hz,
       r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8]) +
-         (c.noise.known() ? fmt::format("depth_noise: {{sigma0: {}, sigma1: {}, sigma2: {}}}\n", c.noise.sigma0,
-                                        c.noise.sigma1, c.noise.sigma2)
-                          : std::string());
+         (c.noise.known()
+              ? fmt::format("depth_noise: {{sigma0: {}, sigma1: {}, sigma2: {}{}}}\n", c.noise.sigma0, c.noise.sigma1,
+                            c.noise.sigma2,
+                            c.noise.smoothing_px > 0 ? fmt::format(", smoothing_px: {}", c.noise.smoothing_px)
+                                                     : std::string())
+              : std::string());
 }
 
 }  // namespace graspflow::sources

@@ -29,11 +29,25 @@ struct DepthNoise {
   /// 1 mm unit (RealSense, Azure Kinect, phone) is 0.29 mm: more than a
   /// stereo camera's own noise at 20 cm (0.3 mm). 0 = depth not quantized.
   double quantum = 0.0;
+  /// The depth image is averaged over (2 r + 1)^2 pixels (r in pixels; a
+  /// phone's LiDAR upsampled and smoothed): sigma(z) is the averaged noise,
+  /// and neighbours share all but one row or column of their windows, so
+  /// their errors correlate by 2r / (2r + 1). 0 = independent pixels.
+  double smoothing_px = 0.0;
   bool known() const { return sigma0 > 0 || sigma1 > 0 || sigma2 > 0; }
   /// The standard deviation at depth z: the model's, and the rounding's.
   double at(double z) const {
     const double s = sigma0 + sigma1 * z + sigma2 * z * z;
     return quantum > 0 ? std::sqrt(s * s + quantum * quantum / 12.0) : s;
+  }
+  /// The standard deviation of the difference of two neighbouring readings
+  /// at depth z: sqrt(2 (1 - rho)) sigma for the model's part (rho the
+  /// smoothing's correlation; sqrt 2 sigma without smoothing), and the
+  /// rounding's, independent per pixel.
+  double difference(double z) const {
+    const double s = sigma0 + sigma1 * z + sigma2 * z * z;
+    const double rho = smoothing_px > 0 ? 2.0 * smoothing_px / (2.0 * smoothing_px + 1.0) : 0.0;
+    return std::sqrt(2.0 * (1.0 - rho) * s * s + 2.0 * quantum * quantum / 12.0);
   }
 };
 

@@ -23,9 +23,11 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 // Points in a depth jump: for a neighbour pair on opposite sides, both
 // segments to them run within `deg` of the viewing ray and each spans, along
 // the ray, at least `jump` x the point's distance and 3 standard deviations of
-// the difference of two readings (3 sqrt 2 sigma(z), when the camera's noise
-// is known): more than noise and quantization make between neighbours on a
-// surface, so that a noise spike is not taken for a jump.
+// the difference of two neighbouring readings (DepthNoise::difference: 3 sqrt 2
+// sigma(z) for independent pixels, less where the camera smooths its depth,
+// when the camera's noise is known): more than noise and quantization make
+// between neighbours on a surface, so that a noise spike is not taken for a
+// jump.
 void drop_veil_points(PointCloud& c, double deg, double jump) {
   // Squared forms: |d.p| >= J |p| (the jump, tested first: most neighbours
   // on a surface fail it at once) and (d.p)^2 >= cos^2 |d|^2 |p|^2 (the angle).
@@ -49,7 +51,7 @@ void drop_veil_points(PointCloud& c, double deg, double jump) {
       const float p2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
       const float r = std::sqrt(p2);
       double j = jump * r;
-      if (noise.known()) j = std::max(j, 3.0 * std::sqrt(2.0) * noise.at(p[2]));
+      if (noise.known()) j = std::max(j, 3.0 * noise.difference(p[2]));
       const auto min_dot = static_cast<float>(j) * r;
       const bool across = u > 0 && u + 1 < w && along_ray(p, p2, min_dot, i - 1) && along_ray(p, p2, min_dot, i + 1);
       const bool down = !across && v > 0 && v + 1 < h && along_ray(p, p2, min_dot, i - w) &&
