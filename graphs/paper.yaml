@@ -54,7 +54,11 @@ nodes:
     # iterations: at most 1000; the adaptive stop ends after ~50 when the plane
     # holds half the points, and a plane with 17 % of them (a door at 5 m) needs
     # ~1400 for 99.9 % (150 found it with 3 of 5 seeds).
-    params: {threshold: 0, iterations: 1000, seed: 1, orientation_tolerance_deg: 15, aim_deg: 15}
+    # skip_ceiling: a horizontal plane the camera is below (a shelf board's
+    # underside) holds nothing for the hand; the next plane is the one (the
+    # wall, and the board the jar stands on found from it).
+    params: {threshold: 0, iterations: 1000, seed: 1, orientation_tolerance_deg: 15, aim_deg: 15,
+             skip_ceiling: true}
     # out: plane (PlaneEstimate: normal, d, inliers, outliers, orientation)
 
   - id: gate

@@ -673,6 +673,49 @@ TEST(BaseSupport, OnACoarseGridWhatStandsOnTheBoardIsFoundFromEveryViewHeight) {
   }
 }
 
+// Below a shelf's upper board the camera sees more of the board's underside
+// than of the table below: the underside is the largest plane, horizontal,
+// and holds nothing for the hand. Passed over, the table is the plane; a
+// table seen from above stays the plane.
+TEST(BelowCeiling, ABoardsUndersideAboveTheCameraIsPassedOverForTheTableBelow) {
+  sources::Scene s;
+  s.primitives.push_back(bounded_plane({0, 0.3, 0.8}, -Vector3d::UnitZ(), 0.5, 0.4));  // the board's underside
+  s.primitives.push_back(bounded_plane({0, 0.3, 0.3}, Vector3d::UnitZ(), 0.25, 0.2));  // the table
+  const CameraIntrinsics cam{160, 120, 80.0, 80.0, 79.5, 59.5, 0.05, 10.0, {}};
+  const Vector3d eye(0, -0.2, 0.65);
+  const sources::CameraPose pose{sources::look_at(eye, {0, 0.3, 0.62}), eye};
+  const PointCloud c = cloud_from_depth(rendered_frame(s, cam, pose), kNoCrop);
+  const Vector3d up = pose.rotation.transpose() * Vector3d::UnitZ();
+  RansacOptions o;
+  o.threshold = 0.01;
+  const PlaneEstimate largest = ransac_plane(c, o);
+  ASSERT_TRUE(largest.found);
+  auto height = [&](const PlaneEstimate& p) {  // of the plane's points in the world, at their centre
+    Vector3d mean = Vector3d::Zero();
+    std::size_t k = 0;
+    for (int i : c.valid)
+      if (p.inlier_mask[static_cast<std::size_t>(i)]) mean += Vector3d(c.points[i][0], c.points[i][1], c.points[i][2]), ++k;
+    return (pose.rotation * (mean / static_cast<double>(k)) + pose.position).z();
+  };
+  ASSERT_NEAR(height(largest), 0.8, 0.01) << "the underside is the largest plane";
+  const PlaneEstimate passed = below_ceiling(c, largest, o, up, 15);
+  ASSERT_TRUE(passed.found);
+  EXPECT_NEAR(height(passed), 0.3, 0.01);
+  EXPECT_LT(angle_deg(passed.normal, up), 2.0);
+  EXPECT_EQ(passed.inliers + passed.outliers, c.valid.size());  // counted over the whole view
+  // From above the underside's level, the underside is a floor: it stays.
+  const Vector3d high(0, -0.2, 1.0);
+  const sources::CameraPose above{sources::look_at(high, {0, 0.3, 0.8}), high};
+  sources::Scene floor_only;
+  floor_only.primitives.push_back(bounded_plane({0, 0.3, 0.8}, Vector3d::UnitZ(), 0.5, 0.4));
+  const PointCloud c2 = cloud_from_depth(rendered_frame(floor_only, cam, above), kNoCrop);
+  const PlaneEstimate top = ransac_plane(c2, o);
+  ASSERT_TRUE(top.found);
+  const PlaneEstimate kept = below_ceiling(c2, top, o, above.rotation.transpose() * Vector3d::UnitZ(), 15);
+  EXPECT_EQ(kept.inliers, top.inliers);
+  EXPECT_NEAR(kept.d, top.d, 1e-12);
+}
+
 // A wide view from above a table sees more floor than table: the floor is the
 // largest plane, the table the one the hand heads for.
 TEST(AimedPlane, TheTableTheHandHeadsForBeatsTheLargerFloorAroundIt) {

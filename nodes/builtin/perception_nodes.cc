@@ -134,6 +134,9 @@ void RansacPlaneNode::Params::visit(ParamVisitor& v) {
           Limits::range(0, 45));
   v.field("aim_min_span", aim.min_span, "... and spanning at least this across the view (m): a support",
           Limits::at_least(0));
+  v.field("skip_ceiling", skip_ceiling,
+          "a horizontal plane the camera is below (a board's underside, a ceiling: nothing rests on it "
+          "for the hand) is passed over for the most prominent plane among the other points");
   v.field("aim_min_separation", aim.min_separation,
           "... and at least this far in front of the largest plane (m; nearer ones, books and trays, are "
           "the analysers' stacked supports: plane_objects max_height)",
@@ -158,6 +161,7 @@ void RansacPlaneNode::process(Context& ctx) {
   if (g != nullptr && g->known) k.up = -Eigen::Vector3d(g->down[0], g->down[1], g->down[2]).normalized();
   const PointCloud& cloud = ctx.get(kPorts.cloud);
   PlaneEstimate plane = aimed_plane(cloud, ransac_plane(cloud, o, k), o, p_.aim);
+  if (p_.skip_ceiling && k.up) plane = below_ceiling(cloud, std::move(plane), o, *k.up, p_.orientation_tolerance_deg, k);
   classify_orientation(plane, g ? *g : Gravity{}, p_.orientation_tolerance_deg);
   ctx.put(kPorts.plane, std::move(plane));
 }

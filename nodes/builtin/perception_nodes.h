@@ -88,6 +88,7 @@ class RansacPlaneNode final : public Node, public WithPorts<RansacPlanePorts> {
   struct Params : RansacOptions {
     double orientation_tolerance_deg = 15.0;  ///< horizontal / vertical within this angle
     AimOptions aim;                           ///< the support the hand is heading for (aimed_plane)
+    bool skip_ceiling = false;                ///< a horizontal plane the camera is below is passed over (below_ceiling)
     void visit(ParamVisitor& v);
   };
   static NodeSpec spec();

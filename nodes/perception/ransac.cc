@@ -483,6 +483,24 @@ PlaneEstimate aimed_plane(const PointCloud& c, PlaneEstimate found, const Ransac
   return full;
 }
 
+PlaneEstimate below_ceiling(const PointCloud& c, PlaneEstimate found, const RansacOptions& o, const Vector3d& up,
+                            double tolerance_deg, const PlaneConstraint& constraint) {
+  if (!found.found || !(up.norm() > 0)) return found;
+  Vector3d n(found.normal[0], found.normal[1], found.normal[2]);
+  if (found.d < 0) n = -n;  // the camera's side
+  if (n.dot(up.normalized()) > -std::cos(tolerance_deg * std::numbers::pi / 180.0)) return found;
+  std::vector<int> rest;
+  rest.reserve(c.valid.size());
+  for (int i : c.valid)
+    if (!found.inlier_mask[static_cast<std::size_t>(i)]) rest.push_back(i);
+  const PlaneEstimate next = ransac_plane(c, rest, o, constraint);
+  if (!next.found) return found;
+  PlaneEstimate full;
+  full.band = next.band;
+  finish_plane(c, c.valid, o, Vector3d(next.normal[0], next.normal[1], next.normal[2]), next.d, full);
+  return full.found ? full : found;
+}
+
 void classify_orientation(PlaneEstimate& plane, const Gravity& g, double tol) {
   if (!plane.found || !g.known) {
     plane.orientation = plane.found ? Orientation::kUnknown : Orientation::kNone;

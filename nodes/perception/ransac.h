@@ -95,6 +95,13 @@ struct AimOptions {
 };
 PlaneEstimate aimed_plane(const PointCloud& cloud, PlaneEstimate found, const RansacOptions& options,
                           const AimOptions& aim);
+/// A horizontal plane that the camera is below (its camera side faces down
+/// along `up`: a board's underside, a ceiling) holds nothing the hand can put
+/// its fingers round from here. The most prominent plane among the other
+/// points (RANSAC over them, counted over the whole view) is the one, when
+/// there is one; else the found plane. `tolerance_deg`: horizontal within this.
+PlaneEstimate below_ceiling(const PointCloud& cloud, PlaneEstimate found, const RansacOptions& options,
+                            const Eigen::Vector3d& up, double tolerance_deg, const PlaneConstraint& constraint = {});
 /// The plane's pose fitted robustly, for a use that needs where the plane is
 /// more precisely than the segmentation needs which points are on it (the
 /// tracker measures the camera's motion from it): least squares with Tukey
