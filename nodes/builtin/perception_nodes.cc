@@ -134,13 +134,13 @@ void RansacPlaneNode::Params::visit(ParamVisitor& v) {
           Limits::range(0, 45));
   v.field("aim_min_span", aim.min_span, "... and spanning at least this across the view (m): a support",
           Limits::at_least(0));
-  v.field("skip_ceiling", skip_ceiling,
-          "a horizontal plane the camera is below (a board's underside, a ceiling: nothing rests on it "
-          "for the hand) is passed over for the most prominent plane among the other points");
   v.field("aim_min_separation", aim.min_separation,
           "... and at least this far in front of the largest plane (m; nearer ones, books and trays, are "
           "the analysers' stacked supports: plane_objects max_height)",
           Limits::at_least(0));
+  v.field("skip_ceiling", skip_ceiling,
+          "a horizontal plane the camera is below (a board's underside, a ceiling: nothing rests on it "
+          "for the hand) is passed over for the most prominent plane among the other points");
 }
 NodeSpec RansacPlaneNode::spec() {
   return NodeSpec("ransac_plane",

@@ -35,9 +35,11 @@ struct DepthNoise {
   /// their errors correlate by 2r / (2r + 1). 0 = independent pixels.
   double smoothing_px = 0.0;
   bool known() const { return sigma0 > 0 || sigma1 > 0 || sigma2 > 0; }
+  /// The model's own standard deviation at depth z (without the rounding).
+  double model(double z) const { return sigma0 + sigma1 * z + sigma2 * z * z; }
   /// The standard deviation at depth z: the model's, and the rounding's.
   double at(double z) const {
-    const double s = sigma0 + sigma1 * z + sigma2 * z * z;
+    const double s = model(z);
     return quantum > 0 ? std::sqrt(s * s + quantum * quantum / 12.0) : s;
   }
   /// The standard deviation of the difference of two neighbouring readings
@@ -45,7 +47,7 @@ struct DepthNoise {
   /// smoothing's correlation; sqrt 2 sigma without smoothing), and the
   /// rounding's, independent per pixel.
   double difference(double z) const {
-    const double s = sigma0 + sigma1 * z + sigma2 * z * z;
+    const double s = model(z);
     const double rho = smoothing_px > 0 ? 2.0 * smoothing_px / (2.0 * smoothing_px + 1.0) : 0.0;
     return std::sqrt(2.0 * (1.0 - rho) * s * s + 2.0 * quantum * quantum / 12.0);
   }

@@ -438,6 +438,17 @@ std::optional<PlanePose> robust_plane_pose(const PointCloud& c, const PlaneEstim
   return PlanePose{arr(n), d};
 }
 
+namespace {
+// A plane found over a subset of the points, counted over the whole view
+// (inliers and outliers of every valid point, refitted over them).
+PlaneEstimate over_view(const PointCloud& c, const PlaneEstimate& sub, const RansacOptions& o) {
+  PlaneEstimate full;
+  full.band = sub.band;
+  finish_plane(c, c.valid, o, Vector3d(sub.normal[0], sub.normal[1], sub.normal[2]), sub.d, full);
+  return full;
+}
+}  // namespace
+
 PlaneEstimate aimed_plane(const PointCloud& c, PlaneEstimate found, const RansacOptions& o, const AimOptions& aim) {
   if (!found.found || aim.aim_deg <= 0) return found;
   const Vector3d n(found.normal[0], found.normal[1], found.normal[2]);
@@ -466,9 +477,7 @@ PlaneEstimate aimed_plane(const PointCloud& c, PlaneEstimate found, const Ransac
   const PlaneEstimate near = ransac_plane(c, front, fo, parallel);
   if (!near.found) return found;
   // Verified over the whole view: wide enough to be a support, and enough of it.
-  PlaneEstimate full;
-  full.band = near.band;
-  finish_plane(c, c.valid, o, Vector3d(near.normal[0], near.normal[1], near.normal[2]), near.d, full);
+  PlaneEstimate full = over_view(c, near, o);
   if (!full.found || full.span[1] < aim.min_span) return found;
   // The refits take the normal from the data: still parallel?
   const Vector3d fn(full.normal[0], full.normal[1], full.normal[2]);
@@ -495,9 +504,7 @@ PlaneEstimate below_ceiling(const PointCloud& c, PlaneEstimate found, const Rans
     if (!found.inlier_mask[static_cast<std::size_t>(i)]) rest.push_back(i);
   const PlaneEstimate next = ransac_plane(c, rest, o, constraint);
   if (!next.found) return found;
-  PlaneEstimate full;
-  full.band = next.band;
-  finish_plane(c, c.valid, o, Vector3d(next.normal[0], next.normal[1], next.normal[2]), next.d, full);
+  PlaneEstimate full = over_view(c, next, o);
   return full.found ? full : found;
 }
 

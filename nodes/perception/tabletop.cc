@@ -375,75 +375,74 @@ void join_low_pieces(const PointCloud& c, const PlaneEstimate& plane, const Vect
     }
     ++low;
   }
-  if (low >= 2) {
-    // ... joined over what stands as high as they do, from half the cut
-    // up to the noise band above it (not over what stands higher: an object
-    // between two pieces does not join them).
-    // Between them: inside their box in the image (a pixel of margin for
-    // the density test below).
-    u0 = std::max(0, u0 - 1), v0 = std::max(0, v0 - 1);
-    u1 = std::min(c.width - 1, u1 + 1), v1 = std::min(c.height - 1, v1 + 1);
-    for (int v = v0; v <= v1; ++v)
-      for (int u = u0; u <= u1; ++u) {
-        const auto i = static_cast<std::size_t>(v) * static_cast<std::size_t>(c.width) + static_cast<std::size_t>(u);
-        if (weak[i] || !c.is_valid(static_cast<int>(i))) continue;
-        const Vector3d p = at(c, static_cast<int>(i));
-        const double h = n.dot(p) + plane.d;
-        weak[i] = h >= 0.5 * min_height && h <= min_height + noise_band(c, plane, p.z());
-      }
-    // Only where that is a surface: a pixel with at least 5 of the 9 of
-    // its 3x3 neighbourhood up too (a plate's pixels are, 96 % at 3 sigma;
-    // a table's noise puts 1 in 10 up, alone).
-    std::vector<std::uint8_t> dense(weak.size(), 0);
-    for (int v = std::max(1, v0); v <= std::min(c.height - 2, v1); ++v)
-      for (int u = std::max(1, u0); u <= std::min(c.width - 2, u1); ++u) {
-        const std::size_t i = static_cast<std::size_t>(v) * c.width + u;
-        if (!weak[i]) continue;
-        int up = 0;
-        for (int dv = -1; dv <= 1; ++dv)
-          for (int du = -1; du <= 1; ++du) up += weak[i + static_cast<std::size_t>(dv * c.width + du)];
-        dense[i] = up >= 5 || label[i] >= 0;
-      }
-    std::vector<Found> joined;
-    std::vector<std::uint8_t> taken(found.size(), 0);
-    // From each low cluster's first pixel: only the surfaces holding one.
-    std::vector<int> seeds;
-    for (const Found& f : found)
-      if (!f.pixels.empty() && label[static_cast<std::size_t>(f.pixels.front())] >= 0) seeds.push_back(f.pixels.front());
-    for (const auto& comp : grid_components(c, dense, o.max_gap, 1, &seeds)) {
-      std::vector<int> members;
-      for (int i : comp) {
-        const int k = label[static_cast<std::size_t>(i)];
-        if (k >= 0 && !taken[static_cast<std::size_t>(k)]) taken[static_cast<std::size_t>(k)] = 1, members.push_back(k);
-      }
-      // ... and that surface is level: parallel to the support within
-      // top_face_tolerance_deg (a plate's top; not the foot of a wall
-      // rising through the same heights).
-      const bool level = members.size() >= 2 && [&] {
-        const detail::Scatter sc = detail::scatter(c, comp);
-        const Vector3d normal = sc.axes.eigenvectors().col(0);
-        return std::abs(normal.dot(n)) >= std::cos(o.top_face_tolerance_deg * std::numbers::pi / 180.0);
-      }();
-      if (!level) {
-        for (int k : members) taken[static_cast<std::size_t>(k)] = 0;
-        continue;
-      }
-      Found f{{}, n, plane.d, std::nullopt, false};
-      for (int k : members) {
-        auto& px = found[static_cast<std::size_t>(k)].pixels;
-        f.pixels.insert(f.pixels.end(), px.begin(), px.end());
-      }
-      const TopFace face = top_face(c, f.pixels, n, plane.d, o);
-      if (face.share_ok) f.top = face.level;
-      joined.push_back(std::move(f));
+  if (low < 2) return;
+  // ... joined over what stands as high as they do, from half the cut
+  // up to the noise band above it (not over what stands higher: an object
+  // between two pieces does not join them).
+  // Between them: inside their box in the image (a pixel of margin for
+  // the density test below).
+  u0 = std::max(0, u0 - 1), v0 = std::max(0, v0 - 1);
+  u1 = std::min(c.width - 1, u1 + 1), v1 = std::min(c.height - 1, v1 + 1);
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u) {
+      const auto i = static_cast<std::size_t>(v) * static_cast<std::size_t>(c.width) + static_cast<std::size_t>(u);
+      if (weak[i] || !c.is_valid(static_cast<int>(i))) continue;
+      const Vector3d p = at(c, static_cast<int>(i));
+      const double h = n.dot(p) + plane.d;
+      weak[i] = h >= 0.5 * min_height && h <= min_height + noise_band(c, plane, p.z());
     }
-    if (!joined.empty()) {
-      std::vector<Found> rest;
-      for (std::size_t k = 0; k < found.size(); ++k)
-        if (!taken[k]) rest.push_back(std::move(found[k]));
-      for (auto& f : joined) rest.push_back(std::move(f));
-      found = std::move(rest);
+  // Only where that is a surface: a pixel with at least 5 of the 9 of
+  // its 3x3 neighbourhood up too (a plate's pixels are, 96 % at 3 sigma;
+  // a table's noise puts 1 in 10 up, alone).
+  std::vector<std::uint8_t> dense(weak.size(), 0);
+  for (int v = std::max(1, v0); v <= std::min(c.height - 2, v1); ++v)
+    for (int u = std::max(1, u0); u <= std::min(c.width - 2, u1); ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * c.width + u;
+      if (!weak[i]) continue;
+      int up = 0;
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du) up += weak[i + static_cast<std::size_t>(dv * c.width + du)];
+      dense[i] = up >= 5 || label[i] >= 0;
     }
+  std::vector<Found> joined;
+  std::vector<std::uint8_t> taken(found.size(), 0);
+  // From each low cluster's first pixel: only the surfaces holding one.
+  std::vector<int> seeds;
+  for (const Found& f : found)
+    if (!f.pixels.empty() && label[static_cast<std::size_t>(f.pixels.front())] >= 0) seeds.push_back(f.pixels.front());
+  for (const auto& comp : grid_components(c, dense, o.max_gap, 1, &seeds)) {
+    std::vector<int> members;
+    for (int i : comp) {
+      const int k = label[static_cast<std::size_t>(i)];
+      if (k >= 0 && !taken[static_cast<std::size_t>(k)]) taken[static_cast<std::size_t>(k)] = 1, members.push_back(k);
+    }
+    // ... and that surface is level: parallel to the support within
+    // top_face_tolerance_deg (a plate's top; not the foot of a wall
+    // rising through the same heights).
+    const bool level = members.size() >= 2 && [&] {
+      const detail::Scatter sc = detail::scatter(c, comp);
+      const Vector3d normal = sc.axes.eigenvectors().col(0);
+      return std::abs(normal.dot(n)) >= std::cos(o.top_face_tolerance_deg * std::numbers::pi / 180.0);
+    }();
+    if (!level) {
+      for (int k : members) taken[static_cast<std::size_t>(k)] = 0;
+      continue;
+    }
+    Found f{{}, n, plane.d, std::nullopt, false};
+    for (int k : members) {
+      auto& px = found[static_cast<std::size_t>(k)].pixels;
+      f.pixels.insert(f.pixels.end(), px.begin(), px.end());
+    }
+    const TopFace face = top_face(c, f.pixels, n, plane.d, o);
+    if (face.share_ok) f.top = face.level;
+    joined.push_back(std::move(f));
+  }
+  if (!joined.empty()) {
+    std::vector<Found> rest;
+    for (std::size_t k = 0; k < found.size(); ++k)
+      if (!taken[k]) rest.push_back(std::move(found[k]));
+    for (auto& f : joined) rest.push_back(std::move(f));
+    found = std::move(rest);
   }
 }
 
